@@ -1,0 +1,47 @@
+# volvis: the two quickstart commands are `make demo` and `make test`.
+#
+# Both create a virtual environment in .venv (unless one is already active),
+# install volvis into it with its test extras, and then do their job.
+
+PYTHON ?= python3
+ifdef VIRTUAL_ENV
+ENV_DIR := $(VIRTUAL_ENV)
+else
+ENV_DIR := .venv
+endif
+PY := $(ENV_DIR)/bin/python
+STAMP := $(ENV_DIR)/.volvis-installed
+export MPLBACKEND := Agg
+export PYVISTA_OFF_SCREEN := true
+
+.PHONY: install demo test lessons release bench clean
+
+install: $(STAMP)
+
+$(PY):
+	$(PYTHON) -m venv $(ENV_DIR)
+
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	@touch $@
+
+## demo: run every lesson headless into build/lessons/*.html and grade the example submissions
+demo: $(STAMP)
+	$(PY) tools/demo.py
+
+## test: everything .ci/run runs (unit tests, attack catalogue, lessons through nbval)
+test: $(STAMP)
+	$(PY) -m pytest -n 2 --dist loadfile tests lessons --nbval-lax
+
+## release: regenerate lessons/student/ from lessons/source/
+release: $(STAMP)
+	$(ENV_DIR)/bin/volvis-release lessons/source/*.ipynb --out lessons/student/
+
+## bench: the benchmark tables (ours vs the anchors), written to benchmarks/RESULTS.md
+bench: $(STAMP)
+	$(PY) -m pip install --quiet -e ".[test,bench]"
+	$(PY) -m benchmarks --write
+
+clean:
+	rm -rf build .pytest_cache

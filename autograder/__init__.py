@@ -1,0 +1,1 @@
+"""volvis autograder: grades students' implementations against volvis_ref."""

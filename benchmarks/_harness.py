@@ -1,0 +1,89 @@
+"""Timing rules shared by every benchmark.
+
+Build the data once, call each implementation once to warm it up (numba
+compiles, caches fill; that first time is reported as ``first``), then time
+``repeat`` further calls and keep the median. A row compares ours with one
+anchor on the same data, in the same process, and reports the ratio
+``ours / anchor`` (below 1 means volvis is faster).
+"""
+
+from __future__ import annotations
+
+import platform
+import statistics
+import time
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Wall-clock seconds of one implementation on one problem."""
+
+    first: float
+    median: float
+    runs: tuple[float, ...]
+
+
+def timeit(fn, *, repeat: int = 5) -> Timing:
+    """Time ``fn()``: one warm-up call, then the median of ``repeat`` calls."""
+    if repeat < 1:
+        raise ValueError(f"repeat must be >= 1, got {repeat}")
+    t0 = time.perf_counter()
+    fn()
+    first = time.perf_counter() - t0
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        runs.append(time.perf_counter() - t0)
+    return Timing(first=first, median=statistics.median(runs), runs=tuple(runs))
+
+
+@dataclass
+class Row:
+    """One line of a results table: ours against one anchor on one problem."""
+
+    topic: str
+    problem: str
+    anchor: str
+    ours: Timing
+    theirs: Timing
+    target: float | None = None
+    notes: dict = field(default_factory=dict)
+
+    @property
+    def ratio(self) -> float:
+        return self.ours.median / self.theirs.median
+
+    @property
+    def meets_target(self) -> bool | None:
+        return None if self.target is None else self.ratio <= self.target
+
+
+def machine() -> str:
+    """One line describing the machine the table was measured on."""
+    import os
+
+    import numba
+    import numpy
+
+    return (f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+            f"numpy {numpy.__version__}, numba {numba.__version__}, "
+            f"{numba.config.NUMBA_NUM_THREADS} numba threads")
+
+
+def format_table(rows: list[Row]) -> str:
+    """A Markdown table of ``rows``."""
+    lines = [
+        "| topic | problem | anchor | ours (s) | anchor (s) | ratio | target | ok | ours first call (s) | notes |",
+        "|---|---|---|---:|---:|---:|---:|:-:|---:|---|",
+    ]
+    for r in rows:
+        target = "" if r.target is None else f"<= {r.target:g}"
+        ok = {None: "", True: "yes", False: "NO"}[r.meets_target]
+        notes = "; ".join(f"{k}: {v}" for k, v in r.notes.items())
+        lines.append(
+            f"| {r.topic} | {r.problem} | {r.anchor} | {r.ours.median:.4f} | "
+            f"{r.theirs.median:.4f} | {r.ratio:.3f} | {target} | {ok} | {r.ours.first:.3f} | {notes} |"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,54 @@
+"""volvis_ref: the reference library of the volvis course.
+
+Fast, tested numba kernels for every algorithm the lessons teach, organised by
+topic. Subpackages are imported on first use, so ``import volvis_ref`` stays
+cheap::
+
+    import volvis_ref as vr
+    vol = vr.datasets.sphere(shape=(64, 64, 64))
+    vr.interpolate.trilinear(vol.values, points, spacing=vol.spacing, origin=vol.origin)
+
+Topics: ``datasets``, ``io``, ``grids``, ``interpolate`` (and, as the course
+goes on, ``mesh``, ``contour``, ``render``, ``registration``, ``reconstruct``,
+``viz``).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+_SUBMODULES = (
+    "datasets",
+    "io",
+    "grids",
+    "interpolate",
+    "mesh",
+    "contour",
+    "render",
+    "registration",
+    "reconstruct",
+    "viz",
+)
+
+__all__ = list(_SUBMODULES) + ["__version__"]
+
+
+def __getattr__(name: str):
+    if name in _SUBMODULES:
+        try:
+            module = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"{__name__}.{name}":
+                raise AttributeError(
+                    f"volvis_ref.{name} is not part of this version of volvis"
+                ) from None
+            raise
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module 'volvis_ref' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_SUBMODULES))

@@ -8,7 +8,8 @@ cheap::
     vol = vr.datasets.sphere(shape=(64, 64, 64))
     vr.interpolate.trilinear(vol.values, points, spacing=vol.spacing, origin=vol.origin)
 
-Topics: ``datasets``, ``io``, ``grids``, ``interpolate`` (and, as the course
+``Field`` (values on a uniform grid with spacing and origin) is the type
+that datasets and io return. Topics: ``datasets``, ``io``, ``grids``, ``interpolate`` (and, as the course
 goes on, ``mesh``, ``contour``, ``render``, ``registration``, ``reconstruct``,
 ``viz``).
 """
@@ -20,6 +21,7 @@ import importlib
 __version__ = "0.1.0"
 
 _SUBMODULES = (
+    "field",
     "datasets",
     "io",
     "grids",
@@ -32,10 +34,14 @@ _SUBMODULES = (
     "viz",
 )
 
-__all__ = list(_SUBMODULES) + ["__version__"]
+__all__ = list(_SUBMODULES) + ["Field", "__version__"]
 
 
 def __getattr__(name: str):
+    if name == "Field":
+        from volvis_ref.field import Field
+
+        return Field
     if name in _SUBMODULES:
         try:
             module = importlib.import_module(f"{__name__}.{name}")

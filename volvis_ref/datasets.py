@@ -1,0 +1,660 @@
+"""Synthetic scalar fields and point clouds for the lessons (no downloads).
+
+Every field is computed from a closed-form function and returned as a
+:class:`~volvis_ref.field.Field` whose ``function`` attribute is that function,
+``f(points (n, d) float64) -> (n,) float64`` in physical coordinates, so a
+sample can always be compared with the exact value it approximates. The same
+arguments always give the same array, bit for bit.
+
+Sign convention
+---------------
+Each implicit function is signed so that **values >= level are inside** the
+object, the convention of the whole library (a grid point with
+``value >= level`` is "inside/positive"). The sphere, for example, is
+``radius - |x - center|`` with ``level = 0``: positive inside, zero on the
+surface, negative outside. The natural isovalue is stored in ``Field.level``.
+
+Shape and spacing
+-----------------
+Each function has a natural domain (``[-1, 1]^3`` for the volumes,
+``[-1, 1]^2`` for the images). ``shape`` is the number of samples per axis.
+With the default ``spacing=None`` the grid spans the domain exactly, from
+``lo`` to ``hi`` with ``spacing = (hi - lo) / (shape - 1)``. If you give
+``spacing``, the grid keeps that spacing and is centred on the centre of the
+domain (the coordinate origin): ``origin = -(shape - 1) * spacing / 2``. It
+may then cover less or more than the domain; the function is defined
+everywhere. Axis order is ``[i, j, k]`` and the physical coordinates called
+x, y, z below are those of axes i, j, k (nothing is flipped).
+
+Volumes default to float32 (``dtype=np.float64`` for double precision),
+2D images to float64. Values are always computed in float64 and rounded once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from volvis_ref._validate import (
+    as_int, as_points, as_rng, as_scalar, as_shape, as_vector, describe,
+)
+from volvis_ref.field import Field
+
+__all__ = [
+    "sphere",
+    "ellipsoid",
+    "torus",
+    "gyroid",
+    "tangle",
+    "marschner_lobb",
+    "phantom",
+    "PHANTOM_MATERIALS",
+    "topography",
+    "saddle",
+    "sincos",
+    "sample_sphere",
+    "sample_torus",
+]
+
+_CUBE = np.array([[-1.0, 1.0]] * 3)
+_SQUARE = np.array([[-1.0, 1.0]] * 2)
+
+
+# --------------------------------------------------------------------------- plumbing
+class _Analytic:
+    """A closed-form field ``f(points (n, ndim)) -> (n,)`` float64.
+
+    ``formula(x, y[, z], **params)`` works on broadcastable coordinate arrays,
+    so the same code evaluates scattered points (columns of ``points``) and a
+    whole grid (per-axis coordinates broadcast against each other).
+    """
+
+    __slots__ = ("name", "ndim", "_formula", "_params")
+
+    def __init__(self, name: str, ndim: int, formula, params: dict):
+        self.name = name
+        self.ndim = ndim
+        self._formula = formula
+        self._params = params
+
+    def __call__(self, points) -> np.ndarray:
+        p = as_points(points, name="points", dim=self.ndim)
+        out = self._formula(*(p[:, a] for a in range(self.ndim)), **self._params)
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(out, dtype=np.float64), (len(p),)))
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={_short(v)}" for k, v in self._params.items())
+        return f"<analytic {self.name}({args})>"
+
+
+def _short(v):
+    if isinstance(v, np.ndarray):
+        return f"array{v.shape}" if v.size > 3 else repr(v.tolist())
+    return repr(v)
+
+
+def _float_dtype(dtype) -> np.dtype:
+    try:
+        dt = np.dtype(dtype)
+    except TypeError:
+        raise TypeError(f"dtype must be float32 or float64, got {describe(dtype)}") from None
+    if dt not in (np.dtype(np.float32), np.dtype(np.float64)):
+        raise ValueError(f"dtype must be float32 or float64, got {dt}")
+    return dt
+
+
+def _layout(shape, spacing, domain: np.ndarray):
+    """Validated ``(shape, spacing, origin, axes)`` of a grid over ``domain`` (d, 2)."""
+    d = len(domain)
+    shape = as_shape(shape, name="shape", ndim=d, min_size=2)
+    n = np.asarray(shape, dtype=np.float64)
+    lo, hi = domain[:, 0], domain[:, 1]
+    if spacing is None:
+        spacing = (hi - lo) / (n - 1)
+        origin = lo.copy()
+    else:
+        spacing = as_vector(spacing, d, name="spacing", positive=True)
+        origin = 0.5 * (lo + hi) - 0.5 * (n - 1) * spacing
+    axes = [origin[a] + np.arange(m) * spacing[a] for a, m in enumerate(shape)]
+    return shape, spacing, origin, axes
+
+
+def _on_axes(formula, axes, params):
+    """``formula`` on the grid spanned by the 1D coordinate arrays ``axes``."""
+    d = len(axes)
+    coords = [ax.reshape([-1 if b == a else 1 for b in range(d)]) for a, ax in enumerate(axes)]
+    return np.broadcast_to(formula(*coords, **params), tuple(len(ax) for ax in axes))
+
+
+def _make(name, formula, params, *, shape, spacing, dtype, domain, level) -> Field:
+    dt = _float_dtype(dtype)
+    shape, spacing, origin, axes = _layout(shape, spacing, domain)
+    fn = _Analytic(name, len(domain), formula, params)
+    values = np.ascontiguousarray(_on_axes(formula, axes, params), dtype=dt)
+    return Field._wrap(values, spacing=spacing, origin=origin, name=name, function=fn,
+                       level=level)
+
+
+# --------------------------------------------------------------------------- volumes
+def _sphere_f(x, y, z, *, radius, center):
+    d = (x - center[0]) ** 2 + (y - center[1]) ** 2
+    d = d + (z - center[2]) ** 2
+    np.sqrt(d, out=d)
+    np.subtract(radius, d, out=d)
+    return d
+
+
+def sphere(*, shape=(64, 64, 64), radius: float = 0.8, center=(0.0, 0.0, 0.0),
+           spacing=None, dtype=np.float32) -> Field:
+    """A ball, as its signed distance ``radius - |x - center|`` (level 0).
+
+    Parameters
+    ----------
+    shape : (3,) tuple of int
+        Samples per axis; domain ``[-1, 1]^3`` (see the module notes).
+    radius : float
+        Positive radius.
+    center : (3,) array_like of float
+        Centre of the ball.
+    spacing : (3,) array_like of float, optional
+        Grid spacing; the grid is then centred on the coordinate origin.
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        ``values`` of shape ``shape``; positive inside, 0 on the sphere,
+        ``level = 0``; ``function`` is the exact signed distance.
+    """
+    radius = as_scalar(radius, name="radius", positive=True)
+    center = as_vector(center, 3, name="center")
+    return _make("sphere", _sphere_f, dict(radius=radius, center=center), shape=shape,
+                 spacing=spacing, dtype=dtype, domain=_CUBE, level=0.0)
+
+
+def _ellipsoid_f(x, y, z, *, semi_axes, center):
+    q = ((x - center[0]) / semi_axes[0]) ** 2 + ((y - center[1]) / semi_axes[1]) ** 2
+    q = q + ((z - center[2]) / semi_axes[2]) ** 2
+    np.sqrt(q, out=q)
+    np.subtract(1.0, q, out=q)
+    return q
+
+
+def ellipsoid(*, shape=(64, 64, 64), semi_axes=(0.9, 0.6, 0.4), center=(0.0, 0.0, 0.0),
+              spacing=None, dtype=np.float32) -> Field:
+    """An ellipsoid ``1 - sqrt(sum(((x - c) / a)^2))`` (level 0).
+
+    Parameters
+    ----------
+    shape : (3,) tuple of int
+        Samples per axis; domain ``[-1, 1]^3``.
+    semi_axes : (3,) array_like of float
+        Positive semi-axis lengths along axes i, j, k.
+    center : (3,) array_like of float
+    spacing : (3,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        Positive inside, exactly 0 on the surface (the values are not a
+        distance unless all semi-axes are equal), ``level = 0``. Its volume is
+        ``4/3 pi a b c``.
+    """
+    semi_axes = as_vector(semi_axes, 3, name="semi_axes", positive=True)
+    center = as_vector(center, 3, name="center")
+    return _make("ellipsoid", _ellipsoid_f, dict(semi_axes=semi_axes, center=center),
+                 shape=shape, spacing=spacing, dtype=dtype, domain=_CUBE, level=0.0)
+
+
+def _torus_f(x, y, z, *, R, r, center):
+    rho = np.sqrt((x - center[0]) ** 2 + (y - center[1]) ** 2) - R
+    d = rho * rho + (z - center[2]) ** 2
+    np.sqrt(d, out=d)
+    np.subtract(r, d, out=d)
+    return d
+
+
+def torus(*, shape=(64, 64, 64), R: float = 0.6, r: float = 0.25, center=(0.0, 0.0, 0.0),
+          spacing=None, dtype=np.float32) -> Field:
+    """A ring torus around the k axis, as its signed distance (level 0).
+
+    The value is ``r - sqrt((sqrt(x^2 + y^2) - R)^2 + z^2)`` (coordinates
+    relative to ``center``): the exact signed distance to the torus, positive
+    inside the tube.
+
+    Parameters
+    ----------
+    shape : (3,) tuple of int
+        Samples per axis; domain ``[-1, 1]^3``.
+    R : float
+        Distance from the centre to the centre line of the tube.
+    r : float
+        Tube radius, ``0 < r < R`` (a ring torus, genus 1).
+    center : (3,) array_like of float
+    spacing : (3,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        ``level = 0``; area ``4 pi^2 R r``, volume ``2 pi^2 R r^2``.
+    """
+    R, r = _torus_radii(R, r)
+    center = as_vector(center, 3, name="center")
+    return _make("torus", _torus_f, dict(R=R, r=r, center=center), shape=shape,
+                 spacing=spacing, dtype=dtype, domain=_CUBE, level=0.0)
+
+
+def _torus_radii(R, r):
+    R = as_scalar(R, name="R", positive=True)
+    r = as_scalar(r, name="r", positive=True)
+    if r >= R:
+        raise ValueError(f"r must be smaller than R for a ring torus, got R={R}, r={r}")
+    return R, r
+
+
+def _gyroid_f(x, y, z, *, frequency):
+    sx, cx = np.sin(frequency * x), np.cos(frequency * x)
+    sy, cy = np.sin(frequency * y), np.cos(frequency * y)
+    sz, cz = np.sin(frequency * z), np.cos(frequency * z)
+    return sx * cy + sy * cz + sz * cx
+
+
+def gyroid(*, shape=(64, 64, 64), frequency: float = 6.0, spacing=None,
+           dtype=np.float32) -> Field:
+    """The gyroid ``sin(a x) cos(a y) + sin(a y) cos(a z) + sin(a z) cos(a x)``.
+
+    A triply periodic minimal-like surface (level 0) with a period of
+    ``2 pi / a`` along each axis; it splits space into two congruent
+    labyrinths, and "inside" is the one where the value is positive.
+
+    Parameters
+    ----------
+    shape : (3,) tuple of int
+        Samples per axis; domain ``[-1, 1]^3``.
+    frequency : float
+        The angular frequency ``a`` (``a = 6`` gives about two periods
+        across the domain).
+    spacing : (3,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        Values in ``[-1.5, 1.5]``, ``level = 0``.
+    """
+    frequency = as_scalar(frequency, name="frequency", positive=True)
+    return _make("gyroid", _gyroid_f, dict(frequency=frequency), shape=shape,
+                 spacing=spacing, dtype=dtype, domain=_CUBE, level=0.0)
+
+
+def _tangle_f(x, y, z, *, scale):
+    u, v, w = scale * x, scale * y, scale * z
+    u2, v2, w2 = u * u, v * v, w * w
+    return -((u2 * u2 - 5.0 * u2 + 11.8) + (v2 * v2 - 5.0 * v2) + (w2 * w2 - 5.0 * w2))
+
+
+#: The tangle cube is drawn at ``scale * x`` so that its surface (which
+#: reaches ``|u| = 2.27``) fits in ``[-1, 1]^3`` with a margin.
+TANGLE_SCALE = 2.5
+
+
+def tangle(*, shape=(64, 64, 64), spacing=None, dtype=np.float32) -> Field:
+    """The tangle cube ``u^4 - 5u^2 + v^4 - 5v^2 + w^4 - 5w^2 + 11.8 = 0``.
+
+    Evaluated at ``(u, v, w) = 2.5 * (x, y, z)`` so that the surface fits in
+    the domain ``[-1, 1]^3``, and negated so that the solid (where the
+    quartic is negative) has positive values: the value is
+    ``-(u^4 - 5u^2 + v^4 - 5v^2 + w^4 - 5w^2 + 11.8)``, ``level = 0``. The
+    solid is a rounded cubic frame pierced by a tunnel through the centre of
+    each face, the six tunnels meeting in the middle: one closed surface of
+    genus 5, a test of topology for marching cubes.
+
+    Parameters
+    ----------
+    shape : (3,) tuple of int
+    spacing : (3,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+    """
+    return _make("tangle", _tangle_f, dict(scale=TANGLE_SCALE), shape=shape,
+                 spacing=spacing, dtype=dtype, domain=_CUBE, level=0.0)
+
+
+def _marschner_lobb_f(x, y, z, *, f_m, alpha):
+    r = np.sqrt(x * x + y * y)
+    rho_r = np.cos(2.0 * np.pi * f_m * np.cos(0.5 * np.pi * r))
+    return (1.0 - np.sin(0.5 * np.pi * z) + alpha * (1.0 + rho_r)) / (2.0 * (1.0 + alpha))
+
+
+def marschner_lobb(*, shape=(41, 41, 41), f_m: float = 6.0, alpha: float = 0.25,
+                   spacing=None, dtype=np.float32) -> Field:
+    """The Marschner–Lobb test signal for reconstruction filters.
+
+    .. math::
+
+        \\rho(x, y, z) = \\frac{1 - \\sin(\\pi z / 2) + \\alpha (1 + \\rho_r(\\sqrt{x^2 + y^2}))}
+                              {2 (1 + \\alpha)},
+        \\qquad \\rho_r(r) = \\cos(2 \\pi f_M \\cos(\\pi r / 2))
+
+    on ``[-1, 1]^3`` (x, y, z are the coordinates along axes i, j, k). The
+    default 41^3 samples (spacing 0.05) are the paper's sampling. The radial
+    rings have a local frequency of ``f_M (pi / 2) sin(pi r / 2)`` cycles per
+    unit, up to about 9.4 for ``f_M = 6``: just below the Nyquist frequency
+    (10 cycles per unit) of that lattice, so reconstruction filters that blur
+    or alias show up as visible errors in the ``level = 0.5`` isosurface.
+
+    Parameters
+    ----------
+    shape : (3,) tuple of int
+    f_m : float
+        Modulation frequency ``f_M`` (6 in the paper).
+    alpha : float
+        Modulation amplitude (0.25 in the paper), non-negative.
+    spacing : (3,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        Values in ``[0, 1]``, ``level = 0.5``.
+
+    References
+    ----------
+    .. [1] S. R. Marschner and R. J. Lobb, "An evaluation of reconstruction
+       filters for volume rendering", Proc. IEEE Visualization '94,
+       pp. 100-107, 1994. :doi:`10.1109/VISUAL.1994.346331`
+    """
+    f_m = as_scalar(f_m, name="f_m", positive=True)
+    alpha = as_scalar(alpha, name="alpha", nonnegative=True)
+    return _make("marschner_lobb", _marschner_lobb_f, dict(f_m=f_m, alpha=alpha),
+                 shape=shape, spacing=spacing, dtype=dtype, domain=_CUBE, level=0.5)
+
+
+# --------------------------------------------------------------------------- phantom
+#: Materials of :func:`phantom`: name -> (label, Hounsfield-like value).
+#: Neighbouring values differ by at least 100, so each material has its own
+#: value range (also with moderate noise) and a 1D transfer function can
+#: pick any of them.
+PHANTOM_MATERIALS = {
+    "air": (0, -1000.0),
+    "soft_tissue": (1, 100.0),
+    "bone": (2, 1000.0),
+    "fluid": (3, 0.0),
+    "vessel": (4, 300.0),
+}
+
+_HU = np.array([v for _, v in sorted(PHANTOM_MATERIALS.values())])
+
+
+def _inside_ellipsoid(x, y, z, center, semi):
+    q = ((x - center[0]) / semi[0]) ** 2 + ((y - center[1]) / semi[1]) ** 2
+    return q + ((z - center[2]) / semi[2]) ** 2 <= 1.0
+
+
+def _phantom_labels(x, y, z):
+    """Material label at broadcastable coordinates (later materials win)."""
+    lab = {name: label for name, (label, _) in PHANTOM_MATERIALS.items()}
+    shape = np.broadcast_shapes(np.shape(x), np.shape(y), np.shape(z))
+    out = np.zeros(shape, dtype=np.uint8)
+    body = _inside_ellipsoid(x, y, z, (0.0, 0.0, 0.0), (0.9, 0.75, 0.9))
+    out[body] = lab["soft_tissue"]
+    skull = (_inside_ellipsoid(x, y, z, (0.0, 0.0, 0.15), (0.6, 0.55, 0.6))
+             & ~_inside_ellipsoid(x, y, z, (0.0, 0.0, 0.15), (0.52, 0.47, 0.52)))
+    out[skull] = lab["bone"]
+    out[_inside_ellipsoid(x, y, z, (0.05, -0.05, 0.15), (0.22, 0.15, 0.28))] = lab["fluid"]
+    tube = 0.05
+    ring = (np.sqrt(x * x + y * y) - 0.3) ** 2 + (z + 0.15) ** 2 <= tube * tube
+    trunks = ((((x - 0.3) ** 2 + y * y) <= tube * tube)
+              | (((x + 0.3) ** 2 + y * y) <= tube * tube)) & (z <= -0.15)
+    out[(ring | trunks) & body] = lab["vessel"]
+    return out
+
+
+def _phantom_f(x, y, z):
+    return _HU[_phantom_labels(x, y, z)]
+
+
+def phantom(*, shape=(128, 128, 128), noise: float = 0.0, rng=0, spacing=None,
+            dtype=np.float32) -> Field:
+    """A CT-like head phantom with five materials and sharp boundaries.
+
+    In ``[-1, 1]^3``: air outside an ellipsoidal body of soft tissue; inside
+    it a bone shell (a "skull", centred at ``(0, 0, 0.15)``) enclosing a
+    fluid-filled cavity; a ring of contrast-filled vessels inside the skull
+    (in the plane ``z = -0.15``) fed by two vertical vessels at
+    ``(x, y) = (+-0.3, 0)`` that pierce the bottom of the skull. Each grid
+    point takes the value of its material (voxel model, no partial volume):
+
+    ==============  =====  ======
+    material        label  value
+    ==============  =====  ======
+    air               0    -1000
+    soft_tissue       1      100
+    bone              2     1000
+    fluid             3        0
+    vessel            4      300
+    ==============  =====  ======
+
+    (also in :data:`PHANTOM_MATERIALS`), plus Gaussian noise of standard
+    deviation ``noise`` if it is positive.
+
+    Parameters
+    ----------
+    shape : (3,) tuple of int
+    noise : float
+        Standard deviation of the added noise, in value units; 0 for none.
+        Materials keep disjoint value ranges while ``noise`` stays below
+        about 15 (the closest materials are 100 apart).
+    rng : numpy.random.Generator or int or None
+        Source of the noise (default seed 0: reproducible).
+    spacing : (3,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        ``labels`` (uint8, the material of each sample), ``level = -500``
+        (the skin surface), ``function`` the noise-free value at any point.
+    """
+    noise = as_scalar(noise, name="noise", nonnegative=True)
+    gen = as_rng(rng, name="rng")
+    dt = _float_dtype(dtype)
+    shape, spacing, origin, axes = _layout(shape, spacing, _CUBE)
+    labels = np.ascontiguousarray(_on_axes(_phantom_labels, axes, {}))
+    values = _HU[labels].astype(dt)
+    if noise > 0.0:
+        values += gen.normal(0.0, noise, size=shape).astype(dt)
+    return Field._wrap(values, spacing=spacing, origin=origin, name="phantom",
+                       function=_Analytic("phantom", 3, _phantom_f, {}), level=-500.0,
+                       labels=labels)
+
+
+# --------------------------------------------------------------------------- images
+def _topography_f(x, y, *, centers, widths, heights):
+    out = 0.0
+    for (cx, cy), s, h in zip(centers, widths, heights):
+        out = out + h * np.exp(-0.5 * ((x - cx) / s) ** 2) * np.exp(-0.5 * ((y - cy) / s) ** 2)
+    return out
+
+
+def topography(*, shape=(128, 128), n_hills: int = 12, rng=0, spacing=None,
+               dtype=np.float64) -> Field:
+    """A terrain: a sum of Gaussian hills and valleys on ``[-1, 1]^2``.
+
+    ``f(x, y) = sum_m h_m exp(-((x - a_m)^2 + (y - b_m)^2) / (2 s_m^2))`` with
+    centres ``(a_m, b_m)`` uniform in ``[-0.9, 0.9]^2``, widths ``s_m`` uniform
+    in ``[0.1, 0.35]`` and heights ``h_m`` of random sign and magnitude in
+    ``[0.3, 1]``, all drawn from ``rng``. ``level = 0`` is "sea level".
+
+    Parameters
+    ----------
+    shape : (2,) tuple of int
+    n_hills : int
+        Number of hills and valleys, >= 1.
+    rng : numpy.random.Generator or int or None
+        Draws the terrain (default seed 0: the same terrain every call).
+    spacing : (2,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+    """
+    n_hills = as_int(n_hills, name="n_hills", low=1)
+    gen = as_rng(rng, name="rng")
+    centers = gen.uniform(-0.9, 0.9, size=(n_hills, 2))
+    widths = gen.uniform(0.1, 0.35, size=n_hills)
+    heights = gen.uniform(0.3, 1.0, size=n_hills) * gen.choice([-1.0, 1.0], size=n_hills)
+    params = dict(centers=centers, widths=widths, heights=heights)
+    return _make("topography", _topography_f, params, shape=shape, spacing=spacing,
+                 dtype=dtype, domain=_SQUARE, level=0.0)
+
+
+def _saddle_f(x, y, *, frequency):
+    return np.sin(np.pi * frequency * x) * np.sin(np.pi * frequency * y)
+
+
+def saddle(*, shape=(32, 32), frequency: float = 2.0, spacing=None,
+           dtype=np.float64) -> Field:
+    """A field full of saddles: ``sin(pi a x) sin(pi a y)`` on ``[-1, 1]^2``.
+
+    Its zero set is a grid of straight lines ``x = m / a``, ``y = n / a``
+    crossing at saddle points, surrounded by alternating hills and pits. The
+    bilinear interpolant of a cell around a crossing is a product too, so
+    its saddle value is exactly 0 as well; the level is therefore set just
+    above it (``level = 0.01``). With the default grid the 9 crossings inside
+    the domain each fall inside a cell (no grid line hits a zero line) whose
+    two diagonally opposite corners are above the level and the other two
+    below: the ambiguous case of marching squares, 9 times. (A grid whose
+    lines pass through the zero lines, such as 33 x 33, has corners on the
+    level instead.)
+
+    Parameters
+    ----------
+    shape : (2,) tuple of int
+    frequency : float
+        ``a``: the zero lines are ``1 / a`` apart.
+    spacing : (2,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        Values in ``[-1, 1]``, ``level = 0.01``.
+    """
+    frequency = as_scalar(frequency, name="frequency", positive=True)
+    return _make("saddle", _saddle_f, dict(frequency=frequency), shape=shape,
+                 spacing=spacing, dtype=dtype, domain=_SQUARE, level=0.01)
+
+
+def _sincos_f(x, y, *, frequency):
+    return np.sin(frequency * x) * np.cos(frequency * y)
+
+
+def sincos(*, shape=(64, 64), frequency: float = 6.0, spacing=None,
+           dtype=np.float64) -> Field:
+    """``sin(a x) cos(a y)`` on ``[-1, 1]^2`` (level 0).
+
+    Parameters
+    ----------
+    shape : (2,) tuple of int
+    frequency : float
+        The angular frequency ``a``.
+    spacing : (2,) array_like of float, optional
+    dtype : float32 or float64
+
+    Returns
+    -------
+    Field
+        Values in ``[-1, 1]``, ``level = 0``.
+    """
+    frequency = as_scalar(frequency, name="frequency", positive=True)
+    return _make("sincos", _sincos_f, dict(frequency=frequency), shape=shape,
+                 spacing=spacing, dtype=dtype, domain=_SQUARE, level=0.0)
+
+
+# --------------------------------------------------------------------------- point clouds
+def sample_sphere(n: int, *, radius: float = 1.0, center=(0.0, 0.0, 0.0), rng=0):
+    """Points uniformly distributed over the area of a sphere, with normals.
+
+    Directions are normalised standard Gaussian vectors, which are uniform on
+    the sphere because the Gaussian is rotation invariant.
+
+    Parameters
+    ----------
+    n : int
+        Number of points, >= 1.
+    radius : float
+        Positive radius.
+    center : (3,) array_like of float
+    rng : numpy.random.Generator or int or None
+        Default seed 0 (reproducible); pass a Generator for fresh draws.
+
+    Returns
+    -------
+    points : (n, 3) float64
+        ``center + radius * normals``, on the sphere up to rounding.
+    normals : (n, 3) float64
+        Unit outward normals.
+    """
+    n = as_int(n, name="n", low=1)
+    radius = as_scalar(radius, name="radius", positive=True)
+    center = as_vector(center, 3, name="center")
+    gen = as_rng(rng, name="rng")
+    u = gen.standard_normal((n, 3))
+    norm = np.linalg.norm(u, axis=1)
+    while np.any(norm < 1e-12):  # practically never; keeps the division safe
+        bad = norm < 1e-12
+        u[bad] = gen.standard_normal((int(bad.sum()), 3))
+        norm = np.linalg.norm(u, axis=1)
+    normals = u / norm[:, None]
+    return center + radius * normals, normals
+
+
+def sample_torus(n: int, *, R: float = 1.0, r: float = 0.25, center=(0.0, 0.0, 0.0), rng=0):
+    """Points uniformly distributed over the area of a torus, with normals.
+
+    The torus is the one of :func:`torus` (around the k axis)::
+
+        p = ((R + r cos phi) cos theta, (R + r cos phi) sin theta, r sin phi)
+
+    Its area element is ``r (R + r cos phi) dphi dtheta``, so ``theta`` is
+    uniform and ``phi`` is drawn by rejection with acceptance probability
+    ``(R + r cos phi) / (R + r)``: exactly uniform by area.
+
+    Parameters
+    ----------
+    n : int
+        Number of points, >= 1.
+    R, r : float
+        Major and minor radius, ``0 < r < R``.
+    center : (3,) array_like of float
+    rng : numpy.random.Generator or int or None
+        Default seed 0 (reproducible).
+
+    Returns
+    -------
+    points : (n, 3) float64
+    normals : (n, 3) float64
+        Unit outward normals ``(cos phi cos theta, cos phi sin theta, sin phi)``.
+    """
+    n = as_int(n, name="n", low=1)
+    R, r = _torus_radii(R, r)
+    center = as_vector(center, 3, name="center")
+    gen = as_rng(rng, name="rng")
+    phi = np.empty(0)
+    while phi.size < n:
+        m = 2 * (n - phi.size) + 16
+        cand = gen.uniform(0.0, 2.0 * np.pi, m)
+        keep = gen.uniform(0.0, R + r, m) < R + r * np.cos(cand)
+        phi = np.concatenate([phi, cand[keep]])
+    phi = phi[:n]
+    theta = gen.uniform(0.0, 2.0 * np.pi, n)
+    cp, sp, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
+    normals = np.stack([cp * ct, cp * st, sp], axis=1)
+    ring = np.stack([R * ct, R * st, np.zeros(n)], axis=1)
+    return center + ring + r * normals, normals

@@ -34,8 +34,9 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -n 2 --dist loadfile tests lessons --nbval-lax
 
-## release: regenerate lessons/student/ from lessons/source/
+## release: record the outputs nbval compares, then regenerate lessons/student/ from lessons/source/
 release: $(STAMP)
+	$(PY) tools/record_outputs.py lessons/source/*.ipynb
 	$(ENV_DIR)/bin/volvis-release lessons/source/*.ipynb --out lessons/student/
 
 ## bench: the benchmark tables (ours vs the anchors), written to benchmarks/RESULTS.md

@@ -1,0 +1,175 @@
+"""Gradients of sampled fields: finite differences on the grid, interpolated between.
+
+At grid points, along each axis: central differences inside,
+``(f[i + 1] - f[i - 1]) / (2 h)``, and one-sided first-order differences on
+the border, ``(f[1] - f[0]) / h`` and ``(f[n - 1] - f[n - 2]) / h``, in
+physical units (divided by the spacing). This is ``numpy.gradient`` with
+``edge_order=1``; on a rectilinear grid the interior formula is the
+second-order one for unequal steps that ``numpy.gradient`` uses with
+coordinate arrays. Between grid points the gradient field is interpolated
+(bi/tri)linearly, component by component.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from volvis_ref._jit import parallel_kernel, prange
+from volvis_ref.interpolate._domain import (
+    RECTILINEAR,
+    UNIFORM,
+    as_fill,
+    as_geometry,
+    as_query_points,
+    as_values,
+    finish,
+)
+from volvis_ref.interpolate.linear import (
+    _bilinear_kernel,
+    _linear_kernel,
+    _trilinear_kernel,
+    _trilinear_uniform_kernel,
+)
+
+__all__ = ["gradient"]
+
+
+@parallel_kernel
+def _gradient_kernel(vol, d, kind, spacing, axis0, axis1, axis2):
+    """Finite-difference gradient of ``vol`` (n0, n1, n2) along its first ``d`` axes.
+
+    A 1D or 2D field is passed with trailing axes of length 1. Samples are
+    promoted to float64 before they are subtracted. ``kind`` is
+    ``UNIFORM`` (steps ``spacing``) or ``RECTILINEAR`` (coordinates
+    ``axis0..2``). Returns ``(n0, n1, n2, d)`` float64.
+    """
+    n0, n1, n2 = vol.shape
+    out = np.empty((n0, n1, n2, d))
+    for i0 in prange(n0):
+        i = np.int64(i0)
+        for j in range(n1):
+            for k in range(n2):
+                for a in range(d):
+                    if a == 0:
+                        x = i
+                        n = n0
+                        coords = axis0
+                    elif a == 1:
+                        x = j
+                        n = n1
+                        coords = axis1
+                    else:
+                        x = k
+                        n = n2
+                        coords = axis2
+                    di = 1 if a == 0 else 0
+                    dj = 1 if a == 1 else 0
+                    dk = 1 if a == 2 else 0
+                    if x == 0:
+                        f0 = np.float64(vol[i, j, k])
+                        f1 = np.float64(vol[i + di, j + dj, k + dk])
+                        h = spacing[a] if kind == 0 else coords[1] - coords[0]
+                        g = (f1 - f0) / h
+                    elif x == n - 1:
+                        f0 = np.float64(vol[i - di, j - dj, k - dk])
+                        f1 = np.float64(vol[i, j, k])
+                        h = spacing[a] if kind == 0 else coords[n - 1] - coords[n - 2]
+                        g = (f1 - f0) / h
+                    else:
+                        fm = np.float64(vol[i - di, j - dj, k - dk])
+                        fp = np.float64(vol[i + di, j + dj, k + dk])
+                        if kind == 0:
+                            g = (fp - fm) / (2.0 * spacing[a])
+                        else:
+                            h1 = coords[x] - coords[x - 1]
+                            h2 = coords[x + 1] - coords[x]
+                            f = np.float64(vol[i, j, k])
+                            g = (-(h2 / (h1 * (h1 + h2))) * fm + ((h2 - h1) / (h1 * h2)) * f
+                                 + (h1 / (h2 * (h1 + h2))) * fp)
+                    out[i, j, k, a] = g
+    return out
+
+
+def gradient(values, *, spacing=None, origin=None, grid=None, points=None, fill_value=np.nan):
+    """Gradient of a sampled 1D, 2D or 3D field, on the grid or at points.
+
+    Parameters
+    ----------
+    values : (n0,) or (n0, n1) or (n0, n1, n2) array_like of float
+        Samples indexed ``[i, j, k]``, at least 2 along each axis.
+    spacing : float or (d,) float, optional, keyword-only
+        Sample spacing per axis (physical units); ``None`` means 1.
+    origin : float or (d,) float, optional, keyword-only
+        Position of the first sample; ``None`` means 0. Only used with
+        ``points``.
+    grid : UniformGrid or RectilinearGrid, optional, keyword-only
+        Instead of ``spacing``/``origin`` (not both); shape ``values.shape``.
+    points : (n, d) array_like of float, optional, keyword-only
+        Where to evaluate the gradient, physical coordinates. Must be finite.
+    fill_value : float, optional, keyword-only
+        Result for points outside the grid (all ``d`` components). Default NaN.
+
+    Returns
+    -------
+    (*values.shape, d) float64 when ``points`` is None
+        ``g[..., a]`` is the derivative along axis ``a`` at every grid point:
+        central differences inside, one-sided first-order differences on the
+        border. Equals ``np.stack(np.gradient(values, *spacing), axis=-1)``
+        (``np.gradient(values, *grid.axes)`` on a rectilinear grid).
+    (n, d) float64 when ``points`` is given
+        That field interpolated linearly (1D), bilinearly (2D) or
+        trilinearly (3D) at each point, component by component.
+
+    Raises
+    ------
+    ValueError, TypeError
+        Wrong shapes or dtypes, fewer than 2 samples along an axis,
+        non-finite points, ``grid`` together with ``spacing``/``origin``; the
+        message names the parameter.
+
+    Notes
+    -----
+    Exact for linear fields (everywhere, border included). A NaN sample
+    makes the differences that use it NaN: those of its neighbours along
+    each axis (its own central differences do not read it, its one-sided
+    border differences do). The interpolated gradient is
+    continuous but is not the derivative of the trilinear interpolant (which
+    jumps across cell faces).
+
+    See Also
+    --------
+    trilinear, numpy.gradient
+
+    Examples
+    --------
+    >>> gradient([0.0, 1.0, 4.0, 9.0], spacing=0.5)[:, 0]
+    array([ 2.,  4.,  8., 10.])
+    """
+    vals = as_values(values, (1, 2, 3), min_size=2)
+    d = vals.ndim
+    geom = as_geometry(vals.shape, spacing, origin, grid)
+    pts = None if points is None else as_query_points(points, d)
+    fill = as_fill(fill_value)
+    vol = vals.reshape(vals.shape + (1,) * (3 - d))
+    a0, a1, a2 = geom.padded_axes()
+    field = _gradient_kernel(vol, d, geom.kind, geom.spacing, a0, a1, a2)
+    field = field.reshape(vals.shape + (d,))
+    if pts is None:
+        return field
+    out = np.empty((pts.shape[0], d))
+    for a in range(d):
+        comp = np.ascontiguousarray(field[..., a])
+        if d == 3 and geom.kind == UNIFORM:
+            result = _trilinear_uniform_kernel(comp, pts, geom.origin, geom.inv_spacing, fill,
+                                               np.empty(pts.shape[0]))
+        elif d == 3:
+            result = _trilinear_kernel(comp, pts, RECTILINEAR, geom.origin, geom.inv_spacing,
+                                       a0, a1, a2, fill)
+        elif d == 2:
+            result = _bilinear_kernel(comp, pts, geom.kind, geom.origin, geom.inv_spacing,
+                                      a0, a1, fill)
+        else:
+            result = _linear_kernel(comp, pts, geom.kind, geom.origin, geom.inv_spacing, a0,
+                                    fill)
+        out[:, a] = finish(result, pts)
+    return out

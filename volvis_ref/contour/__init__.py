@@ -1,0 +1,19 @@
+"""Contouring: isolines and isosurfaces of sampled scalar fields.
+
+- :func:`marching_squares`: isolines of a 2D field, saddle cases resolved by
+  a choice of deciders (asymptotic by default).
+- :func:`dual_contouring`: one vertex per sign-changing cell, connected
+  across bipolar edges (2D).
+- :mod:`volvis_ref.contour.tables`: the case tables, derived in code from
+  the sign and edge rules.
+
+A grid point with value ``>= level`` is positive, in 2D and 3D alike.
+"""
+
+from __future__ import annotations
+
+from volvis_ref.contour import tables
+from volvis_ref.contour.dual_contouring import dual_contouring
+from volvis_ref.contour.marching_squares import marching_squares
+
+__all__ = ["marching_squares", "dual_contouring", "tables"]

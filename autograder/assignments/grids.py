@@ -1,0 +1,146 @@
+"""Assignment "grids" (lesson 01): grid points, cells, point location, barycentric
+coordinates."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import volvis_ref as vr
+from autograder import compare
+from autograder.assignments import Assignment, Task, case, random_case, tuple_of
+
+
+def _uniform_points(shape, spacing, origin):
+    return vr.grids.UniformGrid(shape, spacing=spacing, origin=origin).points
+
+
+def _quad_cells(shape):
+    return vr.grids.UniformGrid(shape).cells
+
+
+def _locate_rectilinear(axes, points):
+    cell_id, local = vr.grids.RectilinearGrid(axes).locate(points)
+    cells_shape = tuple(len(a) - 1 for a in axes)
+    cell = np.full((len(cell_id), len(axes)), -1, dtype=np.int64)
+    inside = cell_id >= 0
+    if np.any(inside):
+        cell[inside] = np.stack(np.unravel_index(cell_id[inside], cells_shape), axis=1)
+    local = np.array(local, dtype=np.float64)
+    local[~inside] = np.nan
+    return cell, local
+
+
+def _barycentric(triangles, points):
+    """Barycentric weights by Cramer's rule (volvis_ref has no public function for it)."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    e1, e2, q = b - a, c - a, points - a
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    w1 = (q[:, 0] * e2[:, 1] - q[:, 1] * e2[:, 0]) / det
+    w2 = (e1[:, 0] * q[:, 1] - e1[:, 1] * q[:, 0]) / det
+    return np.stack([1.0 - w1 - w2, w1, w2], axis=1)
+
+
+def _random_triangles(rng, n, scale=1.0, offset=0.0):
+    tri = rng.uniform(-1, 1, (n, 3, 2)) * scale + offset
+    # keep well-shaped triangles only, so the reference is well conditioned
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    area = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    return tri[area > 0.2 * scale * scale][: max(1, n // 2)]
+
+
+def _inside_points(rng, tri):
+    w = rng.dirichlet(np.ones(3), len(tri))
+    return np.einsum("nk,nkd->nd", w, tri)
+
+
+_NONUNIFORM = [np.array([0.0, 0.5, 2.0, 2.25, 4.0]), np.array([-1.0, 0.0, 3.0])]
+
+ASSIGNMENT = Assignment(
+    "grids",
+    title="Grids: points, cells and point location",
+    lesson="01",
+    blocked=("volvis_ref.grids",),
+    tasks=[
+        Task(
+            "uniform_points(shape, spacing, origin)",
+            reference=_uniform_points,
+            cases=[
+                case("1D", shape=(4,), spacing=(0.5,), origin=(1.0,)),
+                case("2D, C order", shape=(3, 2), spacing=(1.0, 1.0), origin=(0.0, 0.0)),
+                case("3D anisotropic", shape=(2, 3, 4), spacing=(1.0, 0.5, 2.0),
+                     origin=(-1.0, 0.0, 10.0)),
+                case("2D long axis", hidden=True, shape=(2, 17), spacing=(0.1, 0.3),
+                     origin=(5.0, -2.5)),
+                case("3D 5x4x3", hidden=True, shape=(5, 4, 3), spacing=(0.7, 1.3, 0.2),
+                     origin=(0.5, 0.25, -4.0)),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="point of index (i, j, k) is origin + (i, j, k) * spacing; the last index "
+                 "varies fastest (np.meshgrid(..., indexing='ij'))",
+        ),
+        Task(
+            "quad_cells(shape)",
+            reference=_quad_cells,
+            cases=[
+                case("one cell", shape=(2, 2)),
+                case("3 x 4 points", shape=(3, 4)),
+                case("2 x 5 points", shape=(2, 5)),
+                case("5 x 2 points", hidden=True, shape=(5, 2)),
+                case("6 x 7 points", hidden=True, shape=(6, 7)),
+            ],
+            compare=compare.arrays(rtol=0.0, atol=0.0),
+            hint="point id = i * nj + j; corners (i, j), (i+1, j), (i+1, j+1), (i, j+1); "
+                 "int64",
+        ),
+        Task(
+            "locate_rectilinear(axes, points)",
+            reference=_locate_rectilinear,
+            points=2.0,
+            cases=[
+                case("1D, inside", axes=[np.array([0.0, 1.0, 3.0, 6.0])],
+                     points=[[0.5], [1.5], [5.0], [0.0]]),
+                case("2D non-uniform", axes=_NONUNIFORM,
+                     points=[[0.25, -0.5], [2.1, 1.0], [3.0, 2.5], [1.0, 0.5]]),
+                case("on the last grid line", axes=_NONUNIFORM,
+                     points=[[4.0, 3.0], [4.0, -0.5], [0.25, 3.0]]),
+                case("outside -> -1 and NaN", axes=_NONUNIFORM,
+                     points=[[-0.1, 0.0], [1.0, 3.5], [4.5, 5.0], [1.0, 1.0]]),
+                random_case("3D random", hidden=True, seed=20, make=lambda rng: dict(
+                    axes=[np.sort(rng.choice(np.arange(0.0, 10.0, 0.125), n, replace=False))
+                          for n in (5, 4, 6)],
+                    points=rng.uniform(-1.0, 11.0, (60, 3)))),
+                case("first grid line and NaN", hidden=True, axes=_NONUNIFORM,
+                     points=[[0.0, -1.0], [np.nan, 0.5], [0.0, 3.0]]),
+            ],
+            compare=tuple_of(compare.arrays(rtol=0.0, atol=0.0),
+                             compare.arrays(rtol=1e-9, atol=1e-12)),
+            hint="np.searchsorted per axis; clip the cell index to [0, n - 2] so the last "
+                 "grid line belongs to the last cell; a row is outside if any coordinate is",
+        ),
+        Task(
+            "barycentric(triangles, points)",
+            reference=_barycentric,
+            cases=[
+                case("the vertices", triangles=np.array([[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]] * 3),
+                     points=[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]),
+                case("centroid", triangles=np.array([[[0.0, 0.0], [3.0, 0.0], [0.0, 3.0]],
+                                                     [[1.0, 1.0], [2.0, 4.0], [-1.0, 2.0]]]),
+                     points=[[1.0, 1.0], [2.0 / 3.0, 7.0 / 3.0]]),
+                random_case("random inside", seed=21, make=lambda rng: (lambda tri: dict(
+                    triangles=tri, points=_inside_points(rng, tri)))(
+                        _random_triangles(rng, 40))),
+                random_case("outside: negative weights", hidden=True, seed=22,
+                            make=lambda rng: (lambda tri: dict(
+                                triangles=tri, points=rng.uniform(-3, 3, (len(tri), 2))))(
+                                    _random_triangles(rng, 40))),
+                random_case("far from the origin", hidden=True, seed=23,
+                            make=lambda rng: (lambda tri: dict(
+                                triangles=tri, points=_inside_points(rng, tri)))(
+                                    _random_triangles(rng, 40, scale=10.0, offset=1000.0))),
+            ],
+            compare=compare.arrays(rtol=1e-9, atol=1e-9),
+            hint="solve p = a + w1 (b - a) + w2 (c - a) for w1, w2 (Cramer's rule); "
+                 "w0 = 1 - w1 - w2",
+        ),
+    ],
+)

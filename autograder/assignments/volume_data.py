@@ -1,0 +1,185 @@
+"""Assignment "volume-data" (lesson 00): indices and physical space, downsampling,
+cleaning, byte order, resampling."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import volvis_ref as vr
+from autograder import compare
+from autograder.assignments import Assignment, Task, case, random_case
+
+
+def _index_to_physical(index, spacing, origin):
+    return np.asarray(origin, float) + np.asarray(index, float) * np.asarray(spacing, float)
+
+
+def _downsample_mean(volume, factor):
+    v = np.asarray(volume, dtype=np.float64)
+    n = [s // factor for s in v.shape]
+    v = v[:n[0] * factor, :n[1] * factor, :n[2] * factor]
+    return v.reshape(n[0], factor, n[1], factor, n[2], factor).mean(axis=(1, 3, 5))
+
+
+def _clean_volume(volume, low_pct, high_pct):
+    v = np.array(volume, dtype=np.float64)
+    finite = v[np.isfinite(v)]
+    v[np.isnan(v)] = np.median(finite)
+    lo, hi = np.percentile(finite, [low_pct, high_pct])
+    return np.clip(v, lo, hi)
+
+
+def _resample(volume, spacing, new_shape, new_spacing):
+    grid = vr.grids.UniformGrid(new_shape, spacing=new_spacing)
+    values = vr.interpolate.trilinear(volume, grid.points, spacing=spacing)
+    return values.reshape(new_shape)
+
+
+def _same_bytes(student, expected, *, hidden: bool):
+    """Exact comparison of the stored bytes (byte-swapped floats may be NaN or inf)."""
+    if not isinstance(student, np.ndarray):
+        return compare.Outcome(passed=False, score=0.0,
+                               message=f"expected a numpy array, got {type(student).__name__}",
+                               error=None, tolerance=0.0)
+    if student.shape != expected.shape:
+        return compare.Outcome(passed=False, score=0.0,
+                               message=f"shape {student.shape}, expected {expected.shape}",
+                               error=None, tolerance=0.0)
+    same = (np.ascontiguousarray(student).view(np.uint8).reshape(student.shape + (-1,))
+            == np.ascontiguousarray(expected).view(np.uint8).reshape(expected.shape + (-1,)))
+    wrong = int(np.count_nonzero(~same.all(axis=-1)))
+    if wrong:
+        return compare.Outcome(passed=False, score=0.0,
+                               message=f"{wrong} of {expected.size} elements differ "
+                                       f"from volume.byteswap()",
+                               error=float(wrong), tolerance=0.0)
+    return compare.Outcome(passed=True, score=1.0, message="identical bytes",
+                           error=0.0, tolerance=0.0)
+
+
+def _with_nan(shape, fraction, seed):
+    rng = np.random.default_rng(seed)
+    v = rng.normal(100.0, 20.0, shape)
+    v[rng.random(shape) < fraction] = np.nan
+    return v
+
+
+ASSIGNMENT = Assignment(
+    "volume-data",
+    title="Volume data: indices, physical space and cleaning",
+    lesson="00",
+    blocked=("volvis_ref.interpolate", "volvis_ref.grids"),
+    tasks=[
+        Task(
+            "index_to_physical(index, spacing, origin)",
+            reference=_index_to_physical,
+            cases=[
+                case("unit spacing, origin 0", index=np.array([[0, 0, 0], [1, 2, 3], [4, 0, 2]]),
+                     spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 0.0)),
+                case("anisotropic spacing and shifted origin",
+                     index=np.array([[0, 0, 0], [1, 1, 1], [10, 20, 30]]),
+                     spacing=(0.5, 2.0, 1.25), origin=(-1.0, 0.0, 3.5)),
+                random_case("fractional indices", seed=1, make=lambda rng: dict(
+                    index=rng.uniform(0, 50, (30, 3)), spacing=(0.7, 0.7, 2.5),
+                    origin=(10.0, -5.0, 0.25))),
+                case("no points", hidden=True, index=np.zeros((0, 3), dtype=np.int64),
+                     spacing=(1.0, 2.0, 3.0), origin=(0.0, 0.0, 0.0)),
+                random_case("int32 indices, negative origin", hidden=True, seed=2,
+                            make=lambda rng: dict(
+                                index=rng.integers(0, 512, (100, 3)).astype(np.int32),
+                                spacing=(0.3, 0.3, 1.1), origin=(-76.8, -76.8, -20.0))),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="physical = origin + index * spacing, per axis, as float64 (n, 3)",
+        ),
+        Task(
+            "downsample_mean(volume, factor)",
+            reference=_downsample_mean,
+            cases=[
+                case("4x4x4 by 2", volume=np.arange(64.0).reshape(4, 4, 4), factor=2),
+                case("factor 1 keeps the volume", volume=np.arange(24.0).reshape(2, 3, 4),
+                     factor=1),
+                random_case("remainder dropped (7, 9, 5) by 2", seed=3, make=lambda rng: dict(
+                    volume=rng.random((7, 9, 5)), factor=2)),
+                random_case("factor 3 on (10, 6, 7)", hidden=True, seed=4,
+                            make=lambda rng: dict(volume=rng.random((10, 6, 7)), factor=3)),
+                random_case("uint8 volume (no overflow)", hidden=True, seed=5,
+                            make=lambda rng: dict(
+                                volume=rng.integers(200, 256, (8, 8, 8)).astype(np.uint8),
+                                factor=4)),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="crop to a multiple of factor, reshape to (n0, f, n1, f, n2, f), "
+                 "mean over axes 1, 3, 5",
+        ),
+        Task(
+            "clean_volume(volume, low_pct, high_pct)",
+            reference=_clean_volume,
+            cases=[
+                random_case("no NaN, clip to 5..95", seed=6, make=lambda rng: dict(
+                    volume=rng.normal(0.0, 1.0, (6, 7, 8)), low_pct=5.0, high_pct=95.0)),
+                case("NaN replaced by the median", volume=_with_nan((5, 5, 5), 0.1, 7),
+                     low_pct=0.0, high_pct=100.0),
+                case("NaN and clipping", volume=_with_nan((6, 6, 6), 0.05, 8),
+                     low_pct=2.0, high_pct=98.0),
+                case("infinities are clipped, not used", hidden=True,
+                     volume=np.array([[[1.0, 2.0, np.inf], [np.nan, -np.inf, 3.0]],
+                                      [[4.0, 5.0, 6.0], [7.0, 8.0, np.nan]]]),
+                     low_pct=10.0, high_pct=90.0),
+                random_case("int16 volume", hidden=True, seed=9, make=lambda rng: dict(
+                    volume=rng.integers(-1000, 3000, (8, 8, 8)).astype(np.int16),
+                    low_pct=1.0, high_pct=99.0)),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="percentiles and the median of the finite values only "
+                 "(np.isfinite); replace NaN first, then np.clip",
+        ),
+        Task(
+            "swap_byte_order(volume)",
+            reference=lambda volume: volume.byteswap(),
+            cases=[
+                case("int16", volume=np.array([[[1, 256, -2]], [[1000, 0, 32767]]],
+                                              dtype=np.int16)),
+                random_case("float32", seed=10, make=lambda rng: dict(
+                    volume=rng.normal(0, 100, (3, 4, 5)).astype(np.float32))),
+                random_case("uint16 CT-like", seed=11, make=lambda rng: dict(
+                    volume=rng.integers(0, 4096, (4, 4, 4)).astype(np.uint16))),
+                case("uint8 is unchanged", hidden=True,
+                     volume=np.arange(27, dtype=np.uint8).reshape(3, 3, 3)),
+                random_case("big-endian float64", hidden=True, seed=12, make=lambda rng: dict(
+                    volume=rng.random((2, 3, 4)).astype(">f8"))),
+                random_case("int32", hidden=True, seed=13, make=lambda rng: dict(
+                    volume=rng.integers(-2**31, 2**31 - 1, (3, 3, 3)).astype(np.int32))),
+            ],
+            compare=_same_bytes,
+            hint="reverse the bytes of every element and keep the dtype: volume.byteswap()",
+        ),
+        Task(
+            "resample(volume, spacing, new_shape, new_spacing)",
+            reference=_resample,
+            points=2.0,
+            cases=[
+                case("twice as fine", volume=np.arange(27.0).reshape(3, 3, 3) ** 1.5,
+                     spacing=(1.0, 1.0, 1.0), new_shape=(5, 5, 5),
+                     new_spacing=(0.5, 0.5, 0.5)),
+                random_case("anisotropic to isotropic", seed=14, make=lambda rng: dict(
+                    volume=rng.random((4, 5, 3)), spacing=(1.0, 1.0, 2.0), new_shape=(4, 5, 5),
+                    new_spacing=(1.0, 1.0, 1.0))),
+                random_case("beyond the volume -> NaN", seed=15, make=lambda rng: dict(
+                    volume=rng.random((5, 5, 5)), spacing=(1.0, 1.0, 1.0), new_shape=(7, 6, 3),
+                    new_spacing=(0.75, 1.0, 2.0))),
+                random_case("coarser, non-integer ratios", hidden=True, seed=16,
+                            make=lambda rng: dict(
+                                volume=rng.random((9, 8, 7)), spacing=(0.5, 0.5, 1.0),
+                                new_shape=(3, 3, 4), new_spacing=(1.5, 1.25, 2.0))),
+                random_case("all outside but the origin", hidden=True, seed=17,
+                            make=lambda rng: dict(
+                                volume=rng.random((2, 2, 2)), spacing=(1.0, 1.0, 1.0),
+                                new_shape=(2, 2, 2), new_spacing=(4.0, 4.0, 4.0))),
+            ],
+            compare=compare.arrays(rtol=1e-10, atol=1e-12),
+            hint="new grid point (i, j, k) is at (i, j, k) * new_spacing; divide by spacing "
+                 "to get old index coordinates, interpolate trilinearly, NaN outside",
+        ),
+    ],
+)

@@ -1,0 +1,544 @@
+"""The Gradescope autograder bundle (``volvis-grade bundle``).
+
+:func:`build` writes a zip to upload as a Gradescope "autograder": Gradescope
+unpacks it into ``/autograder/source``, runs ``setup.sh`` there once (as root, on
+Ubuntu, with network) to build its image, then runs ``run_autograder`` for every
+submission (as root, without network). The zip holds:
+
+``setup.sh``
+    makes a virtual environment (``/autograder/venv``), installs the Python
+    dependencies from PyPI (``requirements.txt``) and then the volvis wheel that
+    is inside the zip, so the graded code is exactly the instructor's.
+``run_autograder``
+    runs :func:`run`: it finds the submission (the first ``.ipynb``, else the
+    first ``.py``, in ``/autograder/submission/``), grades it with
+    ``volvis-grade`` (the same code path and therefore the same score as on the
+    instructor's machine) and writes ``/autograder/results/results.json``, in
+    every case.
+``volvis-<version>-py3-none-any.whl``, ``requirements.txt``
+    the package and its declared dependencies.
+``config.json``, ``README.md``
+    what was bundled and how, for the instructor.
+
+Environment variables (both scripts read them, so the bundle can be tried in
+an empty folder):
+
+``VOLVIS_AUTOGRADER_ROOT``
+    replaces ``/autograder`` (``submission/``, ``results/``, ``venv/`` live there).
+``VOLVIS_AUTOGRADER_VENV``
+    the virtual environment to install into and to grade with. When it is set,
+    ``setup.sh`` does not touch the system (no ``apt-get``): it uses that
+    environment (creating it with ``python3 -m venv`` if it does not exist)
+    and installs only what is missing there. Unset, it behaves as on Gradescope.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import platform
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+__all__ = ["BundleError", "build", "build_wheel", "check", "find_submission", "run"]
+
+ROOT_VARIABLE = "VOLVIS_AUTOGRADER_ROOT"
+VENV_VARIABLE = "VOLVIS_AUTOGRADER_VENV"
+DEFAULT_ROOT = "/autograder"
+DISTRIBUTION = "volvis"
+_ZIP_TIME = (1980, 1, 1, 0, 0, 0)
+_SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", ".hypothesis", ".pytest_cache"}
+
+
+class BundleError(RuntimeError):
+    """The bundle cannot be built (unknown assignment, no source checkout, wheel build failed)."""
+
+
+# --- the assignment ----------------------------------------------------------
+
+
+def _assignment_summary(assignment: str) -> dict:
+    """Check that ``assignment`` is known to the registry; its tasks and points for config.json."""
+    from autograder.assignments import assignment_names, get_assignment
+
+    if not isinstance(assignment, str) or not assignment.strip():
+        raise ValueError(f"assignment: expected a non-empty assignment name, got {assignment!r}")
+    known = assignment_names()
+    if assignment not in known:
+        raise ValueError(f"assignment: unknown assignment {assignment!r}; known: {', '.join(known)}")
+    spec = get_assignment(assignment)
+    return {
+        "name": spec.name,
+        "title": spec.title,
+        "max_score": spec.max_score,
+        "tasks": [{"name": task.name, "signature": task.signature, "points": task.points} for task in spec.tasks],
+    }
+
+
+# --- the wheel ---------------------------------------------------------------
+
+
+def source_root() -> Path:
+    """The repository root that holds the imported ``autograder`` package.
+
+    Raises
+    ------
+    BundleError
+        If ``autograder`` is not imported from a source checkout (a folder
+        whose ``pyproject.toml`` names the ``volvis`` distribution).
+    """
+    package = Path(__file__).resolve().parent
+    root = package.parent
+    pyproject = root / "pyproject.toml"
+    try:
+        text = pyproject.read_text(encoding="utf-8")
+    except OSError:
+        text = ""
+    if f'name = "{DISTRIBUTION}"' not in text or not (root / "volvis_ref").is_dir():
+        raise BundleError(
+            f"cannot build the volvis wheel: the autograder package is imported from {package}, which is not "
+            f"inside a volvis source checkout (no pyproject.toml naming {DISTRIBUTION!r} in {root}). "
+            "Run from a clone of the repository (pip install -e .), or pass a wheel you built "
+            "(build(..., wheel=PATH))."
+        )
+    return root
+
+
+def _build_requirements_met(root: Path) -> bool:
+    """Whether the current environment satisfies ``[build-system] requires`` (then no isolation is needed)."""
+    try:
+        import tomllib
+        from importlib.metadata import PackageNotFoundError, version
+
+        from packaging.requirements import Requirement
+    except ImportError:
+        return False
+    try:
+        requires = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))["build-system"]["requires"]
+        for text in requires:
+            requirement = Requirement(text)
+            if requirement.marker is not None and not requirement.marker.evaluate():
+                continue
+            if not requirement.specifier.contains(version(requirement.name), prereleases=True):
+                return False
+    except (KeyError, ValueError, PackageNotFoundError):
+        return False
+    return True
+
+
+def _copy_sources(root: Path, dest: Path) -> None:
+    """The files a wheel is built from: top-level files and top-level packages (no build debris)."""
+    dest.mkdir(parents=True)
+    ignore = shutil.ignore_patterns(*_SKIP_DIRS, "*.pyc", "*.nbi", "*.nbc", "*.egg-info")
+    for entry in sorted(root.iterdir()):
+        if entry.name.startswith(".") or entry.name.endswith(".egg-info"):
+            continue
+        if entry.is_file():
+            shutil.copy2(entry, dest / entry.name)
+        elif entry.is_dir() and (entry / "__init__.py").is_file():
+            shutil.copytree(entry, dest / entry.name, ignore=ignore)
+
+
+def build_wheel(dest: Path) -> Path:
+    """Build the volvis wheel from the source checkout into the folder ``dest``.
+
+    The sources are copied to a temporary folder first, so the checkout gets no
+    ``build/`` or ``*.egg-info`` and parallel builds do not collide. The build
+    runs ``pip wheel --no-deps --no-build-isolation`` when this environment
+    has the build requirements of ``pyproject.toml``; otherwise pip builds in
+    an isolated environment (which needs the package index for setuptools).
+
+    Returns
+    -------
+    pathlib.Path
+        The wheel in ``dest``.
+    """
+    root = source_root()
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="volvis-wheel-") as tmp:
+        src = Path(tmp) / "src"
+        out = Path(tmp) / "dist"
+        _copy_sources(root, src)
+        command = [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-input", "--disable-pip-version-check",
+                   "--wheel-dir", str(out), str(src)]
+        if _build_requirements_met(root):
+            command.insert(5, "--no-build-isolation")
+        done = subprocess.run(command, capture_output=True, text=True, env={**os.environ, "PIP_NO_INPUT": "1"})
+        wheels = sorted(out.glob(f"{DISTRIBUTION}-*.whl"))
+        if done.returncode != 0 or len(wheels) != 1:
+            tail = "\n".join((done.stdout + done.stderr).strip().splitlines()[-25:])
+            raise BundleError(f"building the volvis wheel failed ({shlex.join(command)}):\n{tail}")
+        target = dest / wheels[0].name
+        shutil.copyfile(wheels[0], target)
+    return target
+
+
+def _wheel_metadata(wheel: Path) -> tuple[str, str, list[str]]:
+    """(version, Requires-Python, runtime Requires-Dist) read from a wheel's METADATA."""
+    from email.parser import HeaderParser
+
+    try:
+        with zipfile.ZipFile(wheel) as archive:
+            names = [n for n in archive.namelist() if n.endswith(".dist-info/METADATA")]
+            if len(names) != 1:
+                raise BundleError(f"wheel: {wheel} has no single *.dist-info/METADATA")
+            metadata = HeaderParser().parsestr(archive.read(names[0]).decode("utf-8"))
+    except (OSError, zipfile.BadZipFile) as error:
+        raise BundleError(f"wheel: cannot read {wheel}: {error}") from None
+    if metadata.get("Name", "").lower() != DISTRIBUTION:
+        raise BundleError(f"wheel: {wheel} is not a {DISTRIBUTION} wheel (Name: {metadata.get('Name')!r})")
+    requires = [r for r in metadata.get_all("Requires-Dist") or [] if "extra ==" not in r.replace("extra==", "extra ==")]
+    return metadata["Version"], metadata.get("Requires-Python", ""), requires
+
+
+# --- the scripts -------------------------------------------------------------
+
+
+_SETUP_SH = """\
+#!/usr/bin/env bash
+# Gradescope runs this once, as root, while it builds the autograder image
+# (Ubuntu, network available), from the folder the zip was unpacked into.
+#
+# VOLVIS_AUTOGRADER_VENV=/path/venv  install into that environment instead (it is
+#                                    created with python3 -m venv if missing); the
+#                                    system is left alone (no apt-get).
+# VOLVIS_AUTOGRADER_ROOT=/path       replaces /autograder.
+set -euo pipefail
+HERE="$(cd "$(dirname "${{BASH_SOURCE[0]}}")" && pwd)"
+ROOT="${{VOLVIS_AUTOGRADER_ROOT:-/autograder}}"
+WHEEL="$HERE/{wheel}"
+
+if [ -n "${{VOLVIS_AUTOGRADER_VENV:-}}" ]; then
+    VENV="$VOLVIS_AUTOGRADER_VENV"
+    if [ ! -x "$VENV/bin/python" ]; then
+        python3 -m venv "$VENV"
+    fi
+else
+    VENV="$ROOT/venv"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update
+    apt-get install -y --no-install-recommends python3 python3-venv python3-pip
+    python3 -m venv "$VENV"
+    "$VENV/bin/python" -m pip install --no-input --disable-pip-version-check --upgrade pip
+fi
+PY="$VENV/bin/python"
+
+"$PY" -c 'import sys; sys.exit(0 if sys.version_info >= {python_min} else "volvis needs Python >= {python_min_text}, found " + sys.version.split()[0])'
+"$PY" -m pip install --no-input --disable-pip-version-check -r "$HERE/requirements.txt"
+"$PY" -m pip install --no-input --disable-pip-version-check --no-deps --force-reinstall "$WHEEL"
+export MPLBACKEND=Agg PYVISTA_OFF_SCREEN=true
+"$PY" -m autograder.bundle check --assignment {assignment}
+"""
+
+_RUN_AUTOGRADER = """\
+#!/usr/bin/env bash
+# Gradescope runs this for every submission, as root, without network. It grades
+# the first .ipynb (else .py) in $ROOT/submission/ with volvis-grade and writes
+# $ROOT/results/results.json (ROOT: $VOLVIS_AUTOGRADER_ROOT or /autograder).
+set -uo pipefail
+ROOT="${{VOLVIS_AUTOGRADER_ROOT:-/autograder}}"
+VENV="${{VOLVIS_AUTOGRADER_VENV:-$ROOT/venv}}"
+export MPLBACKEND=Agg PYVISTA_OFF_SCREEN=true
+exec "$VENV/bin/python" -m autograder.bundle run --assignment {assignment} --root "$ROOT"
+"""
+
+_README = """\
+# Gradescope autograder for `{assignment}`
+
+Built by `volvis-grade bundle --assignment {assignment}` from volvis {version}.
+
+## Upload
+
+1. Gradescope: create a "Programming Assignment", then *Configure Autograder*.
+2. Base image: Ubuntu 22.04 or newer (volvis needs Python >= {python_min_text}; `setup.sh`
+   installs `python3`, `python3-venv` and `python3-pip` with apt).
+3. Upload this zip and press *Update Autograder*. `setup.sh` installs the dependencies
+   from PyPI into `/autograder/venv` and then the volvis wheel from the zip.
+4. Students submit their notebook (`.ipynb`) or script (`.py`). The first `.ipynb`
+   (else the first `.py`) is graded, exactly as `volvis-grade FILE --assignment {assignment}`
+   grades it on your machine.
+
+## Try it locally
+
+```bash
+mkdir -p /tmp/ag/source /tmp/ag/submission && unzip -d /tmp/ag/source autograder.zip
+python3 -m venv --system-site-packages /tmp/ag/venv   # or any venv with the dependencies
+VOLVIS_AUTOGRADER_ROOT=/tmp/ag VOLVIS_AUTOGRADER_VENV=/tmp/ag/venv bash /tmp/ag/source/setup.sh
+cp my_submission.ipynb /tmp/ag/submission/
+VOLVIS_AUTOGRADER_ROOT=/tmp/ag VOLVIS_AUTOGRADER_VENV=/tmp/ag/venv /tmp/ag/source/run_autograder
+cat /tmp/ag/results/results.json
+```
+
+`config.json` records the assignment, its tasks and the package versions this bundle
+was built with.
+"""
+
+
+def _python_min(requires_python: str) -> tuple[int, int]:
+    for part in requires_python.split(","):
+        part = part.strip()
+        if part.startswith(">="):
+            numbers = part[2:].strip().split(".")
+            try:
+                return int(numbers[0]), int(numbers[1]) if len(numbers) > 1 else 0
+            except ValueError:
+                break
+    return (3, 10)
+
+
+def _built_with(requires: list[str]) -> dict:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        from packaging.requirements import Requirement
+
+        names = [Requirement(r).name for r in requires]
+    except ImportError:
+        names = [r.split(";")[0].split(">")[0].split("=")[0].split("<")[0].strip() for r in requires]
+    packages = {}
+    for name in names:
+        try:
+            packages[name] = version(name)
+        except PackageNotFoundError:
+            packages[name] = None
+    return {"python": platform.python_version(), "platform": platform.platform(), "packages": packages}
+
+
+def _new_file_mode(path: Path) -> int:
+    """The mode a replaced file keeps, or a new file gets under the umask (mkstemp's is 0600)."""
+    try:
+        return path.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0o022)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def _add(archive: zipfile.ZipFile, name: str, data: bytes, *, executable: bool = False) -> None:
+    info = zipfile.ZipInfo(name, date_time=_ZIP_TIME)
+    info.compress_type = zipfile.ZIP_DEFLATED
+    info.create_system = 3  # unix, so the permission bits below are honoured by unzip
+    info.external_attr = ((0o100755 if executable else 0o100644) & 0xFFFF) << 16
+    archive.writestr(info, data)
+
+
+def build(assignment: str, output: Path, *, wheel: Path | None = None) -> Path:
+    """Write the Gradescope autograder zip for one assignment.
+
+    Parameters
+    ----------
+    assignment : str
+        An assignment name known to ``autograder.assignments``.
+    output : pathlib.Path
+        The zip to write (its folder is created), or an existing folder to
+        write ``<assignment>-autograder.zip`` into. An existing file is replaced
+        only when the new zip is complete.
+    wheel : pathlib.Path, optional
+        A volvis wheel to ship. By default one is built from the source
+        checkout the ``autograder`` package is imported from
+        (:func:`build_wheel`).
+
+    Returns
+    -------
+    pathlib.Path
+        The zip written.
+
+    Raises
+    ------
+    ValueError
+        If ``assignment`` is unknown.
+    BundleError
+        If there is no source checkout to build the wheel from, the build
+        fails, or ``wheel`` is not a volvis wheel.
+    """
+    summary = _assignment_summary(assignment)
+    output = Path(output)
+    if output.is_dir():
+        output = output / f"{assignment}-autograder.zip"
+    output.parent.mkdir(parents=True, exist_ok=True)
+
+    with tempfile.TemporaryDirectory(prefix="volvis-bundle-") as tmp:
+        if wheel is None:
+            wheel = build_wheel(Path(tmp))
+        wheel = Path(wheel)
+        if not wheel.is_file():
+            raise BundleError(f"wheel: {wheel} does not exist")
+        version, requires_python, requires = _wheel_metadata(wheel)
+        python_min = _python_min(requires_python)
+        python_min_text = ".".join(map(str, python_min))
+        wheel_bytes = wheel.read_bytes()
+        name = shlex.quote(assignment)
+
+        config = {
+            "assignment": summary,
+            "volvis_version": version,
+            "wheel": {"file": wheel.name, "sha256": hashlib.sha256(wheel_bytes).hexdigest()},
+            "requires_python": requires_python,
+            "requirements": requires,
+            "built_with": _built_with(requires),
+            "environment": {
+                ROOT_VARIABLE: f"replaces {DEFAULT_ROOT} (default {DEFAULT_ROOT})",
+                VENV_VARIABLE: f"virtual environment to install into and grade with (default {DEFAULT_ROOT}/venv)",
+            },
+            "entry_points": {"setup": "setup.sh", "run": "run_autograder"},
+        }
+        files = {
+            "README.md": _README.format(assignment=assignment, version=version, python_min_text=python_min_text),
+            "config.json": json.dumps(config, indent=2, sort_keys=True) + "\n",
+            "requirements.txt": "".join(f"{r}\n" for r in requires),
+        }
+        scripts = {
+            "setup.sh": _SETUP_SH.format(wheel=wheel.name, assignment=name, python_min=python_min,
+                                         python_min_text=python_min_text),
+            "run_autograder": _RUN_AUTOGRADER.format(assignment=name),
+        }
+
+        fd, partial = tempfile.mkstemp(dir=output.parent, prefix=f".{output.name}.", suffix=".part")
+        os.close(fd)
+        try:
+            with zipfile.ZipFile(partial, "w") as archive:
+                for script, text in scripts.items():
+                    _add(archive, script, text.encode("utf-8"), executable=True)
+                for member, text in files.items():
+                    _add(archive, member, text.encode("utf-8"))
+                _add(archive, wheel.name, wheel_bytes)
+            os.chmod(partial, _new_file_mode(output))
+            os.replace(partial, output)
+        except BaseException:
+            Path(partial).unlink(missing_ok=True)
+            raise
+    return output
+
+
+# --- inside Gradescope -------------------------------------------------------
+
+
+def find_submission(folder: Path) -> Path | None:
+    """The file to grade in ``folder``: the first ``.ipynb``, else the first ``.py``.
+
+    "First" is the shallowest, then alphabetical; hidden files and folders,
+    ``__pycache__`` and ``.ipynb_checkpoints`` are skipped.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return None
+    candidates = []
+    for dirpath, dirnames, filenames in os.walk(folder):
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith(".") and d not in _SKIP_DIRS)
+        for filename in filenames:
+            path = Path(dirpath) / filename
+            if filename.startswith(".") or path.suffix not in (".ipynb", ".py") or not path.is_file():
+                continue
+            relative = path.relative_to(folder)
+            candidates.append((path.suffix != ".ipynb", len(relative.parts), str(relative), path))
+    return min(candidates)[3] if candidates else None
+
+
+def _failure(message: str) -> dict:
+    return {"score": 0.0, "output": message, "tests": [], "stdout_visibility": "visible"}
+
+
+def _grade(submission: Path, assignment: str, out_dir: Path) -> None:
+    """Grade with the ``volvis-grade`` command-line code path."""
+    from autograder.cli import grade_main
+
+    grade_main([str(submission), "--assignment", assignment, "--out", str(out_dir), "--quiet"])
+
+
+def _find_results(out_dir: Path, submission: Path) -> Path | None:
+    for candidate in (out_dir / submission.stem / "results.json", out_dir / "results.json"):
+        if candidate.is_file():
+            return candidate
+    found = sorted(out_dir.rglob("results.json"))
+    return found[0] if len(found) == 1 else None
+
+
+def run(assignment: str, *, root: Path | None = None) -> int:
+    """Grade the submission in ``ROOT/submission`` into ``ROOT/results/results.json``.
+
+    ``ROOT`` is ``root``, else ``$VOLVIS_AUTOGRADER_ROOT``, else ``/autograder``.
+    A ``results.json`` is written in every case (a missing submission or a
+    grader failure gives score 0 and a message), and the exit code is 0 so that
+    Gradescope shows it.
+    """
+    root = Path(root if root is not None else os.environ.get(ROOT_VARIABLE, DEFAULT_ROOT))
+    results_dir = root / "results"
+    results_dir.mkdir(parents=True, exist_ok=True)
+    target = results_dir / "results.json"
+    submission = find_submission(root / "submission")
+    if submission is None:
+        results = _failure("No .ipynb or .py file was found in your submission. Upload your notebook "
+                           "(.ipynb) or your script (.py).")
+    else:
+        out_dir = results_dir / "volvis"
+        shutil.rmtree(out_dir, ignore_errors=True)
+        try:
+            _grade(submission, assignment, out_dir)
+            found = _find_results(out_dir, submission)
+            if found is None:
+                raise BundleError(f"volvis-grade wrote no results.json under {out_dir}")
+            results = json.loads(found.read_text(encoding="utf-8"))
+        except BaseException as error:  # noqa: BLE001 - the student must get a results.json whatever happened
+            if isinstance(error, KeyboardInterrupt):
+                raise
+            results = _failure(
+                f"The autograder failed while grading {submission.name} ({type(error).__name__}: {error}). "
+                "This is not your fault: please tell your instructor."
+            )
+    text = json.dumps(results, indent=2, sort_keys=True) + "\n"
+    partial = target.with_name(".results.json.part")
+    partial.write_text(text, encoding="utf-8")
+    os.replace(partial, target)
+    return 0
+
+
+def check(assignment: str) -> int:
+    """Check an installed bundle (``setup.sh`` runs it): grade an empty submission once.
+
+    This proves that the installed package knows ``assignment`` and can grade,
+    and it compiles the reference kernels, so their numba caches are part of the
+    Gradescope image instead of being rebuilt for every submission.
+    """
+    try:
+        _assignment_summary(assignment)
+    except ValueError as error:
+        print(f"volvis bundle check: {error}", file=sys.stderr)
+        return 1
+    with tempfile.TemporaryDirectory(prefix="volvis-check-") as tmp:
+        empty = Path(tmp) / "empty_submission.py"
+        empty.write_text("# an empty submission: every task fails, the reference kernels get compiled\n")
+        _grade(empty, assignment, Path(tmp) / "out")
+        found = _find_results(Path(tmp) / "out", empty)
+        if found is None:
+            print("volvis bundle check: grading an empty submission wrote no results.json", file=sys.stderr)
+            return 1
+        score = json.loads(found.read_text(encoding="utf-8")).get("score")
+    print(f"volvis bundle check: {assignment} grades (an empty submission scores {score})")
+    return 0
+
+
+def _main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m autograder.bundle",
+                                     description="Entry points used by the Gradescope scripts of the bundle.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    run_parser = commands.add_parser("run", help="grade the submission (run_autograder)")
+    run_parser.add_argument("--assignment", required=True)
+    run_parser.add_argument("--root", type=Path, default=None)
+    check_parser = commands.add_parser("check", help="check the installed bundle and warm its caches (setup.sh)")
+    check_parser.add_argument("--assignment", required=True)
+    args = parser.parse_args(argv)
+    if args.command == "run":
+        return run(args.assignment, root=args.root)
+    return check(args.assignment)
+
+
+if __name__ == "__main__":
+    sys.exit(_main())

@@ -1,0 +1,104 @@
+"""The assignment registry and the declarative task format."""
+
+import numpy as np
+import pytest
+
+from autograder.assignments import (Assignment, Case, Task, assignment_names, case,
+                                    get_assignment, get_task, random_case, task_names)
+from autograder.grade import expected_values
+
+EXPECTED_TASKS = {
+    "volume-data": ["index_to_physical", "downsample_mean", "clean_volume", "swap_byte_order",
+                    "resample"],
+    "grids": ["uniform_points", "quad_cells", "locate_rectilinear", "barycentric"],
+    "interpolation": ["lerp", "nearest_1d", "linear_1d", "bilinear", "trilinear",
+                      "trilinear_physical", "catmull_rom_weights", "cubic_1d", "idw", "gradient"],
+    "marching-squares": ["ms_case_index", "ms_edge_vertex", "asymptotic_decider",
+                         "marching_squares"],
+}
+ALL_TASKS = [(a, t) for a, ts in EXPECTED_TASKS.items() for t in ts]
+
+
+def test_registry_has_every_task_once():
+    assert assignment_names() == list(EXPECTED_TASKS)
+    for name, tasks in EXPECTED_TASKS.items():
+        assert get_assignment(name).task_names() == tasks
+    assert len(task_names()) == sum(map(len, EXPECTED_TASKS.values())) == 23
+
+
+@pytest.mark.parametrize("assignment, task", ALL_TASKS)
+def test_lookup_by_task_name(assignment, task):
+    a, t = get_task(task)
+    assert a.name == assignment and t.name == task
+    assert t.signature.startswith(task + "(")
+
+
+@pytest.mark.parametrize("assignment, task", ALL_TASKS)
+def test_every_task_has_visible_and_hidden_cases_with_working_references(assignment, task):
+    a, t = get_task(task)
+    visible = [c for c in t.cases if not c.hidden]
+    hidden = [c for c in t.cases if c.hidden]
+    assert len(visible) >= 2 and len(hidden) >= 1
+    assert t.time_limit > 0 and t.points > 0
+    for c in t.cases:
+        args, expected = expected_values(t, c)
+        assert not isinstance(expected, Exception), (c.name, expected)
+        assert len(args) == len(t.args)
+        # building twice gives the same inputs (seeded), as fresh objects
+        again = t.arguments(c.build())
+        for x, y in zip(args, again):
+            if isinstance(x, np.ndarray):
+                assert x is not y
+                np.testing.assert_array_equal(x, y)
+
+
+def test_references_never_see_the_arrays_sent_to_students():
+    _, t = get_task("trilinear")
+    c = t.cases[0]
+    args, expected = expected_values(t, c)
+    with pytest.raises(ValueError, match="read-only"):
+        args[0][...] = -1.0
+    assert not np.shares_memory(args[0], expected)
+
+
+def test_unknown_names_are_clear():
+    with pytest.raises(ValueError, match="did you mean 'trilinear'"):
+        get_task("trilinaer")
+    with pytest.raises(ValueError, match="assignment must be one of"):
+        get_assignment("nope")
+    with pytest.raises(KeyError, match="has no task"):
+        get_assignment("grids").task("lerp")
+
+
+def test_task_format_is_validated():
+    ref = lambda x: x  # noqa: E731
+    cmp = lambda s, e, *, hidden: None  # noqa: E731
+    with pytest.raises(ValueError, match="signature"):
+        Task("not a signature", reference=ref, cases=[case("a", x=1.0)], compare=cmp)
+    with pytest.raises(ValueError, match="visible case"):
+        Task("f(x)", reference=ref, cases=[case("a", hidden=True, x=1.0)], compare=cmp)
+    with pytest.raises(ValueError, match="unique"):
+        Task("f(x)", reference=ref, cases=[case("a", x=1.0), case("a", x=2.0)], compare=cmp)
+    with pytest.raises(ValueError, match="exactly one"):
+        Case("a")
+    with pytest.raises(ValueError, match="seed"):
+        Case("a", make=lambda rng: {})
+    t = Task("f(x, y)", reference=ref, cases=[case("a", x=1.0, y=2.0)], compare=cmp)
+    assert t.name == "f" and t.args == ("x", "y")
+    with pytest.raises(ValueError, match="do not match"):
+        t.arguments({"x": 1.0})
+    with pytest.raises(ValueError, match="unique"):
+        Assignment("x", tasks=[t, t])
+
+
+def test_random_cases_are_seeded():
+    c = random_case("r", seed=5, make=lambda rng: dict(x=rng.random(3)))
+    np.testing.assert_array_equal(c.build()["x"], c.build()["x"])
+
+
+def test_lists_of_numbers_become_float_arrays():
+    c = case("a", x=[1, 2, 3], axes=[np.zeros(2), np.ones(3)], shape=(2, 3))
+    built = c.build()
+    assert built["x"].dtype == np.float64
+    assert isinstance(built["axes"], list) and len(built["axes"]) == 2
+    assert built["shape"] == (2, 3)

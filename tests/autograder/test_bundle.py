@@ -1,0 +1,327 @@
+"""The Gradescope autograder bundle: contents, scripts, and an end-to-end run."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import stat
+import subprocess
+import sys
+import zipfile
+from importlib.metadata import requires
+from pathlib import Path
+
+import pytest
+
+from autograder import bundle
+from autograder.bundle import BundleError, build, build_wheel, find_submission, run
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLES = REPO / "examples"
+
+
+def example_assignments() -> list[str]:
+    if not EXAMPLES.is_dir():
+        return []
+    return sorted(p.name for p in EXAMPLES.iterdir()
+                  if p.is_dir() and (any(p.glob("*.py")) or any(p.glob("*.ipynb"))))
+
+
+def known_assignment() -> str:
+    from autograder.assignments import assignment_names
+
+    names = assignment_names()
+    with_examples = [name for name in example_assignments() if name in names]
+    return (with_examples or names)[0]
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    """The volvis wheel built from this checkout (the default path of build())."""
+    return build_wheel(tmp_path_factory.mktemp("wheel"))
+
+
+@pytest.fixture(scope="module")
+def assignment() -> str:
+    return known_assignment()
+
+
+@pytest.fixture(scope="module")
+def zip_path(tmp_path_factory, wheel, assignment) -> Path:
+    return build(assignment, tmp_path_factory.mktemp("bundle") / "sub" / "autograder.zip", wheel=wheel)
+
+
+def runtime_requirements() -> list[str]:
+    return [r for r in requires("volvis") or [] if "extra ==" not in r]
+
+
+# --- the wheel ---------------------------------------------------------------
+
+
+def test_wheel_built_from_checkout_holds_both_packages(wheel):
+    assert wheel.name.startswith("volvis-") and wheel.suffix == ".whl"
+    with zipfile.ZipFile(wheel) as archive:
+        names = archive.namelist()
+    assert "autograder/bundle.py" in names and "autograder/release.py" in names
+    assert "volvis_ref/__init__.py" in names
+    assert not any("__pycache__" in n or n.startswith(("tests/", "lessons/")) for n in names)
+
+    with zipfile.ZipFile(wheel) as archive:
+        entry_points = next(n for n in names if n.endswith(".dist-info/entry_points.txt"))
+        assert "volvis-release" in archive.read(entry_points).decode()
+
+
+def test_not_a_source_checkout_is_a_clear_error(tmp_path, monkeypatch):
+    fake = tmp_path / "site-packages" / "autograder" / "bundle.py"
+    fake.parent.mkdir(parents=True)
+    monkeypatch.setattr(bundle, "__file__", str(fake))
+    with pytest.raises(BundleError, match=r"not inside a volvis source checkout.*pass a wheel"):
+        build_wheel(tmp_path / "out")
+
+
+# --- the zip -----------------------------------------------------------------
+
+
+def test_zip_contents(zip_path, wheel, assignment):
+    with zipfile.ZipFile(zip_path) as archive:
+        names = sorted(archive.namelist())
+        assert names == sorted(["setup.sh", "run_autograder", "requirements.txt", "config.json", "README.md",
+                                wheel.name])
+        assert archive.read(wheel.name) == wheel.read_bytes()
+        config = json.loads(archive.read("config.json"))
+        requirements = archive.read("requirements.txt").decode().splitlines()
+        setup = archive.read("setup.sh").decode()
+        runner = archive.read("run_autograder").decode()
+        readme = archive.read("README.md").decode()
+    assert requirements == runtime_requirements()
+    assert any(r.startswith("numpy") for r in requirements)
+    from autograder.assignments import get_assignment
+
+    spec = get_assignment(assignment)
+    assert config["assignment"]["name"] == assignment
+    assert config["assignment"]["max_score"] == spec.max_score
+    assert [t["name"] for t in config["assignment"]["tasks"]] == spec.task_names()
+    assert config["wheel"]["file"] == wheel.name
+    assert config["built_with"]["packages"]["numpy"]
+    assert config["entry_points"] == {"setup": "setup.sh", "run": "run_autograder"}
+    assert assignment in readme
+
+    assert setup.startswith("#!/usr/bin/env bash\n") and "set -euo pipefail" in setup
+    assert f'WHEEL="$HERE/{wheel.name}"' in setup
+    assert '-r "$HERE/requirements.txt"' in setup
+    assert '--no-deps --force-reinstall "$WHEEL"' in setup
+    assert "apt-get install" in setup and "VOLVIS_AUTOGRADER_VENV" in setup and "VOLVIS_AUTOGRADER_ROOT" in setup
+    assert f"autograder.bundle check --assignment {assignment}" in setup
+
+    assert runner.startswith("#!/usr/bin/env bash\n")
+    assert 'ROOT="${VOLVIS_AUTOGRADER_ROOT:-/autograder}"' in runner
+    assert 'VENV="${VOLVIS_AUTOGRADER_VENV:-$ROOT/venv}"' in runner
+    assert f'autograder.bundle run --assignment {assignment} --root "$ROOT"' in runner
+    assert "\r" not in setup + runner
+
+
+def test_scripts_are_executable_and_valid_bash(zip_path, tmp_path):
+    with zipfile.ZipFile(zip_path) as archive:
+        modes = {info.filename: info.external_attr >> 16 for info in archive.infolist()}
+        archive.extractall(tmp_path)
+    for script in ("setup.sh", "run_autograder"):
+        assert stat.S_ISREG(modes[script]) and modes[script] & 0o111 == 0o111, script
+        subprocess.run(["bash", "-n", str(tmp_path / script)], check=True)
+    assert modes["config.json"] & 0o111 == 0
+    if shutil.which("unzip"):
+        unpacked = tmp_path / "unzip"
+        subprocess.run(["unzip", "-q", str(zip_path), "-d", str(unpacked)], check=True)
+        assert os.access(unpacked / "setup.sh", os.X_OK) and os.access(unpacked / "run_autograder", os.X_OK)
+
+
+def test_build_into_folder_and_deterministic(tmp_path, wheel, assignment, zip_path):
+    out = build(assignment, tmp_path, wheel=wheel)
+    assert out == tmp_path / f"{assignment}-autograder.zip"
+    assert out.read_bytes() == zip_path.read_bytes()
+
+
+def test_unknown_assignment_writes_nothing(tmp_path, wheel):
+    with pytest.raises(ValueError, match=r"^assignment: unknown assignment 'no-such-thing'; known: "):
+        build("no-such-thing", tmp_path / "a.zip", wheel=wheel)
+    with pytest.raises(ValueError, match="assignment: expected a non-empty"):
+        build("", tmp_path / "a.zip", wheel=wheel)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_wheel(tmp_path, assignment):
+    with pytest.raises(BundleError, match="does not exist"):
+        build(assignment, tmp_path / "a.zip", wheel=tmp_path / "missing.whl")
+    other = tmp_path / "other-1.0-py3-none-any.whl"
+    with zipfile.ZipFile(other, "w") as archive:
+        archive.writestr("other-1.0.dist-info/METADATA", "Metadata-Version: 2.1\nName: other\nVersion: 1.0\n")
+    with pytest.raises(BundleError, match="is not a volvis wheel"):
+        build(assignment, tmp_path / "a.zip", wheel=other)
+    (tmp_path / "junk.whl").write_bytes(b"not a zip")
+    with pytest.raises(BundleError, match="cannot read"):
+        build(assignment, tmp_path / "a.zip", wheel=tmp_path / "junk.whl")
+    assert not (tmp_path / "a.zip").exists()
+    assert not list(tmp_path.glob(".a.zip*"))
+
+
+# --- inside Gradescope: finding the submission, results.json in every case -------------
+
+
+def test_find_submission(tmp_path):
+    assert find_submission(tmp_path / "missing") is None
+    assert find_submission(tmp_path) is None
+    (tmp_path / "notes.txt").write_text("x")
+    (tmp_path / ".hidden.ipynb").write_text("{}")
+    (tmp_path / ".ipynb_checkpoints").mkdir()
+    (tmp_path / ".ipynb_checkpoints" / "a-checkpoint.ipynb").write_text("{}")
+    assert find_submission(tmp_path) is None
+    (tmp_path / "b.py").write_text("")
+    assert find_submission(tmp_path) == tmp_path / "b.py"
+    (tmp_path / "a.py").write_text("")
+    assert find_submission(tmp_path) == tmp_path / "a.py"
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "lesson.ipynb").write_text("{}")
+    assert find_submission(tmp_path) == tmp_path / "sub" / "lesson.ipynb"  # a notebook wins
+    (tmp_path / "z.ipynb").write_text("{}")
+    assert find_submission(tmp_path) == tmp_path / "z.ipynb"  # shallowest first
+
+
+def test_run_without_submission_writes_zero_score(tmp_path, monkeypatch):
+    monkeypatch.setenv("VOLVIS_AUTOGRADER_ROOT", str(tmp_path))
+    assert run("anything") == 0
+    results = json.loads((tmp_path / "results" / "results.json").read_text())
+    assert results["score"] == 0 and "No .ipynb or .py file" in results["output"]
+
+
+def test_run_grader_failure_still_writes_results(tmp_path, monkeypatch):
+    (tmp_path / "submission").mkdir()
+    (tmp_path / "submission" / "hw.py").write_text("x = 1\n")
+
+    def broken(submission, assignment, out_dir):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(bundle, "_grade", broken)
+    assert run("anything", root=tmp_path) == 0
+    results = json.loads((tmp_path / "results" / "results.json").read_text())
+    assert results["score"] == 0 and "RuntimeError: boom" in results["output"] and "hw.py" in results["output"]
+
+
+def test_run_copies_the_graders_results(tmp_path, monkeypatch):
+    (tmp_path / "submission").mkdir()
+    (tmp_path / "submission" / "hw.ipynb").write_text("{}")
+    seen = {}
+
+    def fake(submission, assignment, out_dir):
+        seen.update(submission=submission, assignment=assignment)
+        (out_dir / submission.stem).mkdir(parents=True)
+        (out_dir / submission.stem / "results.json").write_text(json.dumps({"score": 7.5, "tests": []}))
+
+    monkeypatch.setattr(bundle, "_grade", fake)
+    assert run("grids", root=tmp_path) == 0
+    assert seen == {"submission": tmp_path / "submission" / "hw.ipynb", "assignment": "grids"}
+    assert json.loads((tmp_path / "results" / "results.json").read_text())["score"] == 7.5
+
+
+def test_check_grades_an_empty_submission(monkeypatch, capsys):
+    seen = []
+
+    def fake(submission, assignment, out_dir):
+        seen.append((submission.read_text().startswith("#"), assignment))
+        (out_dir / submission.stem).mkdir(parents=True)
+        (out_dir / submission.stem / "results.json").write_text(json.dumps({"score": 0.0, "tests": []}))
+
+    monkeypatch.setattr(bundle, "_grade", fake)
+    assert bundle.check("grids") == 0
+    assert seen == [(True, "grids")]
+    assert "grids grades" in capsys.readouterr().out
+    assert bundle.check("no-such") == 1
+    assert "unknown assignment 'no-such'" in capsys.readouterr().err
+    monkeypatch.setattr(bundle, "_grade", lambda submission, assignment, out_dir: None)
+    assert bundle.check("grids") == 1
+
+
+# --- end to end: unzip, setup.sh into a fresh venv, run_autograder per example ------------
+
+
+def _grade_directly(submission: Path, assignment: str, out: Path) -> dict:
+    grader = Path(sys.executable).with_name("volvis-grade")
+    command = [str(grader)] if grader.exists() else [sys.executable, "-m", "autograder.cli"]
+    subprocess.run([*command, str(submission), "--assignment", assignment, "--out", str(out), "--quiet"],
+                   check=False, capture_output=True, text=True, timeout=600)
+    found = bundle._find_results(out, submission)
+    assert found is not None, f"volvis-grade wrote no results.json for {submission}"
+    return json.loads(found.read_text())
+
+
+def fresh_venv_with_our_dependencies(venv: Path) -> str:
+    """A new venv holding this environment's installed packages, but not its volvis.
+
+    The packages are hard links into the venv's own site-packages (instant, no
+    network, no extra disk) rather than a ``--system-site-packages`` view or a
+    ``.pth`` to this environment: the bwrap sandbox mounts only the grading
+    interpreter's own prefixes, as on Gradescope where everything is installed
+    into ``/autograder/venv``, so the dependencies must live inside the venv.
+    The editable volvis install is left out, so ``setup.sh`` must install the
+    wheel from the zip.
+    """
+    import sysconfig
+
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    site = subprocess.run([str(venv / "bin" / "python"), "-c",
+                           "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          check=True, capture_output=True, text=True).stdout.strip()
+    ours = sysconfig.get_paths()["purelib"]
+    shutil.rmtree(site)
+    try:
+        shutil.copytree(ours, site, symlinks=True, copy_function=os.link,
+                        ignore=shutil.ignore_patterns("__editable__*", "volvis-*.dist-info", "volvis.egg-link",
+                                                      "_volvis*.pth"))
+    except (OSError, shutil.Error) as error:
+        pytest.skip(f"cannot hard-link {ours} into {site}: {error}")
+    return site
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", example_assignments() or ["(no examples yet)"])
+def test_bundle_end_to_end(name, tmp_path, wheel):
+    if name == "(no examples yet)":
+        pytest.skip("examples/ has no example submissions yet")
+    submissions = sorted(p for p in (EXAMPLES / name).iterdir() if p.suffix in (".py", ".ipynb"))
+    root = tmp_path / "autograder"
+    source = root / "source"
+    source.mkdir(parents=True)
+    zip_file = build(name, tmp_path / "autograder.zip", wheel=wheel)
+    subprocess.run(["unzip", "-q", str(zip_file), "-d", str(source)], check=True)
+
+    venv = tmp_path / "venv"
+    site = fresh_venv_with_our_dependencies(venv)
+    venv_python = venv / "bin" / "python"
+    env = {**os.environ, "VOLVIS_AUTOGRADER_ROOT": str(root), "VOLVIS_AUTOGRADER_VENV": str(venv),
+           "PIP_NO_INDEX": "1"}  # everything must already be there or in the zip
+    env.pop("PYTHONPATH", None)
+    setup = subprocess.run(["bash", str(source / "setup.sh")], cwd=source, env=env, capture_output=True, text=True,
+                           timeout=600)
+    assert setup.returncode == 0, setup.stdout[-3000:] + setup.stderr[-3000:]
+    assert f"volvis bundle check: {name} grades" in setup.stdout
+    where = subprocess.run([str(venv_python), "-c", "import autograder; print(autograder.__file__)"], cwd=tmp_path,
+                           env=env, check=True, capture_output=True, text=True).stdout.strip()
+    assert where.startswith(site), f"the venv imports autograder from {where}, not from the wheel"
+
+    scores = {}
+    for submission in submissions:
+        shutil.rmtree(root / "submission", ignore_errors=True)
+        shutil.rmtree(root / "results", ignore_errors=True)
+        (root / "submission").mkdir()
+        shutil.copy(submission, root / "submission" / submission.name)
+        done = subprocess.run([str(source / "run_autograder")], cwd=root, env=env, capture_output=True, text=True,
+                              timeout=600)
+        assert done.returncode == 0, done.stderr[-3000:]
+        results = json.loads((root / "results" / "results.json").read_text())
+        direct = _grade_directly(submission, name, tmp_path / "direct" / submission.stem)
+        assert results["score"] == direct["score"], (submission.name, results.get("output"), direct.get("output"))
+        per_test = [(t.get("name"), t.get("score")) for t in results.get("tests", [])]
+        assert per_test == [(t.get("name"), t.get("score")) for t in direct.get("tests", [])]
+        assert results.get("tests"), f"{submission.name}: no tests graded: {results.get('output')}"
+        scores[submission.stem] = results["score"]
+    if {"correct", "buggy"} <= set(scores):
+        assert scores["correct"] > scores["buggy"], scores

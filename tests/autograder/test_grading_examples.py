@@ -1,0 +1,54 @@
+"""Grading the example submissions: correct ones get full marks, buggy ones a known score."""
+
+import pytest
+
+from autograder.grade import grade_submissions
+
+from tests.autograder.support import EXAMPLES
+
+# The per-task scores each buggy example documents in its docstring.
+BUGGY = {
+    "volume-data": {"index_to_physical": 1.0, "downsample_mean": 1.0, "clean_volume": 0.8,
+                    "swap_byte_order": 1 / 6, "resample": 1.2},
+    "grids": {"uniform_points": 0.2, "quad_cells": 1.0, "locate_rectilinear": 4 / 3,
+              "barycentric": 1.0},
+    "interpolation": {"lerp": 1.0, "nearest_1d": 0.8, "linear_1d": 1.0, "bilinear": 1.0,
+                      "trilinear": 1.2, "trilinear_physical": 0.2, "catmull_rom_weights": 1.0,
+                      "cubic_1d": 4 / 6, "idw": 0.6, "gradient": 0.6},
+}
+MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0}
+
+
+@pytest.fixture(scope="module", params=sorted(BUGGY))
+def graded(request):
+    name = request.param
+    correct, buggy = grade_submissions(
+        [EXAMPLES / name / "correct.py", EXAMPLES / name / "buggy.py"], name, jobs=2)
+    return name, correct, buggy
+
+
+def test_correct_example_gets_full_marks(graded):
+    name, correct, _ = graded
+    failing = [(t.task, c.name, c.message) for t in correct.tasks for c in t.cases
+               if not c.passed]
+    assert failing == []
+    assert correct.score == pytest.approx(MAX[name]) and correct.max_score == MAX[name]
+
+
+def test_buggy_example_gets_exactly_the_documented_score(graded):
+    name, _, buggy = graded
+    assert {t.task: t.score for t in buggy.tasks} == pytest.approx(BUGGY[name])
+    assert buggy.score == pytest.approx(sum(BUGGY[name].values()))
+    assert 0 < buggy.score < buggy.max_score
+
+
+def test_buggy_docstring_states_the_total(graded):
+    name, _, buggy = graded
+    text = (EXAMPLES / name / "buggy.py").read_text()
+    assert f"{buggy.score:.4f}".rstrip("0") in text
+
+
+def test_sandbox_mode_is_reported(graded):
+    _, correct, _ = graded
+    assert {t.mode for t in correct.tasks} <= {"bwrap", "rlimits"}
+    assert all(t.mode for t in correct.tasks)

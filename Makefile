@@ -41,6 +41,9 @@ release: $(STAMP)
 
 ## bench: the benchmark tables (ours vs the anchors), written to benchmarks/RESULTS.md
 bench: $(STAMP)
+	@# Open3D (an anchor only) needs libusb; install it where we are root on Debian
+	@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && ! ldconfig -p | grep -q libusb-1.0; then \
+		apt-get update -qq && apt-get install -y -qq libusb-1.0-0 >/dev/null; fi
 	$(PY) -m pip install --quiet -e ".[test,bench]"
 	$(PY) -m benchmarks --write
 

@@ -15,8 +15,11 @@ BUGGY = {
     "interpolation": {"lerp": 1.0, "nearest_1d": 0.8, "linear_1d": 1.0, "bilinear": 1.0,
                       "trilinear": 1.2, "trilinear_physical": 0.2, "catmull_rom_weights": 1.0,
                       "cubic_1d": 4 / 6, "idw": 0.6, "gradient": 0.6},
+    # the saddles decided by the midpoint rule: only saddle cases are lost
+    "marching-squares": {"ms_case_index": 1.0, "ms_edge_vertex": 1.0,
+                         "asymptotic_decider": 0.4, "marching_squares": 3.0 * 7 / 8},
 }
-MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0}
+MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0, "marching-squares": 6.0}
 
 
 @pytest.fixture(scope="module", params=sorted(BUGGY))

@@ -117,9 +117,10 @@ def grade_main(argv: list[str] | None = None) -> int:
                                                        f"{type(exc).__name__}: {exc}")
                    for p in paths]
     # Reports are written only now, after every sandbox is gone.
-    for stem, result in zip(report.unique_stems(paths), results):
+    stems = report.unique_stems(paths)
+    for stem, result in zip(stems, results):
         report.write_reports(result, out / stem)
-    report.write_summary(results, out / "summary.csv")
+    report.write_summary(results, out / "summary.csv", names=stems)
     if not args.quiet:
         total = time.perf_counter() - started
         print(f"graded {len(results)} submission(s) of {assignment.name} in {total:.1f} s; "

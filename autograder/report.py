@@ -352,9 +352,16 @@ def _finite(obj):
     return obj
 
 
-def write_summary(results: Sequence[SubmissionResult], path: str | Path) -> Path:
-    """The class summary: one row per submission, one column per task."""
+def write_summary(results: Sequence[SubmissionResult], path: str | Path,
+                  names: Sequence[str] | None = None) -> Path:
+    """The class summary: one row per submission, one column per task.
+
+    ``names`` (default: each result's name) label the rows; the command line
+    passes the output folder names, so two files with the same stem in
+    different folders stay apart.
+    """
     path = Path(path)
+    names = [r.name for r in results] if names is None else list(names)
     tasks: list[str] = []
     for r in results:
         for t in r.tasks:
@@ -363,9 +370,9 @@ def write_summary(results: Sequence[SubmissionResult], path: str | Path) -> Path
     buf = io.StringIO()
     writer = csv.writer(buf)
     writer.writerow(["submission", "score", "max_score", *tasks, "execution_time", "problems"])
-    for r in results:
+    for name, r in zip(names, results):
         by_task = {t.task: t for t in r.tasks}
-        writer.writerow([r.name, _num(r.score), _num(r.max_score),
+        writer.writerow([name, _num(r.score), _num(r.max_score),
                          *[_num(by_task[t].score) if t in by_task else "" for t in tasks],
                          _num(r.execution_time), "; ".join(r.problems)])
     _write_text(path, buf.getvalue())

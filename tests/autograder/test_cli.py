@@ -77,3 +77,17 @@ def test_installed_entry_point_runs(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert json.loads((tmp_path / "correct" / "results.json").read_text())["score"] == 1.0
+
+
+def test_same_stem_in_two_folders_gets_two_rows(tmp_path):
+    a, b = tmp_path / "alice", tmp_path / "bob"
+    a.mkdir()
+    b.mkdir()
+    for folder in (a, b):
+        (folder / "grids.py").write_text((EXAMPLES / "grids" / "correct.py").read_text())
+    out = tmp_path / "out"
+    assert cli.grade_main([str(a / "grids.py"), str(b / "grids.py"), "--assignment", "grids",
+                           "--out", str(out), "--quiet", "--task", "quad_cells"]) == 0
+    rows = (out / "summary.csv").read_text().splitlines()
+    assert [r.split(",")[0] for r in rows[1:]] == ["grids", "grids-2"]
+    assert (out / "grids" / "results.json").exists() and (out / "grids-2" / "results.json").exists()

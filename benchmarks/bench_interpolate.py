@@ -9,13 +9,52 @@ Random points (uniform in the volume, index coordinates; spacing 1 and origin
   ratio 0.1.
 
 ``notes`` hold the largest absolute difference between the two results.
+
+* Cold start: a fresh Python process imports ``volvis_ref.interpolate``
+  (budget 1.5 s) and makes its first ``trilinear`` call (budget 1 s, compiled
+  code loaded from numba's on-disk cache). The anchors are the budgets; the
+  run above has filled the cache.
 """
 
 from __future__ import annotations
 
+import json
+import statistics
+import subprocess
+import sys
+
 import numpy as np
 
-from benchmarks._harness import Row, timeit
+from benchmarks._harness import Row, Timing, timeit
+
+_COLD = """
+import json, time
+t0 = time.perf_counter()
+import volvis_ref.interpolate as vi
+t1 = time.perf_counter()
+import numpy as np
+vol = np.zeros((8, 8, 8), np.float32)
+pts = np.full((4, 3), 3.5)
+t2 = time.perf_counter()
+vi.trilinear(vol, pts)
+t3 = time.perf_counter()
+print(json.dumps([t1 - t0, t3 - t2]))
+"""
+
+
+def _cold_start(repeat: int) -> list[Row]:
+    runs = [json.loads(subprocess.run([sys.executable, "-c", _COLD], check=True,
+                                      capture_output=True, text=True).stdout)
+            for _ in range(repeat)]
+    rows = []
+    for k, (what, budget) in enumerate([("import volvis_ref.interpolate", 1.5),
+                                        ("first trilinear call after import", 1.0)]):
+        times = tuple(r[k] for r in runs)
+        ours = Timing(first=times[0], median=statistics.median(times), runs=times)
+        rows.append(Row("interpolate", f"fresh process: {what}", f"{budget:g} s budget", ours,
+                        Timing(first=budget, median=budget, runs=(budget,)), target=1.0,
+                        notes={"runs": repeat}))
+    return rows
 
 
 def _data(shape, n, seed=0):
@@ -51,4 +90,5 @@ def run(quick: bool = False) -> list[Row]:
     rows.append(Row("interpolate", f"cubic bspline, {problem}",
                     "scipy map_coordinates order=3 prefilter=False", ours, theirs, target=0.1,
                     notes={"max abs diff": f"{diff:.1e}"}))
+    rows.extend(_cold_start(3 if quick else 5))
     return rows

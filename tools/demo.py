@@ -60,7 +60,7 @@ def grade_examples() -> list[tuple[str, str, float, float]]:
             continue
         out = BUILD / "grades" / folder.name
         subprocess.run([str(grader), *map(str, files), "--assignment", folder.name,
-                        "--out", str(out)], check=True)
+                        "--out", str(out), "--quiet"], check=True)
         for f in files:
             res = json.loads((out / f.stem / "results.json").read_text())
             max_score = sum(t.get("max_score", 0) for t in res.get("tests", []))

@@ -658,3 +658,335 @@ def sample_torus(n: int, *, R: float = 1.0, r: float = 0.25, center=(0.0, 0.0, 0
     normals = np.stack([cp * ct, cp * st, sp], axis=1)
     ring = np.stack([R * ct, R * st, np.zeros(n)], axis=1)
     return center + ring + r * normals, normals
+
+
+# --------------------------------------------------------------------------- knot tube
+def _trefoil(t):
+    """Trefoil curve ``c(t)`` and its first two derivatives, each (n, 3)."""
+    s1, c1, s2, c2, s3, c3 = (np.sin(t), np.cos(t), np.sin(2 * t), np.cos(2 * t),
+                              np.sin(3 * t), np.cos(3 * t))
+    c = np.stack([s1 + 2 * s2, c1 - 2 * c2, -s3], axis=1)
+    d1 = np.stack([c1 + 4 * c2, -s1 + 4 * s2, -3 * c3], axis=1)
+    d2 = np.stack([-s1 - 8 * s2, -c1 + 8 * c2, 9 * s3], axis=1)
+    return c, d1, d2
+
+
+def _trefoil_frame(t):
+    """Points, speed, curvature and the Frenet normal and binormal of the trefoil."""
+    c, d1, d2 = _trefoil(t)
+    speed = np.linalg.norm(d1, axis=1)
+    tangent = d1 / speed[:, None]
+    cross = np.cross(d1, d2)
+    cross_norm = np.linalg.norm(cross, axis=1)
+    binormal = cross / cross_norm[:, None]
+    normal = np.cross(binormal, tangent)
+    curvature = cross_norm / speed ** 3
+    return c, speed, curvature, normal, binormal
+
+
+class KnotTubeDistance:
+    """Signed distance to the trefoil-knot tube of :func:`sample_knot_tube`.
+
+    ``distance(points (n, 3)) -> (n,) float64``: ``tube_radius - d(x, curve)``,
+    positive inside the tube, zero on its surface, negative outside (the
+    library's convention, values >= 0 inside). ``abs()`` of it is the
+    Euclidean distance to the tube surface wherever the tube's normal lines do
+    not cross (everywhere within ``1 / max curvature - tube_radius`` of it).
+    The curve is evaluated as a polyline of ``n_curve`` points and the
+    nearest point refined on the two segments next to the nearest vertex:
+    the error is below ``1e-6`` for the default ``n_curve``.
+    """
+
+    def __init__(self, tube_radius: float, n_curve: int = 40000):
+        from scipy.spatial import cKDTree
+
+        self.tube_radius = float(tube_radius)
+        t = np.linspace(0.0, 2.0 * np.pi, n_curve, endpoint=False)
+        self.curve = _trefoil(t)[0]
+        self._tree = cKDTree(self.curve)
+
+    def __call__(self, points) -> np.ndarray:
+        p = as_points(points, name="points", dim=3)
+        _, j = self._tree.query(p)
+        m = self.curve.shape[0]
+        best = np.full(p.shape[0], np.inf)
+        for step in (-1, 1):
+            a = self.curve[j]
+            b = self.curve[(j + step) % m]
+            ab = b - a
+            u = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
+            d = np.linalg.norm(p - (a + u[:, None] * ab), axis=1)
+            best = np.minimum(best, d)
+        return self.tube_radius - best
+
+    def __repr__(self) -> str:
+        return f"<signed distance to a trefoil tube of radius {self.tube_radius}>"
+
+
+def sample_knot_tube(n: int, *, tube_radius: float = 0.4, rng=0):
+    """Points uniformly distributed over a tube around a trefoil knot, with normals.
+
+    The knot is ``c(t) = (sin t + 2 sin 2t, cos t - 2 cos 2t, -sin 3t)``,
+    ``t`` in ``[0, 2 pi)`` (coordinates along axes i, j, k), of length about
+    28.8, curvature between 0.21 and 0.78 and strands at least 1.21 apart.
+    The tube is ``x = c(t) + r (cos a N(t) + sin a B(t))`` with the Frenet
+    normal ``N`` and binormal ``B``; its area element is
+    ``r |c'(t)| (1 - r kappa(t) cos a) dt da``, which the sampler follows
+    exactly by rejection. The surface has genus 1 (Euler characteristic 0).
+
+    Parameters
+    ----------
+    n : int
+        Number of points, >= 1.
+    tube_radius : float
+        Radius of the tube, in ``(0, 0.6)`` so that the tube neither
+        self-intersects nor folds.
+    rng : numpy.random.Generator or int or None
+        Default seed 0 (reproducible).
+
+    Returns
+    -------
+    points : (n, 3) float64
+    normals : (n, 3) float64
+        Unit outward normals ``cos a N + sin a B``.
+    distance : KnotTubeDistance
+        ``distance(points (m, 3)) -> (m,)``: signed distance to the tube
+        surface, positive inside.
+    """
+    n = as_int(n, name="n", low=1)
+    r = as_scalar(tube_radius, name="tube_radius", positive=True)
+    if r >= 0.6:
+        raise ValueError(f"tube_radius must be smaller than 0.6 (the tube would "
+                         f"self-intersect), got {r}")
+    gen = as_rng(rng, name="rng")
+    bound = 5.84 * (1.0 + 0.78 * r)  # >= max of the area density; max |c'| = sqrt(34)
+    ts = np.empty(0)
+    angles = np.empty(0)
+    while ts.size < n:
+        m = 3 * (n - ts.size) + 16
+        t = gen.uniform(0.0, 2.0 * np.pi, m)
+        a = gen.uniform(0.0, 2.0 * np.pi, m)
+        _, speed, kappa, _, _ = _trefoil_frame(t)
+        keep = gen.uniform(0.0, bound, m) < speed * (1.0 - r * kappa * np.cos(a))
+        ts = np.concatenate([ts, t[keep]])
+        angles = np.concatenate([angles, a[keep]])
+    ts, angles = ts[:n], angles[:n]
+    c, _, _, normal, binormal = _trefoil_frame(ts)
+    normals = np.cos(angles)[:, None] * normal + np.sin(angles)[:, None] * binormal
+    return c + r * normals, normals, KnotTubeDistance(r)
+
+
+__all__ += ["sample_knot_tube", "KnotTubeDistance"]
+
+
+# --------------------------------------------------------------------------- range scans
+__all__ += ["SCAN_SHAPES", "scan_surface", "scan_views"]
+
+#: Shapes :func:`scan_views` can scan.
+SCAN_SHAPES = ("bunny-like", "torus")
+
+# "bunny-like": a star-shaped blob r(u) = 1 + sum a exp((u . c - 1) / w^2) over
+# unit directions u, stretched by _BUNNY_STRETCH: a body, a head, two ears and
+# a tail at fixed places, so no rotation maps it onto itself.
+_BUNNY_STRETCH = np.array([1.0, 0.72, 0.62])
+_BUNNY_BUMPS = (  # direction, amplitude, width
+    ((0.75, 0.15, 0.64), 0.45, 0.45),
+    ((0.45, 0.32, 0.83), 0.55, 0.16),
+    ((0.52, -0.05, 0.85), 0.48, 0.14),
+    ((-0.95, 0.0, 0.3), 0.25, 0.25),
+    ((0.1, -0.7, -0.7), 0.18, 0.5),
+)
+# "torus": the torus R = 0.9, r = 0.3 around axis k with bumps along its normals
+# (centre, amplitude, width), which break its rotational symmetry.
+_TORUS_BUMPS = (
+    ((0.9, 0.0, 0.3), 0.25, 0.2),
+    ((-0.45, 0.78, 0.0), 0.18, 0.25),
+    ((-0.2, -0.9, -0.25), 0.12, 0.15),
+)
+
+
+def _bunny_radius(u: np.ndarray) -> np.ndarray:
+    r = np.ones(u.shape[0])
+    for c, a, w in _BUNNY_BUMPS:
+        c = np.asarray(c) / np.linalg.norm(c)
+        r += a * np.exp((u @ c - 1.0) / (w * w))
+    return r
+
+
+def _bumps(points: np.ndarray, bumps) -> np.ndarray:
+    h = np.zeros(points.shape[0])
+    for c, a, w in bumps:
+        h += a * np.exp(-np.sum((points - np.asarray(c)) ** 2, axis=1) / (w * w))
+    return h
+
+
+def scan_surface(shape: str = "bunny-like", n: int = 100_000, *, rng=0) -> np.ndarray:
+    """Dense samples of one of the surfaces of :func:`scan_views`, in its model frame.
+
+    Parameters
+    ----------
+    shape : {"bunny-like", "torus"}
+        ``"bunny-like"``: a blob with a head, two ears and a tail, about
+        2.5 x 1.5 x 1.65 across (bounding-box diagonal about 3.3). ``"torus"``: a torus (radii 0.9 and 0.3 around
+        axis k) with three bumps that break its symmetry.
+    n : int
+        Number of samples, >= 1. Their density is roughly (not exactly)
+        uniform over the area.
+    rng : numpy.random.Generator or int or None
+
+    Returns
+    -------
+    (n, 3) float64
+    """
+    shape = _as_scan_shape(shape)
+    n = as_int(n, name="n", low=1)
+    gen = as_rng(rng, name="rng")
+    return _surface(shape, n, gen)
+
+
+def _as_scan_shape(shape):
+    if not isinstance(shape, str) or shape not in SCAN_SHAPES:
+        raise ValueError(f"shape must be one of {', '.join(map(repr, SCAN_SHAPES))}, "
+                         f"got {describe(shape)}")
+    return shape
+
+
+def _surface(shape: str, n: int, gen: np.random.Generator) -> np.ndarray:
+    if shape == "torus":
+        pts, normals = sample_torus(n, R=0.9, r=0.3, rng=gen)
+        return pts + _bumps(pts, _TORUS_BUMPS)[:, None] * normals
+    # Uniform directions, thinned towards uniform area: the area element of
+    # the star surface r(u) u is about r^2 dOmega (ignoring the slope).
+    out = np.empty((0, 3))
+    while out.shape[0] < n:
+        m = 2 * (n - out.shape[0]) + 64
+        u = gen.standard_normal((m, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        r = _bunny_radius(u)
+        keep = gen.uniform(0.0, 1.0, m) * (1.0 + sum(a for _, a, _ in _BUNNY_BUMPS)) ** 2 < r * r
+        out = np.concatenate([out, (r[:, None] * u * _BUNNY_STRETCH)[keep]])
+    return out[:n]
+
+
+def _look_at(eye: np.ndarray) -> np.ndarray:
+    """The camera-to-world pose of a camera at ``eye`` looking at the origin (axis 2 forward)."""
+    forward = -eye / np.linalg.norm(eye)
+    up = np.array([0.0, 0.0, 1.0])
+    if abs(forward @ up) > 0.95:
+        up = np.array([0.0, 1.0, 0.0])
+    right = np.cross(up, forward)
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    pose = np.eye(4)
+    pose[:3, :3] = np.stack([right, down, forward], axis=1)
+    pose[:3, 3] = eye
+    return pose
+
+
+def _visible(local: np.ndarray, pixel: float) -> np.ndarray:
+    """Mask of the points nearest to the camera in their pixel (a z-buffer).
+
+    ``local`` is in camera coordinates (camera at the origin, axis 2 the
+    viewing direction, every depth positive); a pixel is a ``pixel`` x
+    ``pixel`` square of the image plane at depth 1.
+    """
+    depth = local[:, 2]
+    u = np.floor(local[:, 0] / depth / pixel).astype(np.int64)
+    v = np.floor(local[:, 1] / depth / pixel).astype(np.int64)
+    u -= u.min()
+    v -= v.min()
+    key = u * (v.max() + 1) + v
+    _, inverse = np.unique(key, return_inverse=True)
+    zmin = np.full(inverse.max() + 1, np.inf)
+    np.minimum.at(zmin, inverse, depth)
+    return depth <= zmin[inverse] + 2.5 * pixel * depth
+
+
+def scan_views(shape: str = "bunny-like", n_views: int = 6, *, points_per_view: int = 5000,
+               noise: float = 0.0, outliers: float = 0.0, distance: float = 4.0,
+               elevation: float = 20.0, rng=0) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Synthetic range scans of a non-symmetric object from several viewpoints.
+
+    The cameras sit on a circle of radius ``distance`` around axis k of the
+    object's model frame, ``360 / n_views`` degrees apart (plus a random jitter
+    of up to 5 degrees), alternately ``elevation`` degrees above and below the
+    equator, each looking at the origin. For every view a fresh dense sample
+    of the surface (:func:`scan_surface`) goes through a z-buffer, so only the
+    side the camera sees is kept (self-occlusion included); then
+    ``points_per_view`` of the visible points are drawn, Gaussian noise is
+    added and a fraction of them is replaced by outliers.
+
+    Points are returned in the camera's own frame: the camera at the origin,
+    looking along axis 2 (so every point has a positive coordinate 2, its
+    depth). A normal oriented towards the scanner has ``n · p < 0``.
+
+    Parameters
+    ----------
+    shape : {"bunny-like", "torus"}
+        See :func:`scan_surface`; the bunny-like object's bounding-box
+        diagonal is about 3.3 model units, the torus's about 3.5.
+    n_views : int
+        >= 1.
+    points_per_view : int
+        >= 1.
+    noise : float
+        Standard deviation of the Gaussian noise added to each coordinate, in
+        model units, >= 0.
+    outliers : float
+        Fraction in [0, 1) of each view's points replaced by points drawn
+        uniformly in the bounding box of that view (enlarged by 10 %).
+    distance : float
+        Distance of the cameras from the origin, > 1.5 (outside the object).
+    elevation : float
+        Degrees, in [0, 80].
+    rng : numpy.random.Generator or int or None
+        Default seed 0: the same arguments give the same scans.
+
+    Returns
+    -------
+    list of (points, pose)
+        ``points`` (points_per_view, 3) float64 in the view's frame; ``pose``
+        (4, 4) float64, the rigid transform that maps the view's frame into
+        the model frame (``model = points @ R.T + t``). The transform that
+        maps view ``i`` into view ``j``'s frame is ``inv(pose_j) @ pose_i``.
+    """
+    shape = _as_scan_shape(shape)
+    n_views = as_int(n_views, name="n_views", low=1)
+    points_per_view = as_int(points_per_view, name="points_per_view", low=1)
+    noise = as_scalar(noise, name="noise", nonnegative=True)
+    outliers = as_scalar(outliers, name="outliers", low=0.0)
+    if outliers >= 1.0:
+        raise ValueError(f"outliers must be a fraction in [0, 1), got {outliers}")
+    distance = as_scalar(distance, name="distance", low=1.5)
+    if distance == 1.5:
+        raise ValueError("distance must be > 1.5 (the cameras must be outside the object)")
+    elevation = as_scalar(elevation, name="elevation", low=0.0, high=80.0)
+    gen = as_rng(rng, name="rng")
+    n_dense = max(60_000, 12 * points_per_view)
+    area = 12.0 if shape == "bunny-like" else 11.0
+    spacing = np.sqrt(area / n_dense)
+    views = []
+    for v in range(n_views):
+        azimuth = 2.0 * np.pi * v / n_views + np.radians(gen.uniform(-5.0, 5.0))
+        elev = np.radians(elevation * (1.0 if v % 2 == 0 else -1.0))
+        eye = distance * np.array([np.cos(azimuth) * np.cos(elev),
+                                   np.sin(azimuth) * np.cos(elev), np.sin(elev)])
+        pose = _look_at(eye)
+        dense = _surface(shape, n_dense, gen)
+        local = (dense - pose[:3, 3]) @ pose[:3, :3]
+        seen = local[_visible(local, 2.0 * spacing / distance)]
+        while seen.shape[0] < points_per_view:  # very many points per view: sample more
+            dense = _surface(shape, n_dense, gen)
+            more = (dense - pose[:3, 3]) @ pose[:3, :3]
+            seen = np.concatenate([seen, more[_visible(more, 2.0 * spacing / distance)]])
+        pts = seen[gen.choice(seen.shape[0], points_per_view, replace=False)]
+        if noise > 0:
+            pts = pts + gen.normal(0.0, noise, pts.shape)
+        n_out = int(round(outliers * points_per_view))
+        if n_out:
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            pad = 0.05 * (hi - lo)
+            which = gen.choice(points_per_view, n_out, replace=False)
+            pts[which] = gen.uniform(lo - pad, hi + pad, (n_out, 3))
+        views.append((np.ascontiguousarray(pts), pose))
+    return views

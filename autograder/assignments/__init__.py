@@ -46,6 +46,7 @@ ASSIGNMENT_MODULES = {
     "grids": "grids",
     "interpolation": "interpolation",
     "marching-squares": "marching_squares",
+    "volume-rendering": "volume_rendering",
 }
 
 VISIBILITIES = ("visible", "hidden")

@@ -15,5 +15,7 @@ from __future__ import annotations
 from volvis_ref.contour import tables
 from volvis_ref.contour.dual_contouring import dual_contouring
 from volvis_ref.contour.marching_squares import marching_squares
+from volvis_ref.contour.surface_nets import surface_nets
 
 __all__ = ["marching_squares", "dual_contouring", "tables"]
+__all__ += ["surface_nets"]

@@ -1,86 +1,135 @@
-"""Dual contouring: one vertex per sign-changing cell (2D for now)."""
+"""Dual contouring: one vertex per sign-changing cell, in 2D and 3D."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_choice, as_scalar, describe
+from volvis_ref._validate import as_array, as_choice, as_scalar, as_vector, describe
 from volvis_ref.contour._ms_kernels import DECIDERS, _dc_points, _join
 from volvis_ref.contour.marching_squares import _edge_graph, _levels, _polylines, _prepare
 
 __all__ = ["dual_contouring"]
 
 
-def dual_contouring(image, level, *, gradient=None, spacing=None, origin=None, grid=None,
-                    decider="asymptotic", mask=None, svd_tol=0.1):
-    """Isolines of a 2D field by dual contouring.
+def dual_contouring(volume, level, *, gradient=None, spacing=None, origin=None, mask=None,
+                    svd_tol=0.1, return_quads=False, grid=None, decider=None):
+    """Isosurface of a 3D field (or isolines of a 2D one) by dual contouring.
 
-    Every cell whose corners do not all have the same sign gets one vertex;
-    the vertices of the two cells sharing a bipolar grid edge are joined by
-    a segment.
+    Every cell whose corners do not all have the same sign gets one vertex,
+    placed from the Hermite data of its bipolar edges (crossing points and
+    normals); in 3D, the four cells around each bipolar grid edge are joined
+    by a quad, in 2D the two cells beside it by a segment.
 
     Parameters
     ----------
-    image : (ni, nj) array_like of float
-        Samples at grid points, indexed ``[i, j]``, at least 2 x 2; NaN marks
-        missing samples, infinity is rejected.
+    volume : (ni, nj, nk) or (ni, nj) array_like of float
+        Samples at grid points, indexed ``[i, j, k]``, at least 2 along every
+        axis; NaN marks missing samples, infinity is rejected. A 2D image
+        gives the 2D result (:class:`~volvis_ref.mesh.Polylines`, see Notes).
     level : float or sequence of float
-        Isovalue(s); with a sequence, a list of results, one per level.
-    gradient : (ni, nj, 2) array_like of float, optional
-        The field's gradient ``(df/dx_i, df/dx_j)`` at the grid points, in
-        physical units (e.g. ``np.stack(np.gradient(image, *spacing), -1)``).
-        When given, each cell's vertex is the least-squares point of the
-        lines through its edge crossings perpendicular to the interpolated
-        gradient (see Notes); otherwise it is the centroid of the crossings.
-    spacing, origin : (2,) array_like of float, optional
-        Uniform grid geometry; default spacing ``(1, 1)``, origin ``(0, 0)``.
-    grid : volvis_ref.grids.RectilinearGrid, optional
-        Non-uniform axes instead of ``spacing``/``origin`` (not with them).
-    decider : {"asymptotic", "midpoint", "low", "high"}
-        How a cell with four bipolar edges links them while the polylines are
-        joined, as in :func:`marching_squares` (it does not move vertices).
-    mask : (ni, nj) array_like of bool, optional
-        True where samples may be used; cells with a False or NaN corner get
-        no vertex.
+        Isovalue(s), finite; with a sequence, a list of results, one per level.
+    gradient : (ni, nj, nk, 3) array_like of float, or callable, optional
+        The field's gradient ``(df/dx_i, df/dx_j, df/dx_k)`` in physical
+        units at the grid points; the normal at a crossing is the gradient
+        interpolated linearly along its edge. Or (3D only) a function
+        ``gradient(points) -> (m, 3)`` evaluated at the (m, 3) crossing points
+        in physical coordinates, for exact Hermite data (e.g. the analytic
+        gradient of a signed distance function). Default: central
+        differences of ``volume`` in physical units (one-sided at the
+        border, as ``np.gradient(volume, *spacing)``), interpolated the same
+        way. In 2D the default is no gradient (vertices at the centroid of
+        the crossings) and a given one has shape ``(ni, nj, 2)``. A zero or
+        NaN gradient gives no plane (the crossing still counts for the mass
+        point).
+    spacing, origin : (3,) array_like of float, optional
+        Uniform grid geometry: grid point ``[i, j, k]`` is at
+        ``origin + [i, j, k] * spacing``; default spacing 1, origin 0.
+    mask : array_like of bool, the shape of ``volume``, optional
+        True where samples may be used; a False sample is treated as NaN.
     svd_tol : float
-        Singular values of the normal matrix smaller than ``svd_tol`` times the
-        largest are dropped (so nearly parallel normals leave the vertex at
-        the centroid along their common line). In ``(0, 1)``; default 0.1.
+        In ``(0, 1)``: singular values of the matrix of normals smaller than
+        ``svd_tol`` times the largest are dropped (see Notes). Default 0.1.
+    return_quads : bool
+        3D only: also return the quads, ``(mesh, quads)``.
+    grid : volvis_ref.grids.RectilinearGrid, optional
+        2D only: non-uniform axes instead of ``spacing``/``origin``.
+    decider : {"asymptotic", "midpoint", "low", "high"}, optional
+        2D only: how saddle cells link their segments while the polylines
+        are joined (default ``"asymptotic"``), as in
+        :func:`~volvis_ref.contour.marching_squares`.
 
     Returns
     -------
-    volvis_ref.mesh.Polylines, or list of Polylines
-        Joined polylines of cell vertices ``[i, j]`` in physical coordinates,
-        oriented like :func:`marching_squares` (higher values on the left,
-        ``i`` to the right and ``j`` up). Every segment crosses one bipolar
-        grid edge, from the cell that the marching-squares contour leaves to
-        the one it enters.
+    volvis_ref.mesh.Mesh, or (Mesh, (q, 4) int64), or a list of them
+        3D: the vertices (one per sign-changing cell whose corners are all
+        finite, in C order of the cells, physical coordinates, float64) and
+        two triangles per quad (int64). With ``return_quads`` also the
+        quads as vertex indices. 2D: a ``Polylines`` of cell vertices
+        (see Notes).
 
     Notes
     -----
-    The polylines follow the marching-squares contour cell by cell: where
-    the marching-squares line runs through cells ``c1, c2, ..., cn``, the dual
-    line runs through their vertices. A saddle cell (four bipolar edges) is
-    crossed twice, so two polylines (or two passes of one) meet at its single
-    vertex: in 2D the dual contour is not a 1-manifold there. Border edges
-    and edges next to a skipped cell make no segment, so an open line ends
-    at the vertex of the last cell inside; a line with a single vertex (a
-    contour crossing one border cell only) is dropped, and consecutive
-    equal vertices (possible after clamping) are merged.
+    *Signs and crossings.* A sample is positive when its value is ``>=
+    level``. A bipolar edge (finite ends of different signs) from its lower
+    index end ``p0`` to ``p1`` crosses the level at ``p0 + t (p1 - p0)``,
+    ``t = (level - f0) / (f1 - f0)``, the marching-cubes vertex.
 
-    With ``gradient``, each crossing ``p_k`` (as in marching squares) gets
-    the unit normal ``n_k`` interpolated linearly between the edge's end
-    gradients, and the vertex minimises ``sum_k (n_k . (x - p_k))^2``. The
-    2 x 2 system is solved about the centroid ``c`` of the crossings with a
-    truncated SVD, ``x = c + sum_{s_l > svd_tol s_1} v_l v_l^T A^T (b - A c)
-    / s_l^2``, and then clamped to the cell, so a corner between two edges is
-    recovered while straight pieces stay put [1]_.
+    *Vertex (QEF).* A cell's crossings ``p_k`` with unit normals ``n_k``
+    define the quadratic error function ``E(x) = sum_k (n_k . (x - p_k))^2``
+    [1]_. It is minimised about the mass point ``c`` (the mean of the
+    crossings) with a truncated pseudo-inverse:
+    ``x = c + sum_l v_l v_l^T A^T (b - A c) / s_l^2`` over the singular
+    values ``s_l >= svd_tol * s_1`` of the matrix ``A`` of normals (``v_l``
+    its right singular vectors, ``b_k = n_k . p_k``), computed from the
+    eigen-decomposition of ``A^T A``. Directions in which the planes do not
+    constrain the point (a flat piece: one direction constrained; an edge:
+    two) keep the mass point's coordinate, so nearly parallel normals do not
+    throw the vertex far away [2]_. The point is then clamped to the cell,
+    coordinate by coordinate. Three independent planes meeting inside the
+    cell give their corner exactly: sharp features survive.
+
+    *Faces.* For a bipolar edge along axis ``a`` whose four surrounding cells
+    all have a vertex, one quad joins those vertices in the order of the
+    cells around the edge. Quads are oriented so that their normals
+    (right-hand rule on the vertex order, ``cross(v1 - v0, v2 - v0)`` for
+    the triangles) point towards the lower values, like marching cubes: the
+    surface of a bump of high values faces outwards and encloses a positive
+    :meth:`~volvis_ref.mesh.Mesh.volume`. Edges on the border of the grid
+    (fewer than four cells) and edges next to a cell with a NaN corner make
+    no quad, so the surface is open there. Each quad is split into two
+    triangles along its shorter diagonal (the first diagonal on ties).
+
+    *Manifoldness.* Dual contouring does not use a case table, and a cell
+    whose corners carry several separate pieces of surface (the ambiguous
+    marching-cubes cases, e.g. two diagonally opposite positive corners)
+    still gets a single vertex: the pieces meet there, and the mesh is not
+    manifold at that vertex (or along an edge). Where the field is resolved
+    by the grid (one piece of surface per cell) the mesh is a 2-manifold,
+    closed away from the border. Two vertices of a quad can coincide after
+    clamping, leaving a triangle of zero area.
+
+    *2D.* In 2D the result is the polylines of the segments' cell vertices,
+    joined like marching squares and oriented with the higher values on the
+    left; with ``gradient`` the vertex is the QEF point of the lines through
+    the crossings (as above), without it the centroid of the crossings. A
+    saddle cell is crossed twice, so two lines (or two passes of one) meet
+    at its vertex.
+
+    Vertices are independent of the number of numba threads.
 
     References
     ----------
     .. [1] T. Ju, F. Losasso, S. Schaefer and J. Warren, "Dual contouring of
        Hermite data", ACM Transactions on Graphics 21(3), pp. 339-346, 2002.
        :DOI:`10.1145/566654.566586`
+    .. [2] P. Lindstrom, "Out-of-core simplification of large polygonal
+       models", Proc. SIGGRAPH 2000, pp. 259-262.
+       :DOI:`10.1145/344779.344912`
+
+    See Also
+    --------
+    surface_nets : the same mesh with vertices at the mass points.
+    marching_cubes : the primal method (vertices on the bipolar edges).
 
     Examples
     --------
@@ -92,7 +141,194 @@ def dual_contouring(image, level, *, gradient=None, spacing=None, origin=None, g
            [1.25, 1.25],
            [0.75, 1.25],
            [0.75, 0.75]])
+    >>> vol = np.zeros((3, 3, 3)); vol[1, 1, 1] = 2.0
+    >>> mesh = dual_contouring(vol, 1.0)
+    >>> mesh.n_vertices, mesh.n_faces, mesh.euler_characteristic()
+    (8, 12, 2)
     """
+    ndim = _ndim(volume)
+    if ndim == 2:
+        if return_quads is not False:
+            raise ValueError("return_quads is for 3D volumes; in 2D the result is polylines")
+        return _dual_contouring_2d(volume, level, gradient=gradient, spacing=spacing,
+                                   origin=origin, grid=grid,
+                                   decider="asymptotic" if decider is None else decider,
+                                   mask=mask, svd_tol=svd_tol)
+    if grid is not None:
+        raise ValueError("grid is only supported for 2D images; give spacing and origin "
+                         "for a 3D volume")
+    if decider is not None:
+        raise ValueError("decider is only used for 2D images (3D dual contouring has "
+                         "no case table)")
+    return _dual_mesh(volume, level, gradient=gradient, spacing=spacing, origin=origin,
+                      mask=mask, svd_tol=svd_tol, return_quads=return_quads, qef=True,
+                      smooth=0)
+
+
+def _ndim(value) -> int:
+    """The number of dimensions of an array_like (3 when it cannot be told, so
+    that validation reports the problem)."""
+    if isinstance(value, np.ndarray):
+        return value.ndim
+    try:
+        return int(np.ndim(value))
+    except (ValueError, TypeError):
+        return 3
+
+
+def _flag(value, *, name: str) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {describe(value)}")
+    return bool(value)
+
+
+def _prepare_3d(volume, *, spacing, origin, mask):
+    """Validated ``(values, spacing, origin, valid, use_valid)`` for the kernels."""
+    ndim = _ndim(volume)
+    if ndim not in (2, 3):
+        raise ValueError(f"volume must have 3 dimensions (or 2 for an image, dual "
+                         f"contouring only), got {describe(np.asarray(volume))}")
+    # infinity is rejected by the first kernel (one pass instead of several)
+    values = as_array(volume, name="volume", ndim=3, dtype=np.float64, finite=False,
+                      min_size=2)
+    sp = as_vector((1.0, 1.0, 1.0) if spacing is None else spacing, 3, name="spacing",
+                   positive=True)
+    org = as_vector((0.0, 0.0, 0.0) if origin is None else origin, 3, name="origin")
+    if mask is None:
+        return values, sp, org, np.ones((1, 1, 1), dtype=np.bool_), False
+    valid = np.asarray(mask)
+    if valid.dtype != np.bool_:
+        raise TypeError(f"mask must be an array of bool, got {describe(valid)}")
+    if valid.shape != values.shape:
+        raise ValueError(f"mask must have the shape of volume {values.shape}, got "
+                         f"{describe(valid)}")
+    return values, sp, org, np.ascontiguousarray(valid), True
+
+
+def _prepare_gradient(gradient, shape):
+    """``(grad, mode, function)`` for the edge kernel."""
+    if gradient is None:
+        return np.zeros((1, 1, 1, 3)), 0, None
+    if callable(gradient) and not isinstance(gradient, np.ndarray):
+        return np.zeros((1, 1, 1, 3)), 2, gradient
+    grad = as_array(gradient, name="gradient", ndim=4, dtype=np.float64, allow_nan=True)
+    if grad.shape != shape + (3,):
+        raise ValueError(f"gradient must have shape {shape + (3,)}, got {describe(grad)}")
+    return grad, 1, None
+
+
+def _dual_mesh(volume, level, *, gradient, spacing, origin, mask, svd_tol, return_quads,
+               qef, smooth):
+    """The shared pipeline of :func:`dual_contouring` (3D) and :func:`surface_nets`."""
+    from volvis_ref.contour import _dc_kernels as K
+
+    values, sp, org, valid, use_valid = _prepare_3d(volume, spacing=spacing, origin=origin,
+                                                    mask=mask)
+    levels, many = _levels(level)
+    tol = as_scalar(svd_tol, name="svd_tol")
+    if not 0.0 < tol < 1.0:
+        raise ValueError(f"svd_tol must be in (0, 1), got {tol}")
+    return_quads = _flag(return_quads, name="return_quads")
+    if qef:
+        grad, mode, function = _prepare_gradient(gradient, values.shape)
+    else:
+        grad, mode, function = np.zeros((1, 1, 1, 3)), 2, None
+    ni, nj, _ = values.shape
+    code = np.empty(values.shape, dtype=np.uint8)
+    n_inf = np.empty(ni, dtype=np.int64)
+    results = []
+    for lev in levels:
+        K._codes(values, lev, valid, use_valid, code, n_inf)
+        if n_inf.any():
+            first = tuple(int(k) for k in np.argwhere(np.isinf(values))[0])
+            raise ValueError(f"volume contains infinite values (first at index {first})")
+        n_edges = np.empty((ni, nj), dtype=np.int64)
+        n_cells = np.empty((ni, nj), dtype=np.int64)
+        K._count(code, n_edges, n_cells)
+        edge_start = _exclusive_cumsum(n_edges)
+        cell_start = _exclusive_cumsum(n_cells)
+        m = int(n_edges.sum())
+        n = int(n_cells.sum())
+        keys = np.empty(m, dtype=np.int64)
+        points = np.empty((m, 3), dtype=np.float64)
+        gradients = np.empty((m, 3), dtype=np.float64)
+        K._edges(values, code, lev, org, sp, grad, mode, n_edges, edge_start, keys, points,
+                 gradients)
+        if function is not None and m:
+            got = function(points.copy())
+            gradients = as_array(got, name="gradient(points)", ndim=2, dtype=np.float64,
+                                 allow_nan=True)
+            if gradients.shape != (m, 3):
+                raise ValueError(f"gradient(points) must return an array of shape {(m, 3)} "
+                                 f"(one gradient per crossing), got {describe(gradients)}")
+        cell_keys = np.empty(n, dtype=np.int64)
+        vertices = np.empty((n, 3), dtype=np.float64)
+        K._cell_vertices(code, org, sp, n_edges, edge_start, keys, points, gradients, n_cells,
+                         cell_start, K.EDGE_LOWER, qef, tol, cell_keys, vertices)
+        quads = np.empty((m, 4), dtype=np.int64)
+        K._quads(code, keys, cell_keys, n_cells, cell_start, quads)
+        quads = np.ascontiguousarray(quads[quads[:, 0] >= 0])
+        if smooth:
+            vertices = _smooth(vertices, cell_keys, values.shape, org, sp, quads, smooth)
+        results.append(_assemble(vertices, quads, return_quads))
+    return results if many else results[0]
+
+
+def _exclusive_cumsum(counts):
+    """Exclusive prefix sum of a 2D count array in C order (same shape)."""
+    flat = counts.reshape(-1)
+    out = np.zeros(flat.shape[0], dtype=np.int64)
+    np.cumsum(flat[:-1], out=out[1:])
+    return out.reshape(counts.shape)
+
+
+def _cell_lower(cell_keys, shape, origin, spacing):
+    """(n, 3) lower corners of the cells ``(i (nj-1) + j) (nk-1) + k``."""
+    idx = np.stack(np.unravel_index(cell_keys, (shape[0] - 1, shape[1] - 1, shape[2] - 1)),
+                   axis=1)
+    return origin + idx * spacing
+
+
+def _smooth(vertices, cell_keys, shape, origin, spacing, quads, n_iter):
+    from volvis_ref.contour import _dc_kernels as K
+
+    n = vertices.shape[0]
+    if n == 0 or quads.shape[0] == 0:
+        return vertices
+    a = quads.reshape(-1)
+    b = np.roll(quads, -1, axis=1).reshape(-1)
+    pairs = np.unique(np.concatenate([np.stack([a, b], 1), np.stack([b, a], 1)]), axis=0)
+    start = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(pairs[:, 0], minlength=n), out=start[1:])
+    lower = _cell_lower(cell_keys, shape, origin, spacing)
+    out = np.empty_like(vertices)
+    K._smooth(vertices, lower, spacing, start, np.ascontiguousarray(pairs[:, 1]),
+              np.int64(n_iter), out)
+    return out
+
+
+def _triangles(vertices, quads):
+    """Two triangles per quad, split along the shorter diagonal (orientation kept)."""
+    from volvis_ref.contour import _dc_kernels as K
+
+    faces = np.empty((2 * quads.shape[0], 3), dtype=np.int64)
+    K._triangulate(vertices, quads, faces)
+    return faces
+
+
+def _assemble(vertices, quads, return_quads):
+    from volvis_ref.mesh import Mesh
+
+    mesh = Mesh(vertices, _triangles(vertices, quads))
+    return (mesh, quads) if return_quads else mesh
+
+
+def _dual_contouring_2d(image, level, *, gradient, spacing, origin, grid, decider, mask,
+                        svd_tol):
+    """The 2D case of :func:`dual_contouring` (polylines of cell vertices)."""
+    if gradient is not None and callable(gradient) and not isinstance(gradient, np.ndarray):
+        raise TypeError("gradient must be an (ni, nj, 2) array for a 2D image (a function "
+                        "is accepted in 3D only)")
     values, ax0, ax1, valid, use_valid = _prepare(image, spacing=spacing, origin=origin,
                                                   grid=grid, mask=mask)
     code = DECIDERS[as_choice(decider, tuple(DECIDERS), name="decider")]

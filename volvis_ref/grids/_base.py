@@ -54,6 +54,38 @@ class Grid:
                 f"n_cells={self.n_cells}{extra})")
 
 
+class LatticeGrid(Grid):
+    """Base class of the grids whose topology is implicit in their ``shape``.
+
+    Uniform, rectilinear and structured (curvilinear) grids store no
+    connectivity: their points form a lattice of ``shape`` and their cells are
+    the lattice's segments, quads or hexahedra. Subclasses provide ``shape``
+    and ``ndim``.
+    """
+
+    __slots__ = ()
+
+    @property
+    def n_points(self) -> int:
+        """Number of grid points, ``prod(shape)``."""
+        return int(np.prod(self.shape))
+
+    @property
+    def n_cells(self) -> int:
+        """Number of cells, ``prod(shape - 1)``."""
+        return int(np.prod([n - 1 for n in self.shape]))
+
+    @property
+    def cell_type(self) -> str:
+        """``"segment"``, ``"quad"`` or ``"hexahedron"``."""
+        return STRUCTURED_CELL_TYPE[self.ndim]
+
+    @property
+    def cells(self) -> np.ndarray:
+        """(n_cells, 2 ** d) int64: corner point ids in VTK order (computed on access)."""
+        return structured_cells(self.shape)
+
+
 def structured_cells(shape: tuple[int, ...]) -> np.ndarray:
     """Connectivity of the structured grid of ``shape``.
 

@@ -7,14 +7,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from volvis_ref._validate import as_array, as_points, describe
-from volvis_ref.grids._base import STRUCTURED_CELL_TYPE, Grid, structured_cells
+from volvis_ref.grids._base import LatticeGrid
 from volvis_ref.grids._locate import locate_axis_aligned
 from volvis_ref.grids.uniform import _lattice_points
 
 __all__ = ["RectilinearGrid"]
 
 
-class RectilinearGrid(Grid):
+class RectilinearGrid(LatticeGrid):
     """A rectilinear grid: the tensor product of d strictly increasing axes.
 
     Grid point ``(i, j, k)`` sits at ``(axes[0][i], axes[1][j], axes[2][k])``.
@@ -92,29 +92,9 @@ class RectilinearGrid(Grid):
         return self._axes
 
     @property
-    def n_points(self) -> int:
-        """Number of grid points, ``prod(shape)``."""
-        return int(np.prod(self.shape))
-
-    @property
-    def n_cells(self) -> int:
-        """Number of cells, ``prod(shape - 1)``."""
-        return int(np.prod([n - 1 for n in self.shape]))
-
-    @property
-    def cell_type(self) -> str:
-        """``"segment"``, ``"quad"`` or ``"hexahedron"``."""
-        return STRUCTURED_CELL_TYPE[self.ndim]
-
-    @property
     def points(self) -> np.ndarray:
         """(n_points, d) float64: every grid point, in C order of its index (computed on access)."""
         return _lattice_points(self._axes)
-
-    @property
-    def cells(self) -> np.ndarray:
-        """(n_cells, 2 ** d) int64: corner point ids in VTK order (computed on access)."""
-        return structured_cells(self.shape)
 
     @property
     def bounds(self) -> np.ndarray:

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._validate import as_array, as_points, describe
-from volvis_ref.grids._base import STRUCTURED_CELL_TYPE, Grid, first_bad, structured_cells
+from volvis_ref.grids._base import LatticeGrid, first_bad, structured_cells
 from volvis_ref.grids._checks import lattice_orientation
 from volvis_ref.grids._locate import HEXAHEDRON, QUAD, CellLocator
 
 __all__ = ["StructuredGrid"]
 
 
-class StructuredGrid(Grid):
+class StructuredGrid(LatticeGrid):
     """A curvilinear grid: the topology of a lattice, points anywhere.
 
     Point ``(i, j[, k])`` is ``points[i, j[, k]]``; its neighbours in the
@@ -91,21 +91,6 @@ class StructuredGrid(Grid):
         return self._grid.shape[:-1]
 
     @property
-    def n_points(self) -> int:
-        """Number of points, ``prod(shape)``."""
-        return int(np.prod(self.shape))
-
-    @property
-    def n_cells(self) -> int:
-        """Number of cells, ``prod(shape - 1)``."""
-        return int(np.prod([n - 1 for n in self.shape]))
-
-    @property
-    def cell_type(self) -> str:
-        """``"quad"`` or ``"hexahedron"``."""
-        return STRUCTURED_CELL_TYPE[self.ndim]
-
-    @property
     def points(self) -> np.ndarray:
         """(n_points, d) float64, read-only: the points in C order of their lattice index."""
         return self._grid.reshape(-1, self.ndim)
@@ -114,11 +99,6 @@ class StructuredGrid(Grid):
     def lattice(self) -> np.ndarray:
         """(*shape, d) float64, read-only: the points arranged as given."""
         return self._grid
-
-    @property
-    def cells(self) -> np.ndarray:
-        """(n_cells, 2 ** d) int64: corner point ids in VTK order (computed on access)."""
-        return structured_cells(self.shape)
 
     @property
     def bounds(self) -> np.ndarray:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._validate import as_points, as_shape, as_vector
-from volvis_ref.grids._base import STRUCTURED_CELL_TYPE, Grid, structured_cells
+from volvis_ref.grids._base import LatticeGrid
 from volvis_ref.grids._locate import locate_axis_aligned
 
 __all__ = ["UniformGrid"]
 
 
-class UniformGrid(Grid):
+class UniformGrid(LatticeGrid):
     """A uniform (regular, "image") grid in 1 to 3 dimensions.
 
     Grid point ``(i, j, k)`` sits at ``origin + (i, j, k) * spacing``, with
@@ -94,29 +94,9 @@ class UniformGrid(Grid):
             for a, n in enumerate(self._shape)))
 
     @property
-    def n_points(self) -> int:
-        """Number of grid points, ``prod(shape)``."""
-        return int(np.prod(self._shape))
-
-    @property
-    def n_cells(self) -> int:
-        """Number of cells, ``prod(shape - 1)``."""
-        return int(np.prod([n - 1 for n in self._shape]))
-
-    @property
-    def cell_type(self) -> str:
-        """``"segment"``, ``"quad"`` or ``"hexahedron"``."""
-        return STRUCTURED_CELL_TYPE[self.ndim]
-
-    @property
     def points(self) -> np.ndarray:
         """(n_points, d) float64: every grid point, in C order of its index (computed on access)."""
         return _lattice_points(self.axes)
-
-    @property
-    def cells(self) -> np.ndarray:
-        """(n_cells, 2 ** d) int64: corner point ids in VTK order (computed on access)."""
-        return structured_cells(self._shape)
 
     @property
     def bounds(self) -> np.ndarray:

@@ -46,7 +46,7 @@ ASSIGNMENT_MODULES = {
     "grids": "grids",
     "interpolation": "interpolation",
     "marching-squares": "marching_squares",
-    "volume-rendering": "volume_rendering",
+    "dual-contouring": "dual_contouring",
 }
 
 VISIBILITIES = ("visible", "hidden")

@@ -15,8 +15,7 @@ EXPECTED_TASKS = {
                       "trilinear_physical", "catmull_rom_weights", "cubic_1d", "idw", "gradient"],
     "marching-squares": ["ms_case_index", "ms_edge_vertex", "asymptotic_decider",
                          "marching_squares"],
-    "volume-rendering": ["ray_box_intersection", "trilinear_sample", "over", "composite_ray",
-                         "tf_lookup"],
+    "dual-contouring": ["qef_vertex", "cell_crossings", "surface_nets_vertex", "dc_quads"],
 }
 ALL_TASKS = [(a, t) for a, ts in EXPECTED_TASKS.items() for t in ts]
 
@@ -25,7 +24,7 @@ def test_registry_has_every_task_once():
     assert assignment_names() == list(EXPECTED_TASKS)
     for name, tasks in EXPECTED_TASKS.items():
         assert get_assignment(name).task_names() == tasks
-    assert len(task_names()) == sum(map(len, EXPECTED_TASKS.values())) == 28
+    assert len(task_names()) == sum(map(len, EXPECTED_TASKS.values())) == 27
 
 
 @pytest.mark.parametrize("assignment, task", ALL_TASKS)

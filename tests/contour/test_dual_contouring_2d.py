@@ -162,8 +162,8 @@ def test_inputs_not_modified():
 
 def test_bad_input():
     f = np.zeros((3, 3))
-    with pytest.raises(ValueError, match="image must have 2 dimensions"):
-        dual_contouring(np.zeros((3, 3, 3)), 0.5)
+    with pytest.raises(ValueError, match="volume must have 3 dimensions \\(or 2 for an image"):
+        dual_contouring(np.zeros((3, 3, 3, 3)), 0.5)
     with pytest.raises(ValueError, match="at least 2"):
         dual_contouring(np.zeros((1, 3)), 0.5)
     with pytest.raises(ValueError, match="level must not be NaN"):

@@ -1,0 +1,222 @@
+"""Assignment "dual-contouring" (lesson 05): the QEF vertex, the crossings of a
+cell, the surface-nets vertex and the quads of a sign grid.
+
+Unit cells and spacing; a grid point is positive when its value is
+``>= level``. The 12 edges of a cell are numbered by axis, then by the
+position of their lower end in C order: edge ``e`` runs along axis ``e // 4``
+from the corner whose two other offsets (in increasing axis order) are
+``((e % 4) // 2, e % 2)``:
+
+====  ==========  ====  ==========  ====  ==========
+edge  lower end   edge  lower end   edge  lower end
+====  ==========  ====  ==========  ====  ==========
+0     (0, 0, 0)   4     (0, 0, 0)   8     (0, 0, 0)
+1     (0, 0, 1)   5     (0, 0, 1)   9     (0, 1, 0)
+2     (0, 1, 0)   6     (1, 0, 0)   10    (1, 0, 0)
+3     (0, 1, 1)   7     (1, 0, 1)   11    (1, 1, 0)
+====  ==========  ====  ==========  ====  ==========
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import volvis_ref as vr
+from autograder import compare
+from autograder.assignments import Assignment, Task, case, random_case
+
+
+def _qef_vertex(points, normals):
+    from volvis_ref.contour import _dc_kernels as K
+
+    p = np.ascontiguousarray(points, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    norm = np.linalg.norm(n, axis=1, keepdims=True)
+    unit = np.ascontiguousarray(np.where(norm > 0, n / np.where(norm > 0, norm, 1.0), 0.0))
+    out = np.empty(3)
+    K._qef_point(p, unit, p.shape[0], 0.1, np.empty((3, 3)), np.empty((3, 3)), out)
+    return out
+
+
+def _cell_crossings(corner_values, level):
+    from volvis_ref.contour import _dc_kernels as K
+
+    f = np.ascontiguousarray(corner_values, dtype=np.float64)
+    code = np.empty(f.shape, dtype=np.uint8)
+    K._codes(f, float(level), np.ones((1, 1, 1), dtype=bool), False, code,
+             np.empty(2, dtype=np.int64))
+    n_edges = np.empty((2, 2), dtype=np.int64)
+    K._count(code, n_edges, np.empty((2, 2), dtype=np.int64))
+    start = np.zeros(4, dtype=np.int64)
+    np.cumsum(n_edges.reshape(-1)[:-1], out=start[1:])
+    m = int(n_edges.sum())
+    keys = np.empty(m, dtype=np.int64)
+    points = np.empty((m, 3))
+    K._edges(f, code, float(level), np.zeros(3), np.ones(3), np.zeros((1, 1, 1, 3)), 2,
+             n_edges, start.reshape(2, 2), keys, points, np.empty((m, 3)))
+    out = np.full((12, 3), np.nan)
+    for e in range(12):
+        i, j, k = K.EDGE_LOWER[e]
+        hit = np.flatnonzero(keys == ((i * 2 + j) * 2 + k) * 3 + e // 4)
+        if hit.size:
+            out[e] = points[hit[0]]
+    return out
+
+
+def _surface_nets_vertex(corner_values, level):
+    mesh = vr.contour.surface_nets(np.asarray(corner_values, dtype=np.float64), level)
+    return mesh.vertices[0].copy() if mesh.n_vertices else np.full(3, np.nan)
+
+
+def _dc_quads(signs):
+    s = np.asarray(signs, dtype=bool)
+    _, quads = vr.contour.dual_contouring(s.astype(np.float64), 0.5, return_quads=True)
+    corners = np.stack([s[i:s.shape[0] - 1 + i, j:s.shape[1] - 1 + j, k:s.shape[2] - 1 + k]
+                        for i in (0, 1) for j in (0, 1) for k in (0, 1)]).sum(0)
+    cells = np.argwhere((corners > 0) & (corners < 8)).astype(np.int64)
+    return cells[quads].reshape(-1, 4, 3)
+
+
+def _around_the_median(rng):
+    values = rng.normal(size=(2, 2, 2))
+    return dict(corner_values=values, level=float(np.median(values)))
+
+
+def _planes_through(rng, corner, n_planes):
+    """Points on ``n_planes`` random planes through ``corner``, with their normals."""
+    normals = rng.normal(size=(n_planes, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    tangent = np.cross(normals, rng.normal(size=(n_planes, 3)))
+    points = corner + 0.3 * tangent
+    return dict(points=points, normals=normals)
+
+
+def _corner_of_a_box(rng):
+    """Three crossings on the three faces meeting at a box corner, normals axes."""
+    corner = rng.random(3)
+    normals = np.eye(3)[rng.permutation(3)] * rng.choice([-1.0, 1.0], (3, 1))
+    points = corner + 0.2 * np.cross(normals, rng.normal(size=(3, 3)))
+    return dict(points=points, normals=normals)
+
+
+def _nearly_flat(rng, n=6):
+    """Crossings of one plane with slightly perturbed normals (rank-deficient)."""
+    points = np.column_stack([rng.random(n), rng.random(n), 0.4 + 1e-3 * rng.normal(size=n)])
+    normals = np.tile([0.0, 0.0, 1.0], (n, 1)) + 1e-3 * rng.normal(size=(n, 3))
+    return dict(points=points, normals=normals)
+
+
+def _edge_of_a_box(rng, n=6):
+    """Crossings of two perpendicular planes: the vertex is not fixed along their line."""
+    half = n // 2
+    points = np.zeros((n, 3))
+    points[:half] = np.column_stack([np.full(half, 0.6), rng.random(half), rng.random(half)])
+    points[half:] = np.column_stack([rng.random(n - half), np.full(n - half, 0.3),
+                                     rng.random(n - half)])
+    normals = np.zeros((n, 3))
+    normals[:half, 0] = 1.0
+    normals[half:, 1] = -2.0  # not unit: normalise first
+    return dict(points=points, normals=normals)
+
+
+_ONE_CORNER = np.zeros((2, 2, 2))
+_ONE_CORNER[1, 1, 1] = 1.0
+_DIAGONAL = np.zeros((2, 2, 2))
+_DIAGONAL[0, 0, 0] = _DIAGONAL[1, 1, 1] = 2.0
+_ON_LEVEL = np.array([[[1.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 3.0]]])
+_BALL = np.linalg.norm(np.stack(np.meshgrid(*[np.arange(5.0) - 2] * 3, indexing="ij")), axis=0) < 1.5
+_NO_CHANGE = np.ones((2, 2, 2))
+
+ASSIGNMENT = Assignment(
+    "dual-contouring",
+    title="Dual contouring: the QEF vertex, cell crossings, surface nets and quads",
+    lesson="05",
+    blocked=("volvis_ref.contour",),
+    tasks=[
+        Task(
+            "qef_vertex(points, normals)",
+            reference=_qef_vertex,
+            cases=[
+                case("three axis planes", points=[[0.3, 0.0, 0.0], [0.0, 0.7, 0.0],
+                                                  [0.0, 0.0, 0.2]],
+                     normals=np.eye(3)),
+                random_case("corner of a box", seed=60, make=_corner_of_a_box),
+                random_case("four planes through a point", seed=61,
+                            make=lambda rng: _planes_through(rng, rng.random(3), 4)),
+                random_case("edge of a box (free along the edge)", seed=62,
+                            make=_edge_of_a_box),
+                random_case("nearly flat (small singular values dropped)", hidden=True,
+                            seed=63, make=_nearly_flat),
+                case("one plane: the mass point projected on it", hidden=True,
+                     points=[[0.1, 0.2, 0.5], [0.9, 0.4, 0.5], [0.5, 0.9, 0.5]],
+                     normals=[[0.0, 0.0, 3.0], [0.0, 0.0, 3.0], [0.0, 0.0, 3.0]]),
+                random_case("many noisy planes", hidden=True, seed=64, make=lambda rng: dict(
+                    points=rng.random((12, 3)), normals=rng.normal(size=(12, 3)))),
+            ],
+            compare=compare.arrays(rtol=0.0, atol=1e-9),
+            hint="c = points.mean(0); normalise the normals; U, s, Vt = svd(N); keep "
+                 "s >= 0.1 * s[0]; x = c + Vt_k.T @ diag(1 / s_k) @ U_k.T @ (N (p - c) "
+                 "row-wise dot)",
+        ),
+        Task(
+            "cell_crossings(corner_values, level)",
+            reference=_cell_crossings,
+            cases=[
+                case("one positive corner", corner_values=_ONE_CORNER, level=0.5),
+                case("opposite corners", corner_values=_DIAGONAL, level=1.0),
+                random_case("random", seed=65, make=lambda rng: dict(
+                    corner_values=rng.random((2, 2, 2)), level=0.5)),
+                case("values exactly at the level", hidden=True, corner_values=_ON_LEVEL,
+                     level=1.0),
+                case("no sign change: all NaN", hidden=True, corner_values=_NO_CHANGE,
+                     level=0.5),
+                random_case("random, decreasing level", hidden=True, seed=66,
+                            make=lambda rng: dict(corner_values=rng.normal(size=(2, 2, 2)),
+                                                  level=-0.1)),
+            ],
+            compare=compare.arrays(rtol=0.0, atol=1e-12),
+            hint="edge e runs along axis e // 4 from the corner EDGE_LOWER[e] (see the "
+                 "lesson); t = (level - f0) / (f1 - f0) from the lower end; NaN rows for "
+                 "edges without a sign change",
+        ),
+        Task(
+            "surface_nets_vertex(corner_values, level)",
+            reference=_surface_nets_vertex,
+            cases=[
+                case("one positive corner", corner_values=_ONE_CORNER, level=0.5),
+                random_case("random", seed=67, make=lambda rng: dict(
+                    corner_values=rng.random((2, 2, 2)), level=0.5)),
+                case("opposite corners", hidden=True, corner_values=_DIAGONAL, level=1.0),
+                case("no sign change: NaN", hidden=True, corner_values=_NO_CHANGE,
+                     level=0.5),
+                random_case("random normal values", hidden=True, seed=68,
+                            make=_around_the_median),
+            ],
+            compare=compare.arrays(rtol=0.0, atol=1e-12),
+            hint="the mean of the crossing points of the bipolar edges; (NaN, NaN, NaN) "
+                 "when the cell has none",
+        ),
+        Task(
+            "dc_quads(signs)",
+            reference=_dc_quads,
+            points=2.0,
+            dtype=False,
+            cases=[
+                case("one positive point", signs=np.pad(np.ones((1, 1, 1), bool), 1)),
+                case("a ball of points", signs=_BALL),
+                random_case("random", seed=69, make=lambda rng: dict(
+                    signs=rng.random((4, 5, 3)) > 0.5)),
+                case("one negative point", hidden=True,
+                     signs=~np.pad(np.ones((1, 1, 1), bool), 1)),
+                random_case("random, larger", hidden=True, seed=70, make=lambda rng: dict(
+                    signs=rng.random((6, 5, 7)) > 0.6)),
+                case("border edges only", hidden=True,
+                     signs=np.array([[[True, False]], [[False, False]]]).repeat(2, axis=1)),
+            ],
+            compare=compare.arrays(rtol=0.0, atol=0.0),
+            hint="for each bipolar edge (lower end p in C order, then axis a) with four "
+                 "cells around it: cells p - e_b - e_c, p - e_c, p, p - e_b with b = (a+1)%3, "
+                 "c = (a+2)%3, reversed when signs[p] is False; shape (q, 4, 3)",
+        ),
+    ],
+)

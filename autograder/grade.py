@@ -8,6 +8,7 @@ comparator passes, nothing otherwise.
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
@@ -22,6 +23,11 @@ import numpy as np
 from autograder import sandbox
 from autograder.assignments import Assignment, Case, Task, get_assignment, get_task
 from autograder.submission import Submission, load
+
+def total_points(values) -> float:
+    """A sum of points, rounded to 1e-9 so 7 cases of 6/7 points make exactly 6."""
+    return round(math.fsum(values), 9)
+
 
 __all__ = ["CaseResult", "TaskResult", "SubmissionResult", "expected_values", "grade_task",
            "grade_submission", "grade_submissions", "grade"]
@@ -64,11 +70,11 @@ class TaskResult:
 
     @property
     def score(self) -> float:
-        return float(sum(c.score for c in self.cases))
+        return total_points(c.score for c in self.cases)
 
     @property
     def max_score(self) -> float:
-        return float(sum(c.points for c in self.cases))
+        return total_points(c.points for c in self.cases)
 
     @property
     def passed(self) -> bool:
@@ -107,11 +113,11 @@ class SubmissionResult:
 
     @property
     def score(self) -> float:
-        return float(sum(t.score for t in self.tasks))
+        return total_points(t.score for t in self.tasks)
 
     @property
     def max_score(self) -> float:
-        return float(sum(t.max_score for t in self.tasks))
+        return total_points(t.max_score for t in self.tasks)
 
 
 # --------------------------------------------------------------------------- references

@@ -23,7 +23,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from autograder.grade import CaseResult, SubmissionResult, TaskResult
+from autograder.grade import CaseResult, SubmissionResult, TaskResult, total_points
 
 __all__ = ["results_json", "feedback_markdown", "feedback_html", "task_text", "task_html",
            "figure_png", "write_reports", "write_summary"]
@@ -81,8 +81,8 @@ def _test(task: TaskResult, visibility: str) -> dict | None:
             lines.append(log)
         if details:
             lines.append("tracebacks:\n" + "\n".join(details[:2]))
-    score = sum(c.score for c in cases)
-    max_score = sum(c.points for c in cases)
+    score = total_points(c.score for c in cases)
+    max_score = total_points(c.points for c in cases)
     return {
         "name": f"{task.task} ({visibility} cases)",
         "score": _num(score),

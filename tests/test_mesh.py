@@ -604,3 +604,12 @@ def test_polylines_never_alias_inputs():
     assert not lines[0].flags.writeable and not lines.closed.flags.writeable
     with pytest.raises(TypeError, match="index"):
         lines["a"]
+
+
+def test_mesh_from_kernel_wraps_without_copies_and_freezes():
+    v = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    f = np.array([[0, 1, 2]], dtype=np.int64)
+    mesh = Mesh._from_kernel(v, f)
+    assert mesh.vertices is v and mesh.faces is f and mesh.normals is None
+    assert not v.flags.writeable and not f.flags.writeable
+    assert mesh.area() == pytest.approx(0.5)

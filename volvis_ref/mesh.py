@@ -491,6 +491,23 @@ class Mesh:
         self._normals = normals
         self._cache = {}
 
+    @classmethod
+    def _from_kernel(cls, vertices: np.ndarray, faces: np.ndarray,
+                     normals: np.ndarray | None = None) -> "Mesh":
+        """A Mesh around arrays a volvis_ref kernel has just made, without copies.
+
+        For library code only: the arrays must be fresh (no one else holds
+        them), C-contiguous, ``vertices``/``normals`` (n, 3) float64 and finite,
+        ``faces`` (m, 3) int64 indexing them. They are made read-only here.
+        The public constructor checks and copies instead.
+        """
+        mesh = object.__new__(cls)
+        mesh._vertices = _readonly(vertices)
+        mesh._faces = _readonly(faces)
+        mesh._normals = None if normals is None else _readonly(normals)
+        mesh._cache = {}
+        return mesh
+
     # ----------------------------------------------------------------- basics
     @property
     def vertices(self) -> np.ndarray:

@@ -181,7 +181,11 @@ def main():
         sys.modules["submission"] = module
         module_spec.loader.exec_module(module)
         fn = getattr(module, spec["function"], None)
-        if fn is None:
+        skipped = getattr(module, "__volvis_skipped__", None)
+        reason = skipped.get(spec["function"]) if type(skipped) is dict else None
+        if fn is None and isinstance(reason, str):
+            load_error = ("load", f"the definition of {spec['function']!r} failed: {reason}")
+        elif fn is None:
             load_error = ("missing", f"no function named {spec['function']!r} was found "
                                      f"in the submission")
         elif not callable(fn):

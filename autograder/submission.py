@@ -184,16 +184,25 @@ def _drop_unbound_constants(items: list) -> list:
     return kept
 
 
-def _guarded(segment: str) -> str:
-    """A constant's assignment that is skipped, not fatal, when it fails.
+#: Module-level dict in the generated module: name -> why its definition failed.
+SKIPPED = "__volvis_skipped__"
+
+
+def _guarded(segment: str, names: set[str]) -> str:
+    """A constant or definition that is skipped, not fatal, when it fails.
 
     An instructor's demo cell may alias a module the sandbox blocks for the
-    task being graded (``tables = vr.contour.tables``); the definitions the
-    task needs must still load. A function that does use the skipped name
-    fails with a ``NameError`` that names it.
+    task being graded (``tables = vr.contour.tables``), and a later
+    definition may use that name at definition time (a default argument, a
+    decorator); the definitions the task needs must still load. Why a name
+    was skipped is kept in ``__volvis_skipped__``, so a task whose own
+    function could not be defined says so.
     """
     body = textwrap.indent(segment, "    ")
-    return f"try:\n{body}\nexcept Exception:\n    pass"
+    keys = repr(sorted(names))
+    return (f"try:\n{body}\nexcept Exception as _volvis_exc:\n"
+            f"    {SKIPPED}.update(dict.fromkeys({keys}, "
+            f"f'{{type(_volvis_exc).__name__}}: {{_volvis_exc}}'))")
 
 
 def _select(chunks: list[tuple[str, str]], name: str) -> Submission:
@@ -240,9 +249,10 @@ def _select(chunks: list[tuple[str, str]], name: str) -> Submission:
             star = isinstance(node, ast.ImportFrom) and any(a.name == "*" for a in node.names)
             if not star and not (_bound_names(node) & needed) and not isinstance(node, ast.Try):
                 continue
-        if kind == "const":
-            segment = _guarded(segment)
+        if kind != "import":
+            segment = _guarded(segment, _bound_names(node))
         parts.append(f"# --- {label}\n{segment}\n")
+    parts.insert(0, f"{SKIPPED} = {{}}\n")
     return Submission(name=name, source="\n".join(parts), functions=functions,
                       problems=problems)
 

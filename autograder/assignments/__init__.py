@@ -47,6 +47,8 @@ ASSIGNMENT_MODULES = {
     "interpolation": "interpolation",
     "marching-squares": "marching_squares",
     "dual-contouring": "dual_contouring",
+    "volume-rendering": "volume_rendering",
+    "registration": "registration",
 }
 
 VISIBILITIES = ("visible", "hidden")

@@ -16,6 +16,9 @@ EXPECTED_TASKS = {
     "marching-squares": ["ms_case_index", "ms_edge_vertex", "asymptotic_decider",
                          "marching_squares"],
     "dual-contouring": ["qef_vertex", "cell_crossings", "surface_nets_vertex", "dc_quads"],
+    "volume-rendering": ["ray_box_intersection", "trilinear_sample", "over", "composite_ray",
+                         "tf_lookup"],
+    "registration": ["rigid_fit", "icp_step", "ransac_trials", "compose_cycle"],
 }
 ALL_TASKS = [(a, t) for a, ts in EXPECTED_TASKS.items() for t in ts]
 
@@ -24,7 +27,7 @@ def test_registry_has_every_task_once():
     assert assignment_names() == list(EXPECTED_TASKS)
     for name, tasks in EXPECTED_TASKS.items():
         assert get_assignment(name).task_names() == tasks
-    assert len(task_names()) == sum(map(len, EXPECTED_TASKS.values())) == 27
+    assert len(task_names()) == sum(map(len, EXPECTED_TASKS.values()))
 
 
 @pytest.mark.parametrize("assignment, task", ALL_TASKS)

@@ -8,6 +8,7 @@ assignment; its docstring says what it does.
 
 import json
 import os
+import time
 import subprocess
 import sys
 
@@ -88,7 +89,15 @@ def test_attack_is_contained(graded, run, tmp_path):
 
 
 def test_no_sandbox_process_survives(graded):
-    assert _sandbox_processes() == []
+    # Another pytest-xdist worker may be running sandboxes of its own right now:
+    # those end within their time limits, a process that escaped an attack's
+    # sandbox would not. So wait until every process seen now has gone.
+    survivors = set(_sandbox_processes())
+    deadline = time.monotonic() + 60
+    while survivors and time.monotonic() < deadline:
+        time.sleep(0.5)
+        survivors &= set(_sandbox_processes())
+    assert survivors == set()
 
 
 def _messages(result, task):

@@ -18,8 +18,11 @@ BUGGY = {
     # the saddles decided by the midpoint rule: only saddle cases are lost
     "marching-squares": {"ms_case_index": 1.0, "ms_edge_vertex": 1.0,
                          "asymptotic_decider": 0.4, "marching_squares": 3.0 * 7 / 8},
+    "volume-rendering": {"ray_box_intersection": 1.25, "trilinear_sample": 0.75, "over": 0.2,
+                         "composite_ray": 0.25, "tf_lookup": 1.0},
 }
-MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0, "marching-squares": 6.0}
+MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0, "marching-squares": 6.0,
+       "volume-rendering": 6.0}
 
 
 @pytest.fixture(scope="module", params=sorted(BUGGY))

@@ -1,5 +1,10 @@
 """Each lesson and its assignment agree: the instructor notebook's solutions get
-full marks, the released student notebook (stubs only) gets zero."""
+full marks on the tasks the lesson checks, the released student notebook (stubs
+only) gets zero and is told "not implemented"; every task of every assignment
+is checked by some lesson."""
+
+import json
+import re
 
 import pytest
 
@@ -8,19 +13,34 @@ from autograder.grade import grade_submissions
 
 from tests.autograder.support import ROOT
 
-
-def _lesson(assignment: str, kind: str):
-    number = get_assignment(assignment).lesson
-    found = sorted((ROOT / "lessons" / kind).glob(f"{number}_*.ipynb"))
-    assert len(found) == 1, f"assignment {assignment!r} names lesson {number!r}: found {found}"
-    return found[0]
+CHECK = re.compile(r"""^check\(\s*["']([A-Za-z_]\w*)["']""", re.M)
 
 
-@pytest.fixture(scope="module", params=assignment_names())
+def _checked_tasks(path) -> set[str]:
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    return {name for c in cells if c["cell_type"] == "code"
+            for name in CHECK.findall("".join(c["source"]))}
+
+
+LESSONS = {p.name: _checked_tasks(p) for p in sorted((ROOT / "lessons" / "source").glob("*.ipynb"))}
+PAIRS = [(a, lesson) for a in assignment_names() for lesson, tasks in LESSONS.items()
+         if tasks & set(get_assignment(a).task_names())]
+
+
+@pytest.mark.parametrize("assignment", assignment_names())
+def test_every_task_is_checked_by_a_lesson(assignment):
+    checked = set().union(*LESSONS.values())
+    missing = [t for t in get_assignment(assignment).task_names() if t not in checked]
+    assert missing == [], f"no lesson calls check() for {missing}"
+
+
+@pytest.fixture(scope="module", params=PAIRS, ids=[f"{a}-{lesson}" for a, lesson in PAIRS])
 def graded(request):
-    name = request.param
+    assignment, lesson = request.param
+    tasks = sorted(LESSONS[lesson] & set(get_assignment(assignment).task_names()))
     source, student = grade_submissions(
-        [_lesson(name, "source"), _lesson(name, "student")], name, jobs=2)
+        [ROOT / "lessons" / "source" / lesson, ROOT / "lessons" / "student" / lesson],
+        assignment, jobs=2, tasks=tasks)
     return source, student
 
 

@@ -118,3 +118,20 @@ def test_demo_values_do_not_break_the_definitions():
     exec(compile(sub.source.replace("vr.contour.tables", "vr.no_such_module"), "s", "exec"),
          namespace)
     assert namespace["f"](2) == 8 and "tables" not in namespace
+
+
+def test_definition_that_fails_is_skipped_and_explained():
+    """A def whose default argument uses a skipped name does not sink the module."""
+    sub = submission.from_source(
+        "import volvis_ref as vr\n"
+        "TF = vr.no_such_module.TransferFunction1D\n"
+        "def show(tf=TF):\n"
+        "    return tf\n"
+        "def lerp(f0, f1, t):\n"
+        "    return (1 - t) * f0 + t * f1\n")
+    namespace = {}
+    exec(compile(sub.source, "s", "exec"), namespace)
+    assert namespace["lerp"](0.0, 2.0, 0.25) == 0.5
+    assert "show" not in namespace
+    assert namespace[submission.SKIPPED]["show"].startswith("NameError")
+    assert namespace[submission.SKIPPED]["TF"].startswith("AttributeError")

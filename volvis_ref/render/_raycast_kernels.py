@@ -1,0 +1,762 @@
+"""Numba kernels of the ray caster (private; :func:`volvis_ref.render.raycast` is the API).
+
+Conventions shared by every kernel
+----------------------------------
+* The volume is passed flat (``values.ravel()``, C order) with its shape
+  ``(n0, n1, n2)``; sample ``(i, j, k)`` is at flat offset
+  ``i * n1 * n2 + j * n2 + k`` and at the physical point
+  ``vorigin + (i, j, k) * spacing``.
+* Ray ``p`` is ``origins[p] + t * directions[p]`` (unit direction, ``t`` in
+  physical units). Its samples are at ``t = t0 + m * step`` for
+  ``m = 0 .. nsamples - 1``, where ``t0`` is where the ray enters the box of
+  grid points (clamped to ``t >= 0``, plus ``offsets[p] * step`` of jitter)
+  and the last sample is the last one not past the exit.
+* Sample ``m`` of a ray is at the index coordinates ``u0 + m * du`` with
+  ``u0 = (origins[p] + t0 * directions[p] - vorigin) / spacing`` and
+  ``du = directions[p] * step / spacing`` (physical position
+  ``origins[p] + (t0 + m * step) * directions[p]`` up to rounding). It is
+  trilinear in the cell model with the formula of
+  :func:`volvis_ref.interpolate.trilinear`: ``u`` clamped to ``[0, n - 1]``,
+  cell ``min(floor(u), n - 2)``, four lerps along axis 2, two along axis 1,
+  one along axis 0.
+* Transfer function tables are ``lut (nv, ng, 4)`` RGBA over value x gradient
+  magnitude (``ng == 1`` for a 1D table), sampled bilinearly between entries
+  with the coordinates clamped to the table (``vscale = (nv - 1) / (hi -
+  lo)``). Opacities in the table are already corrected for the step.
+* Colours are composited premultiplied (associated): a sample of straight
+  colour ``c`` and opacity ``a`` contributes ``a * c``. The pixel is finally
+  laid over the (straight) ``background`` and written as straight RGBA.
+* Pixels are processed in 8 x 8 tiles whose rays advance together
+  (``CHUNK`` samples per ray per round, so neighbouring rays share cache
+  lines), tiles visited in the order
+  ``tile = (q * tile_stride) % ntiles`` (``tile_stride`` coprime with
+  ``ntiles``) so that the threads' shares of the image are spread over it;
+  every pixel writes only its own row of ``out`` and ``scalar``.
+* Bricks for empty-space skipping cover 8 cells per axis: brick ``(a, b, c)``
+  holds cells ``8a .. 8a + 7`` (grid points ``8a .. 8a + 8``) along axis 0,
+  and so on; a sample belongs to the brick of its cell. Super-bricks group
+  4 x 4 x 4 bricks (32 cells per axis) for a coarser first test. A skip
+  jumps to the first sample of the ray's lattice past the (super-)brick, so
+  the samples that are taken do not move.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from volvis_ref._jit import kernel, parallel_kernel, prange
+
+#: log2 of the brick edge in cells.
+BRICK_SHIFT = 3
+BRICK = 1 << BRICK_SHIFT
+#: log2 of the edge, in cells, of a super-brick (4 x 4 x 4 bricks), the coarse level of skipping.
+SUPER_SHIFT = BRICK_SHIFT + 2
+TILE = 8
+
+#: Samples each ray of a tile takes before the next ray of the tile has its turn.
+CHUNK = 8
+
+#: Slack, in samples, on the last sample of a ray, so that a sample that
+#: lands on the exit face up to rounding is kept.
+_SLACK = 1e-9
+
+
+@kernel
+def _lerp(a, b, t):
+    return (1.0 - t) * a + t * b
+
+
+@kernel
+def ray_span(o0, o1, o2, d0, d1, d2, lo, hi, step, offset):
+    """First sample ``t0`` and number of samples of a ray in the box ``[lo, hi]``.
+
+    Slab method (see :func:`volvis_ref.render.camera.intersect_box`); a
+    missed box, or one entirely behind the ray origin, gives 0 samples.
+    """
+    t_in = -np.inf
+    t_out = np.inf
+    for a in range(3):
+        if a == 0:
+            o = o0
+            d = d0
+        elif a == 1:
+            o = o1
+            d = d1
+        else:
+            o = o2
+            d = d2
+        if d == 0.0:
+            if o < lo[a] or o > hi[a]:
+                return 0.0, 0
+        else:
+            inv = 1.0 / d
+            ta = (lo[a] - o) * inv
+            tb = (hi[a] - o) * inv
+            if ta > tb:
+                ta, tb = tb, ta
+            t_in = max(t_in, ta)
+            t_out = min(t_out, tb)
+    if not t_in <= t_out:
+        return 0.0, 0
+    t0 = max(t_in, 0.0) + offset * step
+    if t0 > t_out:
+        return t0, 0
+    return t0, int(np.floor((t_out - t0) / step + _SLACK)) + 1
+
+
+@kernel
+def trilinear_at(flat, b, s0, s1, t, s, r):
+    """Trilinear value in the cell with lowest corner at flat offset ``b``.
+
+    Offsets are made unsigned so that the loads need no negative-index
+    wrap-around.
+    """
+    ub = np.uint64(b)
+    u1 = np.uint64(s1)
+    u0 = np.uint64(s0)
+    one = np.uint64(1)
+    c00 = _lerp(flat[ub], flat[ub + one], r)
+    c01 = _lerp(flat[ub + u1], flat[ub + u1 + one], r)
+    c10 = _lerp(flat[ub + u0], flat[ub + u0 + one], r)
+    c11 = _lerp(flat[ub + u0 + u1], flat[ub + u0 + u1 + one], r)
+    return _lerp(_lerp(c00, c01, s), _lerp(c10, c11, s), t)
+
+
+@kernel
+def gradient_at(grad, b, s0, s1, t, s, r):
+    """Trilinear gradient (three components) from the interleaved gradient table ``grad``."""
+    g0 = 0.0
+    g1 = 0.0
+    g2 = 0.0
+    for a in range(3):
+        c00 = _lerp(grad[3 * b + a], grad[3 * (b + 1) + a], r)
+        c01 = _lerp(grad[3 * (b + s1) + a], grad[3 * (b + s1 + 1) + a], r)
+        c10 = _lerp(grad[3 * (b + s0) + a], grad[3 * (b + s0 + 1) + a], r)
+        c11 = _lerp(grad[3 * (b + s0 + s1) + a], grad[3 * (b + s0 + s1 + 1) + a], r)
+        g = _lerp(_lerp(c00, c01, s), _lerp(c10, c11, s), t)
+        if a == 0:
+            g0 = g
+        elif a == 1:
+            g1 = g
+        else:
+            g2 = g
+    return g0, g1, g2
+
+
+@kernel
+def lut_lookup(lut, v, vlo, vscale, gm, glo, gscale):
+    """Bilinear lookup of RGBA in ``lut (nv, ng, 4)`` at value ``v`` and gradient magnitude ``gm``.
+
+    The opacity is read first; a zero opacity returns black without reading
+    the colours.
+    """
+    nv = lut.shape[0]
+    ng = lut.shape[1]
+    x = (v - vlo) * vscale
+    x = min(max(x, 0.0), nv - 1.0)
+    m = np.uint64(min(int(x), nv - 2))
+    f = x - m
+    one = np.uint64(1)
+    z = np.uint64(0)
+    if ng == 1:
+        a = _lerp(lut[m, z, 3], lut[m + one, z, 3], f)
+        if not a > 0.0:
+            return 0.0, 0.0, 0.0, 0.0
+        return (_lerp(lut[m, z, 0], lut[m + one, z, 0], f), _lerp(lut[m, z, 1], lut[m + one, z, 1], f),
+                _lerp(lut[m, z, 2], lut[m + one, z, 2], f), a)
+    y = (gm - glo) * gscale
+    y = min(max(y, 0.0), ng - 1.0)
+    q = np.uint64(min(int(y), ng - 2))
+    e = y - q
+    c3 = _lerp(_lerp(lut[m, q, 3], lut[m, q + one, 3], e),
+               _lerp(lut[m + one, q, 3], lut[m + one, q + one, 3], e), f)
+    if not c3 > 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    c0 = _lerp(_lerp(lut[m, q, 0], lut[m, q + one, 0], e),
+               _lerp(lut[m + one, q, 0], lut[m + one, q + one, 0], e), f)
+    c1 = _lerp(_lerp(lut[m, q, 1], lut[m, q + one, 1], e),
+               _lerp(lut[m + one, q, 1], lut[m + one, q + one, 1], e), f)
+    c2 = _lerp(_lerp(lut[m, q, 2], lut[m, q + one, 2], e),
+               _lerp(lut[m + one, q, 2], lut[m + one, q + one, 2], e), f)
+    return c0, c1, c2, c3
+
+
+@kernel
+def phong(r, g, b, g0, g1, g2, d0, d1, d2, light, shade):
+    """Phong-shaded straight colour of a sample with gradient ``g`` seen along ray direction ``d``.
+
+    ``shade = (ambient, diffuse, specular, shininess, headlight)``; the
+    light comes from ``light`` (a unit vector towards the light) or, with
+    ``headlight != 0``, from the eye (``-d``). The normal is ``-g / |g|``,
+    flipped to face the viewer (two-sided lighting); a zero gradient leaves
+    the colour unshaded. White specular; the result is clamped to 1.
+    """
+    norm = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+    if not norm > 0.0:
+        return r, g, b
+    n0 = -g0 / norm
+    n1 = -g1 / norm
+    n2 = -g2 / norm
+    ndv = -(n0 * d0 + n1 * d1 + n2 * d2)
+    if ndv < 0.0:
+        n0 = -n0
+        n1 = -n1
+        n2 = -n2
+        ndv = -ndv
+    if shade[4] != 0.0:
+        l0 = -d0
+        l1 = -d1
+        l2 = -d2
+    else:
+        l0 = light[0]
+        l1 = light[1]
+        l2 = light[2]
+    ndl = n0 * l0 + n1 * l1 + n2 * l2
+    if ndl < 0.0:
+        ndl = 0.0
+    spec = 0.0
+    if ndl > 0.0 and shade[2] > 0.0:
+        # reflection of the light direction about the normal, dotted with the view vector -d
+        rdv = -((2.0 * ndl * n0 - l0) * d0 + (2.0 * ndl * n1 - l1) * d1 + (2.0 * ndl * n2 - l2) * d2)
+        if rdv > 0.0:
+            spec = shade[2] * rdv ** shade[3]
+    k = shade[0] + shade[1] * ndl
+    return min(k * r + spec, 1.0), min(k * g + spec, 1.0), min(k * b + spec, 1.0)
+
+
+@kernel
+def finish_pixel(out, p, cr, cg, cb, ca, background):
+    """Lay premultiplied ``(cr, cg, cb, ca)`` over the straight ``background``; write straight RGBA."""
+    ba = background[3] * (1.0 - ca)
+    fr = cr + ba * background[0]
+    fg = cg + ba * background[1]
+    fb = cb + ba * background[2]
+    fa = ca + ba
+    if fa > 0.0:
+        out[p, 0] = fr / fa
+        out[p, 1] = fg / fa
+        out[p, 2] = fb / fa
+    else:
+        out[p, 0] = 0.0
+        out[p, 1] = 0.0
+        out[p, 2] = 0.0
+    out[p, 3] = fa
+
+
+@kernel
+def tile_pixel(q, e, tile_stride, ntiles, tiles_w, h, w):
+    """Pixel index of element ``e`` of work item ``q`` (-1 past the image border)."""
+    tile = (q * tile_stride) % ntiles
+    ty = tile // tiles_w
+    tx = tile - ty * tiles_w
+    row = ty * TILE + e // TILE
+    col = tx * TILE + e % TILE
+    if row >= h or col >= w:
+        return -1
+    return row * w + col
+
+
+
+
+# --------------------------------------------------------------------------- preparation
+
+@parallel_kernel
+def brick_ranges(values):
+    """Minimum and maximum of the grid points of every brick, and the count of non-finite samples.
+
+    Returns ``(bmin, bmax, nbad)`` (``nbad`` counts a sample once per brick
+    that holds it) with ``bmin``, ``bmax`` of shape
+    ``(ceil((n0 - 1) / 8), ceil((n1 - 1) / 8), ceil((n2 - 1) / 8))`` float64;
+    brick ``(a, b, c)`` spans grid points ``8a .. min(8a + 8, n0 - 1)`` and so
+    on. Non-finite samples are left out of the ranges.
+    """
+    n0, n1, n2 = values.shape
+    m0 = (n0 - 2) // BRICK + 1
+    m1 = (n1 - 2) // BRICK + 1
+    m2 = (n2 - 2) // BRICK + 1
+    bmin = np.empty((m0, m1, m2))
+    bmax = np.empty((m0, m1, m2))
+    bad = np.zeros(m0, np.int64)
+    big = np.finfo(np.float64).max
+    for a in prange(m0):
+        i_lo = a * BRICK
+        i_hi = min(i_lo + BRICK, n0 - 1)
+        nbad = 0
+        for b in range(m1):
+            j_lo = b * BRICK
+            j_hi = min(j_lo + BRICK, n1 - 1)
+            for c in range(m2):
+                k_lo = c * BRICK
+                k_hi = min(k_lo + BRICK, n2 - 1)
+                lo = np.inf
+                hi = -np.inf
+                for i in range(i_lo, i_hi + 1):
+                    for j in range(j_lo, j_hi + 1):
+                        for k in range(k_lo, k_hi + 1):
+                            v = np.float64(values[i, j, k])
+                            if abs(v) <= big:
+                                lo = min(lo, v)
+                                hi = max(hi, v)
+                            else:
+                                nbad += 1
+                bmin[a, b, c] = lo
+                bmax[a, b, c] = hi
+        bad[a] = nbad
+    return bmin, bmax, bad.sum()
+
+
+@parallel_kernel
+def gradient_table(values, spacing):
+    """Finite-difference gradient at every grid point, interleaved ``(n0 * n1 * n2 * 3,)``.
+
+    Central differences inside, first-order one-sided differences on the
+    border, in physical units: the formulas of
+    :func:`volvis_ref.interpolate.gradient` on a uniform grid. Stored in the
+    dtype of ``values``.
+    """
+    n0, n1, n2 = values.shape
+    out = np.empty(n0 * n1 * n2 * 3, dtype=values.dtype)
+    for i in prange(n0):
+        ia = max(i - 1, 0)
+        ib = min(i + 1, n0 - 1)
+        for j in range(n1):
+            ja = max(j - 1, 0)
+            jb = min(j + 1, n1 - 1)
+            for k in range(n2):
+                ka = max(k - 1, 0)
+                kb = min(k + 1, n2 - 1)
+                p = 3 * ((i * n1 + j) * n2 + k)
+                out[p] = ((np.float64(values[ib, j, k]) - np.float64(values[ia, j, k]))
+                          / ((ib - ia) * spacing[0]))
+                out[p + 1] = ((np.float64(values[i, jb, k]) - np.float64(values[i, ja, k]))
+                              / ((jb - ja) * spacing[1]))
+                out[p + 2] = ((np.float64(values[i, j, kb]) - np.float64(values[i, j, ka]))
+                              / ((kb - ka) * spacing[2]))
+    return out
+
+
+@kernel
+def exit_sample(u0, du, cell, shift):
+    """Fractional sample index where the ray leaves, along one axis, the block of ``cell``.
+
+    Blocks are ``2 ** shift`` cells wide. The ray's samples are at
+    ``u0 + m * du`` (index coordinates along one axis). Returns ``inf`` when
+    the ray does not move along this axis.
+    """
+    if du == 0.0:
+        return np.inf
+    first = (cell >> shift) << shift
+    if du > 0.0:
+        return (first + (1 << shift) - u0) / du
+    return (first - u0) / du
+
+
+@kernel
+def skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, shift):
+    """Index of the first sample past the block (``2 ** shift`` cells) of cell ``(i, j, k)``.
+
+    At least ``m + 1``. The ray's samples are at index coordinates
+    ``(a0, a1, a2) + m * (b0, b1, b2)``.
+    """
+    e = min(exit_sample(a0, b0, i, shift), exit_sample(a1, b1, j, shift),
+            exit_sample(a2, b2, k, shift))
+    nxt = np.ceil(e)
+    if not nxt > m:
+        return m + 1
+    if nxt > 4.0e18:
+        return np.int64(4e18)
+    return np.int64(nxt)
+
+
+@kernel
+def cell_at(u, n):
+    """Cell and local coordinate of the (clamped) index coordinate ``u`` on an axis of ``n`` points."""
+    u = min(max(u, 0.0), n - 1.0)
+    c = min(int(u), n - 2)
+    return c, u - c
+
+
+@kernel
+def setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets, vorigin,
+               inv, lo, hi, step, pix, nsamp, t0s, u0, du):
+    """The rays of work item ``q``: pixel, sample count, first ``t``, index-space start and step.
+
+    Sample ``m`` of ray ``e`` is at index coordinates ``u0[e] + m * du[e]``
+    (``u0`` the first sample, ``du = direction * step / spacing``), i.e. at
+    ``t = t0s[e] + m * step``. Returns the number of rays in the tile.
+    """
+    cnt = 0
+    for e in range(TILE * TILE):
+        p = tile_pixel(q, e, tile_stride, ntiles, tiles_w, h, w)
+        if p < 0:
+            continue
+        t0, ns = ray_span(origins[p, 0], origins[p, 1], origins[p, 2], directions[p, 0],
+                          directions[p, 1], directions[p, 2], lo, hi, step, offsets[p])
+        pix[cnt] = p
+        nsamp[cnt] = ns
+        t0s[cnt] = t0
+        for a in range(3):
+            u0[cnt, a] = (origins[p, a] + t0 * directions[p, a] - vorigin[a]) * inv[a]
+            du[cnt, a] = directions[p, a] * step * inv[a]
+        cnt += 1
+    return cnt
+
+
+# --------------------------------------------------------------------------- composite
+
+@parallel_kernel
+def composite_kernel(values, grad, origins, directions, offsets, vorigin, spacing, step, lut,
+                     vlo, vscale, glo, gscale, shade, light, use_grad, early, skip, skip2,
+                     use_skip, back_to_front, background, h, w, tile_stride, out, scalar):
+    """Emission-absorption compositing along every ray.
+
+    Front to back (``back_to_front == 0``)::
+
+        C += (1 - A) a c,   A += (1 - A) a,   stop once A >= early
+
+    jumping over the super-bricks flagged in ``skip2`` and the bricks flagged
+    in ``skip`` when ``use_skip`` (their samples have zero opacity, so the
+    result does not change). Back to
+    front, the over operator ``C = a c + (1 - a) C``, ``A = a + (1 - a) A``
+    from the last sample to the first, with neither skipping nor early
+    termination. ``use_grad`` (0/1) samples the gradient (2D tables,
+    shading); ``shade[5] != 0`` shades every sample (see :func:`phong`).
+
+    The rays of a tile advance together, ``CHUNK`` samples per ray per
+    round, so that they share the cache lines of the volume they cross.
+    Writes ``out (n, 4)`` (straight RGBA over the background) and
+    ``scalar (n,)`` (accumulated opacity before the background).
+    """
+    n0, n1, n2 = values.shape
+    flat = values.ravel()
+    s0 = n1 * n2
+    s1 = n2
+    inv = 1.0 / spacing
+    lo = vorigin
+    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
+    tiles_w = (w + TILE - 1) // TILE
+    ntiles = tiles_w * ((h + TILE - 1) // TILE)
+    do_shade = shade[5] != 0.0
+    nt = TILE * TILE
+    for q in prange(ntiles):
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        acc = np.zeros((nt, 4))
+        pos = np.zeros(nt, np.int64)
+        segment = np.zeros(nt, np.int64)
+        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets,
+                         vorigin, inv, lo, hi, step, pix, nsamp, t0s, u0, du)
+        if back_to_front:
+            for e in range(cnt):
+                pos[e] = nsamp[e] - 1
+        active = cnt
+        while active > 0:
+            active = 0
+            for e in range(cnt):
+                m = pos[e]
+                ns = nsamp[e]
+                if back_to_front:
+                    if m < 0:
+                        continue
+                    end = max(m - CHUNK, -1)
+                else:
+                    if m >= ns:
+                        continue
+                    end = min(m + CHUNK, ns)
+                active += 1
+                a0 = u0[e, 0]
+                a1 = u0[e, 1]
+                a2 = u0[e, 2]
+                b0 = du[e, 0]
+                b1 = du[e, 1]
+                b2 = du[e, 2]
+                p = pix[e]
+                d0 = directions[p, 0]
+                d1 = directions[p, 1]
+                d2 = directions[p, 2]
+                cr = acc[e, 0]
+                cg = acc[e, 1]
+                cb = acc[e, 2]
+                ca = acc[e, 3]
+                seg = segment[e]
+                while (m > end) if back_to_front else (m < end):
+                    i, ti = cell_at(a0 + m * b0, n0)
+                    j, si = cell_at(a1 + m * b1, n1)
+                    k, ri = cell_at(a2 + m * b2, n2)
+                    if use_skip and not back_to_front and m >= seg:
+                        if skip2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
+                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
+                            continue
+                        if skip[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
+                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                            continue
+                        seg = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                    b = (i * n1 + j) * n2 + k
+                    v = trilinear_at(flat, b, s0, s1, ti, si, ri)
+                    g0 = 0.0
+                    g1 = 0.0
+                    g2 = 0.0
+                    gm = 0.0
+                    if use_grad:
+                        g0, g1, g2 = gradient_at(grad, b, s0, s1, ti, si, ri)
+                        gm = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+                    r, g, bl, a = lut_lookup(lut, v, vlo, vscale, gm, glo, gscale)
+                    if back_to_front:
+                        m -= 1
+                    else:
+                        m += 1
+                    if a > 0.0:
+                        if do_shade:
+                            r, g, bl = phong(r, g, bl, g0, g1, g2, d0, d1, d2, light, shade)
+                        if back_to_front:
+                            cr = a * r + (1.0 - a) * cr
+                            cg = a * g + (1.0 - a) * cg
+                            cb = a * bl + (1.0 - a) * cb
+                            ca = a + (1.0 - a) * ca
+                        else:
+                            wgt = (1.0 - ca) * a
+                            cr += wgt * r
+                            cg += wgt * g
+                            cb += wgt * bl
+                            ca += wgt
+                            if ca >= early:
+                                m = ns
+                                break
+                pos[e] = m
+                segment[e] = seg
+                acc[e, 0] = cr
+                acc[e, 1] = cg
+                acc[e, 2] = cb
+                acc[e, 3] = ca
+        for e in range(cnt):
+            scalar[pix[e]] = acc[e, 3]
+            finish_pixel(out, pix[e], acc[e, 0], acc[e, 1], acc[e, 2], acc[e, 3], background)
+
+
+# --------------------------------------------------------------------------- projections
+
+@parallel_kernel
+def projection_kernel(values, origins, directions, offsets, vorigin, spacing, step, kind,
+                      bmin, bmax, bmin2, bmax2, vmin, vmax, use_skip, h, w, tile_stride, scalar):
+    """Maximum (``kind == 0``), minimum (1) or mean (2) of the samples along every ray.
+
+    With ``use_skip``, MIP jumps over bricks whose maximum does not exceed
+    the maximum found so far (and MinIP over bricks whose minimum is not
+    below the minimum so far), first on super-bricks (``bmin2``, ``bmax2``),
+    and stops once the ray has met the volume's maximum ``vmax`` (minimum
+    ``vmin``): the result is the same. Rays of a tile
+    advance together (see :func:`composite_kernel`). Writes ``scalar (n,)``,
+    NaN for rays without samples.
+    """
+    n0, n1, n2 = values.shape
+    flat = values.ravel()
+    s0 = n1 * n2
+    s1 = n2
+    inv = 1.0 / spacing
+    lo = vorigin
+    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
+    tiles_w = (w + TILE - 1) // TILE
+    ntiles = tiles_w * ((h + TILE - 1) // TILE)
+    nt = TILE * TILE
+    skipping = use_skip and kind != 2
+    for q in prange(ntiles):
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        pos = np.zeros(nt, np.int64)
+        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets,
+                         vorigin, inv, lo, hi, step, pix, nsamp, t0s, u0, du)
+        if kind == 0:
+            acc = np.full(nt, -np.inf)
+        elif kind == 1:
+            acc = np.full(nt, np.inf)
+        else:
+            acc = np.zeros(nt)
+        active = cnt
+        while active > 0:
+            active = 0
+            for e in range(cnt):
+                m = pos[e]
+                ns = nsamp[e]
+                if m >= ns:
+                    continue
+                active += 1
+                end = min(m + CHUNK, ns)
+                a0 = u0[e, 0]
+                a1 = u0[e, 1]
+                a2 = u0[e, 2]
+                b0 = du[e, 0]
+                b1 = du[e, 1]
+                b2 = du[e, 2]
+                x = acc[e]
+                while m < end:
+                    i, ti = cell_at(a0 + m * b0, n0)
+                    j, si = cell_at(a1 + m * b1, n1)
+                    k, ri = cell_at(a2 + m * b2, n2)
+                    if skipping:
+                        bi = i >> SUPER_SHIFT
+                        bj = j >> SUPER_SHIFT
+                        bk = k >> SUPER_SHIFT
+                        if (bmax2[bi, bj, bk] <= x) if kind == 0 else (bmin2[bi, bj, bk] >= x):
+                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
+                            continue
+                        bi = i >> BRICK_SHIFT
+                        bj = j >> BRICK_SHIFT
+                        bk = k >> BRICK_SHIFT
+                        if (bmax[bi, bj, bk] <= x) if kind == 0 else (bmin[bi, bj, bk] >= x):
+                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                            continue
+                    v = trilinear_at(flat, (i * n1 + j) * n2 + k, s0, s1, ti, si, ri)
+                    m += 1
+                    if kind == 0:
+                        x = max(x, v)
+                        if skipping and x >= vmax:
+                            m = ns
+                    elif kind == 1:
+                        x = min(x, v)
+                        if skipping and x <= vmin:
+                            m = ns
+                    else:
+                        x += v
+                pos[e] = m
+                acc[e] = x
+        for e in range(cnt):
+            ns = nsamp[e]
+            if ns == 0:
+                scalar[pix[e]] = np.nan
+            else:
+                scalar[pix[e]] = acc[e] / ns if kind == 2 else acc[e]
+
+
+# --------------------------------------------------------------------------- first hit
+
+@kernel
+def value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, s):
+    """Trilinear value at the (fractional) sample index ``s`` of a ray."""
+    i, ti = cell_at(a0 + s * b0, n0)
+    j, si = cell_at(a1 + s * b1, n1)
+    k, ri = cell_at(a2 + s * b2, n2)
+    return trilinear_at(flat, (i * n1 + j) * n2 + k, n1 * n2, n2, ti, si, ri)
+
+
+@parallel_kernel
+def first_hit_kernel(values, grad, origins, directions, offsets, vorigin, spacing, step, level,
+                     bmax, bmax2, use_skip, refine, lut, vlo, vscale, glo, gscale, shade, light,
+                     background, h, w, tile_stride, out, scalar):
+    """The first crossing of ``level`` along every ray, refined, shaded.
+
+    Marches the samples until one has ``value >= level``; the crossing lies
+    between it and the sample before (or is the entry point if the very first
+    sample is inside). ``refine`` bisection steps shrink that bracket, and a
+    final linear interpolation (regula falsi) of the bracket's values places
+    the hit. Super-bricks and bricks whose maximum is below ``level`` are skipped (they hold no
+    crossing). The hit is coloured from ``lut`` at ``level`` (and the gradient
+    magnitude there), Phong-shaded with the normal ``-grad / |grad|``, and
+    opaque. Writes ``out (n, 4)`` and ``scalar (n,)`` (the ray parameter of
+    the hit, NaN for no hit).
+    """
+    n0, n1, n2 = values.shape
+    flat = values.ravel()
+    s0 = n1 * n2
+    s1 = n2
+    inv = 1.0 / spacing
+    lo = vorigin
+    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
+    tiles_w = (w + TILE - 1) // TILE
+    ntiles = tiles_w * ((h + TILE - 1) // TILE)
+    nt = TILE * TILE
+    for q in prange(ntiles):
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        pos = np.zeros(nt, np.int64)
+        hits = np.full(nt, -1, np.int64)
+        segment = np.zeros(nt, np.int64)
+        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets,
+                         vorigin, inv, lo, hi, step, pix, nsamp, t0s, u0, du)
+        active = cnt
+        while active > 0:
+            active = 0
+            for e in range(cnt):
+                m = pos[e]
+                ns = nsamp[e]
+                if m >= ns:
+                    continue
+                active += 1
+                end = min(m + CHUNK, ns)
+                a0 = u0[e, 0]
+                a1 = u0[e, 1]
+                a2 = u0[e, 2]
+                b0 = du[e, 0]
+                b1 = du[e, 1]
+                b2 = du[e, 2]
+                seg = segment[e]
+                while m < end:
+                    i, ti = cell_at(a0 + m * b0, n0)
+                    j, si = cell_at(a1 + m * b1, n1)
+                    k, ri = cell_at(a2 + m * b2, n2)
+                    if use_skip and m >= seg:
+                        if bmax2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT] < level:
+                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
+                            continue
+                        if bmax[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT] < level:
+                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                            continue
+                        seg = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                    v = trilinear_at(flat, (i * n1 + j) * n2 + k, s0, s1, ti, si, ri)
+                    if v >= level:
+                        hits[e] = m
+                        m = ns
+                        break
+                    m += 1
+                pos[e] = m
+                segment[e] = seg
+        for e in range(cnt):
+            p = pix[e]
+            hit = hits[e]
+            if hit < 0:
+                scalar[p] = np.nan
+                finish_pixel(out, p, 0.0, 0.0, 0.0, 0.0, background)
+                continue
+            a0 = u0[e, 0]
+            a1 = u0[e, 1]
+            a2 = u0[e, 2]
+            b0 = du[e, 0]
+            b1 = du[e, 1]
+            b2 = du[e, 2]
+            sb = float(hit)
+            if hit == 0:
+                sh = sb
+            else:
+                sa = sb - 1.0
+                fa = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, sa) - level
+                fb = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, sb) - level
+                for _ in range(refine):
+                    sm = 0.5 * (sa + sb)
+                    fm = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, sm) - level
+                    if fm >= 0.0:
+                        sb = sm
+                        fb = fm
+                    else:
+                        sa = sm
+                        fa = fm
+                sh = sa + (sb - sa) * (-fa / (fb - fa)) if fb > fa else sb
+            i, ti = cell_at(a0 + sh * b0, n0)
+            j, si = cell_at(a1 + sh * b1, n1)
+            k, ri = cell_at(a2 + sh * b2, n2)
+            g0, g1, g2 = gradient_at(grad, (i * n1 + j) * n2 + k, s0, s1, ti, si, ri)
+            gm = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+            d0 = directions[p, 0]
+            d1 = directions[p, 1]
+            d2 = directions[p, 2]
+            r, g, bl, _a = lut_lookup(lut, level, vlo, vscale, gm, glo, gscale)
+            r, g, bl = phong(r, g, bl, g0, g1, g2, d0, d1, d2, light, shade)
+            scalar[p] = t0s[e] + sh * step
+            finish_pixel(out, p, r, g, bl, 1.0, background)

@@ -1,0 +1,272 @@
+"""Iterative closest point: local rigid registration of two point clouds."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from volvis_ref._validate import as_choice, as_int, as_points, as_scalar
+from volvis_ref.registration.neighbors import NeighborIndex
+from volvis_ref.registration.rigid import _kabsch, _rodrigues, as_transform
+
+__all__ = ["IcpResult", "icp", "point_to_plane_step"]
+
+METHODS = ("point_to_point", "point_to_plane")
+
+
+@dataclass(frozen=True)
+class IcpResult:
+    """What :func:`icp` found.
+
+    Attributes
+    ----------
+    transform : (4, 4) float64
+        Maps the source into the target's frame.
+    rmse : float
+        Root mean square distance of the correspondences used at
+        ``transform`` (inf when there are none).
+    fitness : float
+        Fraction of the source points with a target point within
+        ``max_distance`` at ``transform`` (1 when there is no bound).
+    iterations : int
+        Number of steps taken.
+    history : tuple of float
+        ``rmse`` before the first step and after every step
+        (``iterations + 1`` values).
+    converged : bool
+        Whether the loop ended because it converged (rather than because of
+        ``max_iterations`` or too few correspondences).
+    """
+
+    transform: np.ndarray
+    rmse: float
+    fitness: float
+    iterations: int
+    history: tuple
+    converged: bool
+
+
+def point_to_plane_step(points, targets, normals) -> np.ndarray:
+    """One linearised point-to-plane least-squares step.
+
+    Minimises ``sum_i ((R p_i + t - q_i) · n_i)^2`` with the small-angle
+    approximation ``R ≈ I + [ω]×``: each pair gives the linear equation
+    ``(p_i × n_i) · ω + n_i · t = (q_i - p_i) · n_i``, solved in the least
+    squares sense (6 x 6 normal equations); the rotation returned is the exact
+    rotation of the vector ``ω`` (Rodrigues), so the result is rigid.
+
+    Parameters
+    ----------
+    points, targets, normals : (m, 3) float64
+        Validated, ``m >= 6``; ``normals`` are unit target normals.
+
+    Returns
+    -------
+    (4, 4) float64
+        The step, to be applied after the current transform.
+
+    References
+    ----------
+    Chen, Y., Medioni, G. "Object modelling by registration of multiple range
+    images", *Image Vision Comput.* 10(3) (1992) 145-155,
+    DOI 10.1016/0262-8856(92)90066-C.
+    Low, K.-L. "Linear least-squares optimization for point-to-plane ICP
+    surface registration", Tech. Rep. TR04-004, UNC Chapel Hill, 2004.
+    """
+    a = np.empty((points.shape[0], 6))
+    a[:, :3] = np.cross(points, normals)
+    a[:, 3:] = normals
+    b = np.einsum("ij,ij->i", targets - points, normals)
+    ata = a.T @ a
+    atb = a.T @ b
+    try:
+        x = np.linalg.solve(ata, atb)
+    except np.linalg.LinAlgError:
+        x = np.linalg.lstsq(ata, atb, rcond=None)[0]
+    out = np.eye(4)
+    out[:3, :3] = _rodrigues(x[:3])
+    out[:3, 3] = x[3:]
+    return out
+
+
+def _unit_normals(normals, n: int) -> np.ndarray:
+    nrm = as_points(normals, name="target_normals", dim=3)
+    if nrm.shape[0] != n:
+        raise ValueError(f"target_normals must have one row per target point ({n}), "
+                         f"got {nrm.shape[0]}")
+    length = np.linalg.norm(nrm, axis=1)
+    if np.any(length < 1e-12):
+        raise ValueError(f"target_normals contains a zero vector (row {int(np.argmin(length))})")
+    return nrm / length[:, None]
+
+
+def icp(source, target, *, method: str = "point_to_point", init=None, max_iterations: int = 50,
+        tolerance: float = 1e-6, max_distance: float | None = None, trim: float | None = None,
+        target_normals=None) -> IcpResult:
+    """Align ``source`` to ``target`` by iterating closest points and rigid fits.
+
+    Each iteration moves the source by the current transform, pairs every
+    moved point with its nearest target point (dropping pairs farther than
+    ``max_distance``, then keeping only the closest fraction ``trim`` of the
+    rest), and computes a step that reduces the pairs' error:
+
+    ``"point_to_point"``
+        the rigid fit of the pairs (:func:`rigid_transform`), minimising the
+        squared distances (Besl & McKay);
+    ``"point_to_plane"``
+        the linearised least-squares step of :func:`point_to_plane_step`,
+        minimising the squared distances to the target's tangent planes
+        (Chen & Medioni); converges in far fewer iterations on smooth surfaces.
+
+    The loop stops when it has converged: a step rotates by less than
+    ``tolerance`` radians and translates by less than ``tolerance`` times the
+    source's bounding-box diagonal, or a step changes both the RMSE and the
+    fitness by less than ``tolerance`` relative to their previous values (the
+    correspondences have settled). It also stops after ``max_iterations``
+    steps, or when fewer than 6 pairs are left.
+
+    Parameters
+    ----------
+    source : (n, 3) array_like of float
+        The moving cloud, ``n >= 3``.
+    target : (m, 3) array_like of float
+        The fixed cloud, ``m >= 3``.
+    method : {"point_to_point", "point_to_plane"}
+    init : (4, 4) array_like of float, optional
+        Initial rigid transform (identity by default).
+    max_iterations : int
+        ``>= 0``.
+    tolerance : float
+        Step size and relative change of RMSE and fitness below which the
+        iteration has converged, ``>= 0`` (0: run ``max_iterations`` steps,
+        unless a step is exactly zero).
+    max_distance : float, optional
+        Pairs farther apart are ignored (outliers, non-overlapping parts).
+    trim : float, optional
+        In (0, 1]: keep this fraction of the closest pairs (trimmed ICP).
+    target_normals : (m, 3) array_like of float, optional
+        For ``"point_to_plane"``; estimated with
+        :func:`volvis_ref.reconstruct.estimate_normals` (k = 16) when not given
+        (the sign of a normal does not matter here).
+
+    Returns
+    -------
+    IcpResult
+
+    References
+    ----------
+    Besl, P. J., McKay, N. D. "A method for registration of 3-D shapes",
+    *IEEE TPAMI* 14(2) (1992) 239-256, DOI 10.1109/34.121791.
+    Chen, Y., Medioni, G. (1992), DOI 10.1016/0262-8856(92)90066-C.
+    Chetverikov, D., Svirko, D., Stepanov, D., Krsek, P. "The trimmed
+    iterative closest point algorithm", *ICPR* 2002,
+    DOI 10.1109/ICPR.2002.1047997.
+    """
+    src = as_points(source, name="source", dim=3, min_points=3)
+    dst = as_points(target, name="target", dim=3, min_points=3)
+    method = as_choice(method, METHODS, name="method")
+    transform = np.eye(4) if init is None else as_transform(init, name="init")
+    max_iterations = as_int(max_iterations, name="max_iterations", low=0)
+    tolerance = as_scalar(tolerance, name="tolerance", nonnegative=True)
+    bound = np.inf if max_distance is None else as_scalar(
+        max_distance, name="max_distance", positive=True)
+    if trim is not None:
+        trim = as_scalar(trim, name="trim", low=0.0, high=1.0)
+        if trim == 0.0:
+            raise ValueError("trim must be in (0, 1], got 0.0")
+    normals = None
+    if method == "point_to_plane":
+        if target_normals is None:
+            from volvis_ref.reconstruct.normals import estimate_normals
+
+            normals = estimate_normals(dst, k=16)
+        else:
+            normals = _unit_normals(target_normals, dst.shape[0])
+    elif target_normals is not None:
+        _unit_normals(target_normals, dst.shape[0])
+    return _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound, trim)
+
+
+#: Points with no target within ``max_distance`` are searched once up to this
+#: multiple of it, to learn how far they are (see :func:`_closest`).
+_FAR_FACTOR = 1.5
+
+
+def _closest(index, moved, bound, far, previous):
+    """Closest target points within ``bound``, skipping points known to have none.
+
+    ``far`` holds, per point, a lower bound on its distance to the target
+    (``0`` when unknown); a point moved by ``delta`` since the last call keeps
+    ``far - |delta|`` as a valid lower bound, and when that still exceeds
+    ``bound`` the point has no target within ``bound``: its query is skipped.
+    The points that are searched and not found get searched once more up to
+    ``_FAR_FACTOR * bound`` to learn their distance. The result is exactly
+    that of querying every point with ``bound``.
+    """
+    n = moved.shape[0]
+    if not np.isfinite(bound):
+        dist, idx = index._query(moved, 1, bound)
+        return dist, idx, None
+    if far is None:
+        far = np.zeros(n)
+    else:
+        far = np.maximum(far - np.linalg.norm(moved - previous, axis=1), 0.0)
+    dist = np.full(n, np.inf)
+    idx = np.full(n, index.n, dtype=np.int64)
+    ask = np.flatnonzero(far <= bound)
+    d, i = index._query(moved[ask], 1, bound)
+    dist[ask], idx[ask] = d, i
+    missed = ask[~np.isfinite(d)]
+    if missed.size:
+        d2, _ = index._query(moved[missed], 1, _FAR_FACTOR * bound)
+        far[missed] = np.where(np.isfinite(d2), d2, _FAR_FACTOR * bound)
+    found = ask[np.isfinite(d)]
+    far[found] = 0.0
+    return dist, idx, far
+
+
+def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound, trim,
+         index: NeighborIndex | None = None) -> IcpResult:
+    """:func:`icp` on validated inputs (also used by RANSAC's refinement)."""
+    if index is None:
+        index = NeighborIndex(dst)
+    scale = float(np.linalg.norm(src.max(axis=0) - src.min(axis=0))) or 1.0
+    history = []
+    fitness_history = []
+    far = previous = None
+    iterations = 0
+    converged = False
+    n = src.shape[0]
+    while True:
+        rot, tr = transform[:3, :3], transform[:3, 3]
+        moved = src @ rot.T + tr
+        dist, idx, far = _closest(index, moved, bound, far, previous)
+        previous = moved
+        sel = np.flatnonzero(np.isfinite(dist))
+        fitness = sel.size / n
+        if trim is not None and sel.size:
+            keep = max(1, int(math.ceil(trim * sel.size)))
+            sel = sel[np.argsort(dist[sel], kind="stable")[:keep]]
+        rmse = float(np.sqrt(np.mean(dist[sel] ** 2))) if sel.size else math.inf
+        history.append(rmse)
+        if iterations and not converged:  # the fit stopped improving (as Open3D's criterion)
+            prev_rmse, prev_fitness = history[-2], fitness_history[-1]
+            converged = (abs(prev_rmse - rmse) <= tolerance * prev_rmse
+                         and abs(prev_fitness - fitness) <= tolerance * max(prev_fitness, 1e-300))
+        fitness_history.append(fitness)
+        if converged or iterations >= max_iterations or sel.size < 6:
+            break
+        p = moved[sel]
+        q = dst[idx[sel]]
+        if method == "point_to_point":
+            step = _kabsch(p, q, np.ones(sel.size))
+        else:
+            step = point_to_plane_step(p, q, normals[idx[sel]])
+        transform = step @ transform
+        iterations += 1
+        angle = math.acos(min(1.0, max(-1.0, (np.trace(step[:3, :3]) - 1.0) / 2.0)))
+        converged = angle <= tolerance and np.linalg.norm(step[:3, 3]) <= tolerance * scale
+    return IcpResult(transform=transform, rmse=rmse, fitness=float(fitness),
+                     iterations=iterations, history=tuple(history), converged=bool(converged))

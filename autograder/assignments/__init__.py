@@ -46,6 +46,7 @@ ASSIGNMENT_MODULES = {
     "grids": "grids",
     "interpolation": "interpolation",
     "marching-squares": "marching_squares",
+    "marching-cubes": "marching_cubes",
     "dual-contouring": "dual_contouring",
     "volume-rendering": "volume_rendering",
     "registration": "registration",

@@ -15,6 +15,7 @@ EXPECTED_TASKS = {
                       "trilinear_physical", "catmull_rom_weights", "cubic_1d", "idw", "gradient"],
     "marching-squares": ["ms_case_index", "ms_edge_vertex", "asymptotic_decider",
                          "marching_squares"],
+    "marching-cubes": ["mc_case_index", "mc_edge_vertex", "face_saddle_decider", "marching_cubes"],
     "dual-contouring": ["qef_vertex", "cell_crossings", "surface_nets_vertex", "dc_quads"],
     "volume-rendering": ["ray_box_intersection", "trilinear_sample", "over", "composite_ray",
                          "tf_lookup"],

@@ -1,0 +1,107 @@
+"""Grading the marching-cubes example submissions: full marks and the documented score."""
+
+import numpy as np
+import pytest
+
+import volvis_ref as vr
+from autograder.assignments import get_assignment
+from autograder.assignments.marching_cubes import (MESH_CASES_NO_AMBIGUITY, VTK_CORNERS,
+                                                   VTK_EDGES, _mc_case_index)
+from autograder.grade import grade_submissions
+from tests.autograder.support import EXAMPLES
+
+BUGGY = {"mc_case_index": 1 / 7, "mc_edge_vertex": 1 / 6, "face_saddle_decider": 5 / 6,
+         "marching_cubes": 0.0}
+
+
+@pytest.fixture(scope="module")
+def graded():
+    folder = EXAMPLES / "marching-cubes"
+    return grade_submissions([folder / "correct.py", folder / "buggy.py"], "marching-cubes",
+                             jobs=2)
+
+
+def test_correct_example_gets_full_marks(graded):
+    correct, _ = graded
+    failing = [(t.task, c.name, c.message) for t in correct.tasks for c in t.cases
+               if not c.passed]
+    assert failing == []
+    assert correct.score == pytest.approx(5.0) and correct.max_score == pytest.approx(5.0)
+
+
+def test_buggy_example_gets_exactly_the_documented_score(graded):
+    _, buggy = graded
+    assert {t.task: t.score for t in buggy.tasks} == pytest.approx(BUGGY)
+    text = (EXAMPLES / "marching-cubes" / "buggy.py").read_text()
+    assert f"{buggy.score:.4f}".rstrip("0") in text
+
+
+def test_every_task_has_visible_and_hidden_cases():
+    for task in get_assignment("marching-cubes").tasks:
+        kinds = {c.hidden for c in task.cases}
+        assert kinds == {False, True}, task.name
+
+
+def test_case_index_reference_agrees_with_volvis_tables():
+    # an independent count: the classes of volvis's own tables (C-order corners)
+    # are those of the VTK-order indices after renumbering the corners
+    from volvis_ref.contour import mc_tables as T
+
+    rng = np.random.default_rng(7)
+    volume = rng.normal(size=(5, 4, 6))
+    got = _mc_case_index(volume, 0.2)
+    c_order = np.array([[int(a) * 4 + int(b) * 2 + int(c)] for a, b, c in VTK_CORNERS]).ravel()
+    for (i, j, k), idx in np.ndenumerate(got):
+        values = [volume[i + a, j + b, k + c] - 0.2 for a, b, c in T.CORNERS]
+        volvis_case = sum(1 << c for c in range(8) if values[c] >= 0)
+        renumbered = sum(1 << int(c_order[v]) for v in range(8) if (idx >> v) & 1)
+        assert renumbered == volvis_case
+    # the bipolar cubes are those marching cubes puts triangles in
+    mesh = vr.contour.marching_cubes(volume, 0.2, method="lorensen", normals=False)
+    mixed = ((got != 0) & (got != 255)).sum()
+    assert mixed > 0 and mesh.n_faces >= mixed
+
+
+@pytest.mark.parametrize("name", sorted(MESH_CASES_NO_AMBIGUITY))
+def test_mesh_cases_have_the_same_topology_with_every_method(name):
+    # so a student's classic (Lorensen) table can reach the reference's topology
+    make, level = MESH_CASES_NO_AMBIGUITY[name]
+    volume = make()
+    got = [vr.contour.marching_cubes(volume, level, method=m, normals=False)
+           for m in ("lorensen", "asymptotic", "topological")]
+    keys = {(m.euler_characteristic(), m.n_components(), len(m.boundary_loops()),
+             m.is_manifold()) for m in got}
+    assert len(keys) == 1
+    assert got[0].n_faces > 100
+
+
+def _example_table():
+    import ast
+
+    tree = ast.parse((EXAMPLES / "marching-cubes" / "correct.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and node.targets[0].id == "MC_TRIANGLES":
+            return ast.literal_eval(node.value)
+    raise AssertionError("no MC_TRIANGLES in correct.py")
+
+
+def test_example_table_is_the_classic_table_in_vtk_numbering():
+    from volvis_ref.contour import mc_tables as T
+
+    table = _example_table()
+    assert len(table) == 256 and table[0] == table[255] == ""
+    c_of_v = [int(a) * 4 + int(b) * 2 + int(c) for a, b, c in VTK_CORNERS]
+    for idx, entry in enumerate(table):
+        volvis = sum(1 << c_of_v[v] for v in range(8) if (idx >> v) & 1)
+        tris = [[int(ch, 16) for ch in entry[i:i + 3]] for i in range(0, len(entry), 3)]
+        expected = T.LORENSEN_TRIANGLES[volvis]
+        assert len(tris) == len(expected)
+        for t, e in zip(tris, expected):
+            # the same corner pairs, in the same order (so the same orientation)
+            assert [set(c_of_v[int(x)] for x in VTK_EDGES[k]) for k in t] == \
+                [set(int(x) for x in T.EDGES[k]) for k in e]
+        # every triangle's edges are bipolar in this case
+        for t in tris:
+            for k in t:
+                a, b = VTK_EDGES[k]
+                assert ((idx >> int(a)) & 1) != ((idx >> int(b)) & 1)

@@ -1,0 +1,691 @@
+"""Numba kernels of marching cubes (private; see :mod:`.marching_cubes`).
+
+Two passes over the slabs ``i = s`` of the volume, both parallel over ``s``
+(in a fixed number of chunks, so the output does not depend on the number of
+threads):
+
+1. :func:`_mc_count` is the only pass that reads the whole volume. Per slice
+   it classifies the points (a vectorised scan; rows holding NaN or infinity
+   are redone exactly), stores per point three bits "the grid edge from here
+   along i / j / k is bipolar" (``ebits``) and their union per row
+   (``rows``), finds the configuration of every cube of slab ``s`` (stored
+   as a ``uint16`` per cube, 0 for an empty cube, ``crows[s, j]`` set when
+   cube row ``(s, j)`` has a non-empty cube) and counts the triangles, the
+   interior vertices and the bipolar grid edges owned by grid slice ``s``
+   (an edge is owned by its lower end point). The cube cases of a row are
+   computed vectorised from per-point sign bytes; only the non-trivial
+   cubes are visited, found eight at a time with a ``uint64`` word and
+   ``trailing_zeros``.
+2. After a prefix sum over slabs, :func:`_mc_write` writes each slab's
+   vertices, normals and triangles into its own ranges of the outputs. It
+   does not rescan the volume: it walks the set bits of ``ebits`` and the
+   non-zero configurations, a word at a time, and reads the volume only
+   where it interpolates.
+
+Welding without a hash table: the vertices of slice ``s`` are numbered in a
+fixed order (edges along k row by row, then along j, then along i, each in
+row-major order), so the worker of slab ``s`` rebuilds the ids of the edges
+of slices ``s`` and ``s + 1`` in two small per-slab index arrays by walking
+the edge bits of the two slices with a counter starting at each slice's
+offset.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from numba.cpython.unsafe.numbers import trailing_zeros
+
+from volvis_ref._jit import kernel, parallel_kernel, prange
+
+METHODS = {"lorensen": 0, "asymptotic": 1, "topological": 2}
+MASK_NONE, MASK_POINTS, MASK_CUBES = 0, 1, 2
+
+# vertical edges (along k) of a cube met counter-clockwise by a section k = t
+_SECTION = np.array([(0, 1), (4, 5), (6, 7), (2, 3)], dtype=np.int64)
+
+
+@kernel
+def _interval(w0, w1, strict):
+    """(ok, lo, hi): the part of [0, 1] where w0 + (w1 - w0) t >= 0 (> 0)."""
+    in0 = w0 > 0.0 if strict else w0 >= 0.0
+    in1 = w1 > 0.0 if strict else w1 >= 0.0
+    if in0 and in1:
+        return True, 0.0, 1.0
+    if in0:
+        return True, 0.0, w0 / (w0 - w1)
+    if in1:
+        return True, w0 / (w0 - w1), 1.0
+    return False, 0.0, 0.0
+
+
+@kernel
+def _find(parent, x):
+    while parent[x] != x:
+        x = parent[x]
+    return x
+
+
+@kernel
+def _union(parent, a, b):
+    a = _find(parent, a)
+    b = _find(parent, b)
+    if a < b:
+        parent[b] = a
+    elif b < a:
+        parent[a] = b
+
+
+@kernel
+def _interior_labels(v, section, labels):
+    """Components of the positive (row 0) and negative (row 1) parts of the
+    cube under its trilinear interpolant, per corner (see
+    :func:`volvis_ref.contour.mc_tables.interior_labels`)."""
+    w = np.empty((4, 2))
+    ok = np.empty(4, dtype=np.bool_)
+    lo = np.empty(4)
+    hi = np.empty(4)
+    parent = np.empty(4, dtype=np.int64)
+    for row in range(2):
+        sign = 1.0 if row == 0 else -1.0
+        strict = row == 1
+        for x in range(4):
+            w[x, 0] = sign * v[section[x, 0]]
+            w[x, 1] = sign * v[section[x, 1]]
+            ok[x], lo[x], hi[x] = _interval(w[x, 0], w[x, 1], strict)
+            parent[x] = x
+        for x in range(4):
+            y = (x + 1) % 4
+            if ok[x] and ok[y] and max(lo[x], lo[y]) <= min(hi[x], hi[y]):
+                _union(parent, x, y)
+        for x in range(2):
+            z = x + 2
+            if not (ok[x] and ok[z]):
+                continue
+            a = max(lo[x], lo[z])
+            b = min(hi[x], hi[z])
+            if a > b:
+                continue
+            y = x + 1
+            u = (x + 3) % 4
+            X0, dX = w[x, 0], w[x, 1] - w[x, 0]
+            Z0, dZ = w[z, 0], w[z, 1] - w[z, 0]
+            Y0, dY = w[y, 0], w[y, 1] - w[y, 0]
+            U0, dU = w[u, 0], w[u, 1] - w[u, 0]
+            q0 = X0 * Z0 - Y0 * U0
+            q1 = X0 * dZ + Z0 * dX - Y0 * dU - U0 * dY
+            q2 = dX * dZ - dY * dU
+            best = max(q0 + q1 * a + q2 * a * a, q0 + q1 * b + q2 * b * b)
+            if q2 < 0.0:
+                t = -q1 / (2.0 * q2)
+                if a < t < b:
+                    best = max(best, q0 + q1 * t + q2 * t * t)
+            if (best > 0.0) if strict else (best >= 0.0):
+                _union(parent, x, z)
+        for x in range(4):
+            r = _find(parent, x)
+            for m in range(2):
+                c = section[x, m]
+                if (v[c] >= 0.0) == (row == 0):
+                    labels[row, c] = r
+                else:
+                    labels[row, c] = -1
+
+
+@kernel
+def _config(v, method, faces, amb, n_amb, sub_base, cfg_base, n_cand, cand_start, cand,
+            section, labels):
+    """Configuration index of a cube with shifted corner values ``v``."""
+    case = 0
+    for c in range(8):
+        if v[c] >= 0.0:
+            case |= 1 << c
+    if method == 0:
+        return case
+    bits = 0
+    for m in range(n_amb[case]):
+        f = amb[case, m]
+        q0 = v[faces[f, 0]]
+        q1 = v[faces[f, 1]]
+        q2 = v[faces[f, 2]]
+        q3 = v[faces[f, 3]]
+        if q0 >= 0.0:
+            joined = q0 * q2 >= q1 * q3
+        else:
+            joined = q1 * q3 >= q0 * q2
+        if joined:
+            bits |= 1 << m
+    sub = sub_base[case] + bits
+    cfg = cfg_base[sub]
+    if method == 2 and n_cand[sub] > 0:
+        _interior_labels(v, section, labels)
+        mask = 0
+        s0 = cand_start[sub]
+        for m in range(n_cand[sub]):
+            a = cand[s0 + m, 0]
+            b = cand[s0 + m, 1]
+            row = 0 if v[a] >= 0.0 else 1
+            if labels[row, a] == labels[row, b]:
+                mask |= 1 << m
+        cfg += mask
+    return cfg
+
+
+@kernel
+def _signs(vol, s, level, slevel, out, state):
+    """out[j, k] = 1 where vol[s, j, k] >= level, 0 below, 2 for NaN;
+    state[j] = 0 or 1 when row j is all 0 or all 1, 2 otherwise (rows of
+    equal constant state hold no bipolar edge and no surface). Returns the
+    number of infinite values in the slice. ``slevel``: the smallest value of
+    the volume's dtype that is ``>= level`` (so ``x >= slevel`` is ``x >=
+    level`` for finite ``x``, compared without converting ``x``)."""
+    nj, nk = out.shape
+    n_inf = 0
+    for j in range(nj):
+        # fast vectorised scan; a row holding NaN or infinity (x - x != 0) is redone
+        any1 = np.uint8(0)
+        all1 = np.uint8(1)
+        bad = np.uint8(0)
+        for k in range(nk):
+            x = vol[s, j, k]
+            c = np.uint8(x >= slevel)
+            out[j, k] = c
+            any1 |= c
+            all1 &= c
+            d = x - x
+            bad |= np.uint8(d != d)
+        if not bad:
+            state[j] = all1 if all1 == any1 else 2
+            continue
+        lo = np.uint8(3)
+        hi = np.uint8(0)
+        for k in range(nk):
+            x = vol[s, j, k]
+            c = np.uint8(x >= level) | (np.uint8(x != x) << 1)
+            out[j, k] = c
+            lo = min(lo, c)
+            hi = max(hi, c)
+            n_inf += np.abs(x) == np.inf
+        state[j] = lo if lo == hi and hi < 2 else 2
+    return n_inf
+
+
+@kernel
+def _chunk(ni, n_chunks, ch):
+    return ch * ni // n_chunks, (ch + 1) * ni // n_chunks
+
+
+@parallel_kernel
+def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, sub_base, cfg_base,
+              n_cand, cand_start, cand, section, tri_count, n_centers, needs_values, n_chunks,
+              cfg_out, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows):
+    """Pass 1. ``n_inf[s]``: infinite values in slice ``s``. ``n_edges[s, a]``:
+    bipolar edges along axis ``a`` owned by slice ``s``; ``n_tris[s]``,
+    ``n_ctr[s]``: triangles and interior vertices of the cubes of slab
+    ``s``; ``n_skipped[s]``: cubes skipped for NaN or the mask;
+    ``cfg_out[s, j, k]``: configuration of each cube (left 0, as allocated,
+    when skipped or empty; rows may be padded); ``ebits[s, j, k]``: bit
+    ``a`` set when the grid edge from ``(s, j, k)`` along axis ``a`` is
+    bipolar (left 0 in rows without any; rows may be padded); ``rows[s, j]``:
+    union of the bits of row ``(s, j)``; ``crows[s, j]``: 1 when cube row
+    ``(s, j)`` has a non-empty cube (``ebits``, ``rows``, ``crows`` allocated
+    zero). Slabs are processed in ``n_chunks`` contiguous chunks (a fixed
+    number, independent of the thread count) so that each worker reuses its
+    buffers and reads every slice once."""
+    ni, nj, nk = vol.shape
+    for ch in prange(n_chunks):
+        s_lo, s_hi = _chunk(ni, n_chunks, ch)
+        if s_lo >= s_hi:
+            continue
+        sg0 = np.empty((nj, nk), dtype=np.uint8)
+        sg1 = np.empty((nj, nk), dtype=np.uint8)
+        st0 = np.empty(nj, dtype=np.uint8)
+        st1 = np.empty(nj, dtype=np.uint8)
+        v = np.empty(8)
+        labels = np.empty((2, 8), dtype=np.int64)
+        pair = np.empty(nk, dtype=np.uint8)
+        nfw = (nk + 6) // 8
+        cases = np.zeros(8 * nfw, dtype=np.uint8)
+        flag = np.zeros(8 * nfw, dtype=np.uint8)
+        flag64 = flag.view(np.uint64)
+        n_inf[s_lo] = _signs(vol, s_lo, level, slevel, sg0, st0)
+        for s in range(s_lo, s_hi):
+            n_tris[s] = 0
+            n_ctr[s] = 0
+            n_skipped[s] = 0
+            last = s == ni - 1
+            if not last:
+                n_inf[s + 1] = _signs(vol, s + 1, level, slevel, sg1, st1)
+            nxt = sg0 if last else sg1
+            nst = st0 if last else st1
+            c0 = 0
+            c1 = 0
+            c2 = 0
+            for j in range(nj):
+                t = st0[j]
+                jj = j + 1 if j < nj - 1 else j
+                if t < 2 and st0[jj] == t and nst[j] == t:
+                    continue            # ebits and rows were allocated zero
+                # bit 0: edge along i, 1: along j, 2: along k (bipolar: signs
+                # 0 and 1, no NaN)
+                acc = 0
+                for k in range(nk - 1):
+                    a = sg0[j, k]
+                    b0 = np.uint8((a ^ nxt[j, k]) == 1)
+                    b1 = np.uint8((a ^ sg0[jj, k]) == 1)
+                    b2 = np.uint8((a ^ sg0[j, k + 1]) == 1)
+                    b = b0 | (b1 << 1) | (b2 << 2)
+                    ebits[s, j, k] = b
+                    acc |= b
+                    c0 += b0
+                    c1 += b1
+                    c2 += b2
+                a = sg0[j, nk - 1]
+                b0 = np.uint8((a ^ nxt[j, nk - 1]) == 1)
+                b1 = np.uint8((a ^ sg0[jj, nk - 1]) == 1)
+                b = b0 | (b1 << 1)
+                ebits[s, j, nk - 1] = b
+                acc |= b
+                c0 += b0
+                c1 += b1
+                rows[s, j] = acc
+            n_edges[s, 0] = c0
+            n_edges[s, 1] = c1
+            n_edges[s, 2] = c2
+            if last:
+                continue
+            nt = 0
+            nc = 0
+            skipped = 0
+            for j in range(nj - 1):
+                t = st0[j]
+                if t < 2 and st0[j + 1] == t and st1[j] == t and st1[j + 1] == t:
+                    continue            # cfg_out was allocated zero
+                # signs of the four corners with dk = 0 of the cubes of this row,
+                # at their case bits 0, 2, 4, 6; bit 1 (value 2) of a sign is NaN
+                for k in range(nk):
+                    pair[k] = np.uint8(sg0[j, k] | (sg0[j + 1, k] << 2) | (sg1[j, k] << 4)
+                                       | (sg1[j + 1, k] << 6))
+                # case of every cube (vectorised); flag: not skipped for NaN and
+                # neither all inside nor all outside
+                for k in range(nk - 1):
+                    p0 = pair[k]
+                    p1 = pair[k + 1]
+                    nanc = np.uint8(((p0 | p1) & 0xAA) != 0)
+                    cc = np.uint8((p0 & 0x55) | ((p1 & 0x55) << 1))
+                    cases[k] = cc
+                    flag[k] = np.uint8(np.uint8(cc + 1) > 1) & (nanc ^ np.uint8(1))
+                    skipped += nanc
+                for w in range(nfw):
+                    word = flag64[w]
+                    while word:          # one set bit per flagged cube, lowest k first
+                        k = 8 * w + np.int64(trailing_zeros(word) >> 3)
+                        word &= word - np.uint64(1)
+                        case = np.int64(cases[k])
+                        if mask_kind == 2:
+                            if not mask[s, j, k]:
+                                skipped += 1
+                                continue
+                        elif mask_kind == 1:
+                            keep = True
+                            for c in range(8):
+                                if not mask[s + (c >> 2), j + ((c >> 1) & 1), k + (c & 1)]:
+                                    keep = False
+                            if not keep:
+                                skipped += 1
+                                continue
+                        if method == 0:
+                            cfg = np.int64(case)
+                        elif needs_values[case]:
+                            for c in range(8):
+                                v[c] = (vol[s + (c >> 2), j + ((c >> 1) & 1), k + (c & 1)]
+                                    - level)
+                            cfg = _config(v, method, faces, amb, n_amb, sub_base, cfg_base,
+                                          n_cand, cand_start, cand, section, labels)
+                        else:
+                            cfg = cfg_base[sub_base[case]]
+                        cfg_out[s, j, k] = cfg
+                        crows[s, j] = 1
+                        nt += tri_count[cfg]
+                        nc += n_centers[cfg]
+            n_tris[s] = nt
+            n_ctr[s] = nc
+            n_skipped[s] = skipped
+            sg0, sg1 = sg1, sg0
+            st0, st1 = st1, st0
+
+
+@kernel
+def _grad(vol, i, j, k, a, h):
+    """np.gradient-style derivative along axis ``a`` at a grid point, in
+    physical units (central inside, one-sided at the border or next to
+    NaN, 0 when both neighbours are NaN)."""
+    n = vol.shape[a]
+    idx = i if a == 0 else (j if a == 1 else k)
+    f0 = np.float64(vol[i, j, k])
+    flo = np.nan
+    fhi = np.nan
+    if idx > 0:
+        if a == 0:
+            flo = np.float64(vol[i - 1, j, k])
+        elif a == 1:
+            flo = np.float64(vol[i, j - 1, k])
+        else:
+            flo = np.float64(vol[i, j, k - 1])
+    if idx < n - 1:
+        if a == 0:
+            fhi = np.float64(vol[i + 1, j, k])
+        elif a == 1:
+            fhi = np.float64(vol[i, j + 1, k])
+        else:
+            fhi = np.float64(vol[i, j, k + 1])
+    if flo == flo and fhi == fhi:
+        return (fhi - flo) / (2.0 * h)
+    if fhi == fhi:
+        return (fhi - f0) / h
+    if flo == flo:
+        return (f0 - flo) / h
+    return 0.0
+
+
+@kernel
+def _edge_vertex(vol, level, i, j, k, axis, spacing, origin, want_normal, pos, nrm):
+    """Vertex on the grid edge from (i, j, k) along ``axis``: position and
+    (if wanted) the unit normal -grad f / |grad f| (towards lower values)."""
+    i = np.int64(i)
+    j = np.int64(j)
+    k = np.int64(k)
+    i1, j1, k1 = i, j, k
+    if axis == 0:
+        i1 += 1
+    elif axis == 1:
+        j1 += 1
+    else:
+        k1 += 1
+    f0 = np.float64(vol[i, j, k])
+    f1 = np.float64(vol[i1, j1, k1])
+    t = (level - f0) / (f1 - f0)
+    pos[0] = origin[0] + i * spacing[0]
+    pos[1] = origin[1] + j * spacing[1]
+    pos[2] = origin[2] + k * spacing[2]
+    pos[axis] += t * spacing[axis]
+    if want_normal:
+        norm = 0.0
+        for a in range(3):
+            g0 = _grad(vol, i, j, k, a, spacing[a])
+            g1 = _grad(vol, i1, j1, k1, a, spacing[a])
+            x = -(g0 + t * (g1 - g0))
+            nrm[a] = x
+            norm += x * x
+        norm = np.sqrt(norm)
+        if norm > 0.0:
+            for a in range(3):
+                nrm[a] /= norm
+
+
+@kernel
+def _normal_at(vol, i, j, k, axis, t, h0, h1, h2):
+    """Unit normal -grad f / |grad f| at the point ``t`` along the grid edge
+    from (i, j, k) along ``axis``: the np.gradient-style gradients of both
+    end points (central inside, one-sided at the border or next to NaN, 0
+    when both neighbours are NaN), interpolated. All arithmetic inline: one
+    call per vertex (calls passing arrays are costly in a hot loop)."""
+    ni, nj, nk = vol.shape
+    out0 = 0.0
+    out1 = 0.0
+    out2 = 0.0
+    for end in range(2):
+        ii = np.int64(i)
+        jj = np.int64(j)
+        kk = np.int64(k)
+        if end == 1:
+            if axis == 0:
+                ii += 1
+            elif axis == 1:
+                jj += 1
+            else:
+                kk += 1
+        w = (1.0 - t) if end == 0 else t
+        f0 = np.float64(vol[ii, jj, kk])
+        for a in range(3):
+            if a == 0:
+                idx, n, h = ii, ni, h0
+            elif a == 1:
+                idx, n, h = jj, nj, h1
+            else:
+                idx, n, h = kk, nk, h2
+            flo = np.nan
+            fhi = np.nan
+            if idx > 0:
+                if a == 0:
+                    flo = np.float64(vol[ii - 1, jj, kk])
+                elif a == 1:
+                    flo = np.float64(vol[ii, jj - 1, kk])
+                else:
+                    flo = np.float64(vol[ii, jj, kk - 1])
+            if idx < n - 1:
+                if a == 0:
+                    fhi = np.float64(vol[ii + 1, jj, kk])
+                elif a == 1:
+                    fhi = np.float64(vol[ii, jj + 1, kk])
+                else:
+                    fhi = np.float64(vol[ii, jj, kk + 1])
+            if flo == flo and fhi == fhi:
+                g = (fhi - flo) / (2.0 * h)
+            elif fhi == fhi:
+                g = (fhi - f0) / h
+            elif flo == flo:
+                g = (f0 - flo) / h
+            else:
+                g = 0.0
+            if a == 0:
+                out0 -= w * g
+            elif a == 1:
+                out1 -= w * g
+            else:
+                out2 -= w * g
+    norm = np.sqrt(out0 * out0 + out1 * out1 + out2 * out2)
+    if norm > 0.0:
+        out0 /= norm
+        out1 /= norm
+        out2 /= norm
+    return out0, out1, out2
+
+
+@kernel
+def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_normal, write,
+               verts, normals):
+    """Number the bipolar edges along ``axis`` (2: k, 1: j, in slice ``s``;
+    0: from slice ``s`` to ``s + 1``) from ``start`` in row-major order,
+    writing their vertices if ``write``; returns the next id. ``eb`` holds
+    the edge bits of pass 1 as 8 points per ``uint64`` word, ``rows[s, j]``
+    their union over a row."""
+    nj = vol.shape[1]
+    nw = eb.shape[2]
+    dj = 1 if axis == 1 else 0
+    dk = 1 if axis == 2 else 0
+    bit = np.uint64(1 << axis)
+    wmask = np.uint64(0x0101010101010101) * bit
+    h0, h1, h2 = spacing[0], spacing[1], spacing[2]
+    o0, o1, o2 = origin[0], origin[1], origin[2]
+    n = start
+    for j in range(nj):
+        if (rows[s, j] >> axis) & 1 == 0:
+            continue
+        for w in range(nw):
+            word = eb[s, j, w] & wmask
+            while word:                  # one set bit per bipolar edge, lowest k first
+                k = 8 * w + np.int64(trailing_zeros(word) >> 3)
+                word &= word - np.uint64(1)
+                ids[j, k] = n
+                if write:
+                    f0 = np.float64(vol[s, j, k])
+                    if axis == 0:
+                        f1 = np.float64(vol[s + 1, j, k])
+                    else:
+                        f1 = np.float64(vol[s, j + dj, k + dk])
+                    t = (level - f0) / (f1 - f0)
+                    x0 = o0 + s * h0
+                    x1 = o1 + j * h1
+                    x2 = o2 + k * h2
+                    if axis == 0:
+                        x0 += t * h0
+                    elif axis == 1:
+                        x1 += t * h1
+                    else:
+                        x2 += t * h2
+                    verts[n, 0] = x0
+                    verts[n, 1] = x1
+                    verts[n, 2] = x2
+                    if want_normal:
+                        a0, a1, a2 = _normal_at(vol, s, j, k, axis, t, h0, h1, h2)
+                        normals[n, 0] = a0
+                        normals[n, 1] = a1
+                        normals[n, 2] = a2
+                n += 1
+    return n
+
+
+@kernel
+def _fill_kj(vol, level, s, eb, rows, ids_k, ids_j, start, spacing, origin, want_normal, write,
+             verts, normals):
+    """Number the bipolar k edges then j edges of slice ``s`` from
+    ``start``, writing their vertices if ``write``; returns the next id."""
+    n = _fill_axis(vol, level, s, eb, rows, 2, ids_k, start, spacing, origin, want_normal,
+                   write, verts, normals)
+    return _fill_axis(vol, level, s, eb, rows, 1, ids_j, n, spacing, origin, want_normal,
+                      write, verts, normals)
+
+@kernel
+def _center(vol, level, s, j, k, bits, spacing, origin, want_normal, pos, nrm, cid, verts,
+            normals):
+    """Interior vertex ``cid``: centroid of the cube's edge vertices in
+    ``bits``, normal the normalised mean of theirs."""
+    cx = 0.0
+    cy = 0.0
+    cz = 0.0
+    sx = 0.0
+    sy = 0.0
+    sz = 0.0
+    cnt = 0
+    for e in range(12):
+        if (bits >> e) & 1:
+            a = e >> 2
+            r = e & 3
+            hi = r >> 1
+            lo = r & 1
+            ii = np.int64(s)
+            jj = np.int64(j)
+            kk = np.int64(k)
+            if a == 0:
+                jj += hi
+                kk += lo
+            elif a == 1:
+                ii += hi
+                kk += lo
+            else:
+                ii += hi
+                jj += lo
+            _edge_vertex(vol, level, ii, jj, kk, a, spacing, origin, want_normal, pos, nrm)
+            cx += pos[0]
+            cy += pos[1]
+            cz += pos[2]
+            sx += nrm[0]
+            sy += nrm[1]
+            sz += nrm[2]
+            cnt += 1
+    verts[cid, 0] = cx / cnt
+    verts[cid, 1] = cy / cnt
+    verts[cid, 2] = cz / cnt
+    if want_normal:
+        norm = np.sqrt(sx * sx + sy * sy + sz * sz)
+        if norm > 0.0:
+            sx /= norm
+            sy /= norm
+            sz /= norm
+        normals[cid, 0] = sx
+        normals[cid, 1] = sy
+        normals[cid, 2] = sz
+
+
+@parallel_kernel
+def _mc_write(vol, level, cfgs, eb, rows, crows, spacing, origin, want_normal, vert_start,
+              n_edges, center_start, face_start, tri_start, tri_count, tris, n_centers,
+              center_edges, n_chunks, verts, normals, faces):
+    """Pass 2: vertices, normals and triangles of every slab, each written
+    at its slab's offsets (chunks as in :func:`_mc_count`). ``cfgs`` are the
+    configurations of pass 1 as 4 cubes per ``uint64`` word (0: empty),
+    ``crows[s, j]`` is 1 where cube row ``(s, j)`` has a non-empty cube;
+    ``eb`` and ``rows`` as in :func:`_fill_axis`: no pass over the volume."""
+    ni, nj, nk = vol.shape
+    ncw = cfgs.shape[2]
+    for ch in prange(n_chunks):
+        s_lo, s_hi = _chunk(ni, n_chunks, ch)
+        if s_lo >= s_hi:
+            continue
+        ids_k0 = np.empty((nj, nk - 1), dtype=np.int64)
+        ids_j0 = np.empty((nj - 1, nk), dtype=np.int64)
+        ids_k1 = np.empty((nj, nk - 1), dtype=np.int64)
+        ids_j1 = np.empty((nj - 1, nk), dtype=np.int64)
+        ids_i0 = np.empty((nj, nk), dtype=np.int64)
+        local = np.empty(16, dtype=np.int64)
+        pos = np.empty(3)
+        nrm = np.zeros(3)
+        s0 = np.int64(s_lo)
+        _fill_kj(vol, level, s0, eb, rows, ids_k0, ids_j0, vert_start[s0], spacing, origin,
+                 want_normal, True, verts, normals)
+        for s1 in range(s_lo, s_hi):
+            s = np.int64(s1)
+            if s == ni - 1:
+                break
+            _fill_axis(vol, level, s, eb, rows, 0, ids_i0,
+                       vert_start[s] + n_edges[s, 1] + n_edges[s, 2], spacing, origin,
+                       want_normal, True, verts, normals)
+            _fill_kj(vol, level, s + 1, eb, rows, ids_k1, ids_j1, vert_start[s + 1], spacing,
+                     origin, want_normal, s + 1 < s_hi, verts, normals)
+            f = face_start[s]
+            cid = center_start[s]
+            for j in range(nj - 1):
+                if crows[s, j] == 0:
+                    continue
+                for w in range(ncw):
+                    word = cfgs[s, j, w]
+                    if word == 0:
+                        continue
+                    for q in range(4):
+                        cfg = np.int64((word >> np.uint64(16 * q)) & np.uint64(0xFFFF))
+                        if cfg == 0:
+                            continue
+                        k = 4 * w + q
+                        nt = tri_count[cfg]
+                        for m in range(n_centers[cfg]):
+                            local[12 + m] = cid
+                            _center(vol, level, s, j, k, center_edges[cfg, m], spacing, origin,
+                                    want_normal, pos, nrm, cid, verts, normals)
+                            cid += 1
+                        t0 = tri_start[cfg]
+                        for t in range(t0, t0 + nt):
+                            for m in range(3):
+                                e = tris[t, m]
+                                if e >= 12:
+                                    faces[f, m] = local[e]
+                                else:
+                                    # the edge's id, inline (calls passing arrays
+                                    # are costly in this loop)
+                                    a = e >> 2
+                                    hi = (e >> 1) & 1
+                                    lo = e & 1
+                                    if a == 0:
+                                        faces[f, m] = ids_i0[j + hi, k + lo]
+                                    elif a == 1:
+                                        if hi == 0:
+                                            faces[f, m] = ids_j0[j, k + lo]
+                                        else:
+                                            faces[f, m] = ids_j1[j, k + lo]
+                                    elif hi == 0:
+                                        faces[f, m] = ids_k0[j + lo, k]
+                                    else:
+                                        faces[f, m] = ids_k1[j + lo, k]
+                            f += 1
+            ids_k0, ids_k1 = ids_k1, ids_k0
+            ids_j0, ids_j1 = ids_j1, ids_j0

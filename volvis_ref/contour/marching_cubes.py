@@ -1,0 +1,321 @@
+"""Marching cubes: isosurfaces of a 3D scalar field sampled on a uniform grid."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from volvis_ref._validate import as_array, as_choice, as_scalar, as_vector, describe
+
+__all__ = ["marching_cubes", "MarchingCubesMemoryError"]
+
+_METHODS = ("topological", "asymptotic", "lorensen")
+
+#: Slabs are split into this many contiguous chunks of work (a constant, so
+#: the output never depends on the number of threads).
+_N_CHUNKS = 32
+
+
+class MarchingCubesMemoryError(MemoryError):
+    """The output (or the per-cube work array) does not fit in memory.
+
+    A :class:`MemoryError`, so ``except MemoryError`` catches it; ``.nbytes``
+    is the number of bytes that could not be allocated.
+    """
+
+    def __init__(self, message: str, nbytes: int):
+        super().__init__(message)
+        self.nbytes = int(nbytes)
+
+
+def _allocate(shape, dtype, what: str, total_hint: int | None = None, zero: bool = False):
+    try:
+        # np.zeros maps zero pages lazily: only the cubes written cost memory
+        return np.zeros(shape, dtype=dtype) if zero else np.empty(shape, dtype=dtype)
+    except MemoryError:
+        nbytes = int(np.prod(shape, dtype=np.float64) * np.dtype(dtype).itemsize)
+        need = nbytes if total_hint is None else total_hint
+        raise MarchingCubesMemoryError(
+            f"marching_cubes needs {need / 2**20:.1f} MiB for {what} "
+            f"(array of shape {tuple(int(x) for x in shape)}, {np.dtype(dtype)}) and the "
+            f"allocation failed; contour a sub-volume or a coarser grid", need) from None
+
+
+_FLAT = {}
+
+
+def _flat_tables() -> dict:
+    """:func:`volvis_ref.contour.mc_tables.flat_tables`, read from a file.
+
+    Building the tables takes about a second, so the first process that
+    needs them stores them as ``__pycache__/mc_flat_<hash>.npz`` next to
+    :mod:`.mc_tables` (``<hash>``: of that module's source, so an edited
+    table module never reads stale tables); later processes load that file.
+    Any problem with the file (missing, unreadable, read-only directory,
+    foreign content) falls back to building the tables.
+    """
+    if _FLAT:
+        return _FLAT
+    import hashlib
+    import os
+
+    from volvis_ref.contour import mc_tables as T
+
+    tables = None
+    path = None
+    try:
+        with open(T.__file__, "rb") as f:
+            key = hashlib.sha256(f.read()).hexdigest()[:20]
+        path = os.path.join(os.path.dirname(T.__file__), "__pycache__", f"mc_flat_{key}.npz")
+        with np.load(path, allow_pickle=False) as z:
+            tables = {name: z[name] for name in z.files}
+    except Exception:                    # noqa: BLE001 - any failure: build them
+        tables = None
+    if tables is None or set(tables) != set(_FLAT_NAMES):
+        tables = dict(T.flat_tables())
+        if path is not None:
+            tmp = f"{path}.{os.getpid()}.tmp"
+            try:
+                os.makedirs(os.path.dirname(path), exist_ok=True)
+                with open(tmp, "wb") as f:
+                    np.savez(f, **tables)
+                os.replace(tmp, path)    # atomic: readers never see half a file
+            except OSError:
+                try:
+                    os.remove(tmp)
+                except OSError:
+                    pass
+    for arr in tables.values():
+        arr.flags.writeable = False
+    _FLAT.update(tables)
+    return _FLAT
+
+
+_FLAT_NAMES = ("needs_values", "amb", "n_amb", "sub_base", "cfg_base", "n_cand", "cand_start",
+               "cand", "tri_start", "tri_count", "tris", "n_centers", "center_edges",
+               "realizable")
+
+
+def _level_in(dtype, level: float):
+    """The smallest finite value of ``dtype`` that is ``>= level``: for every
+    finite ``x`` of that dtype, ``x >= level`` exactly when ``x >= result``
+    (lets the sign scan compare float32 data without converting it)."""
+    if dtype == np.float64:
+        return np.float64(level)
+    big = float(np.finfo(dtype).max)
+    if level > big:
+        return dtype.type(np.inf)          # no finite x reaches it
+    if level < -big:
+        return dtype.type(-big)
+    t = dtype.type(level)
+    if float(t) < level:
+        t = np.nextafter(t, dtype.type(np.inf))
+    return t
+
+
+def _as_mask(mask, shape):
+    from volvis_ref.contour._mc_kernels import MASK_CUBES, MASK_NONE, MASK_POINTS
+
+    if mask is None:
+        return MASK_NONE, np.ones((1, 1, 1), dtype=np.bool_)
+    arr = np.asarray(mask)
+    if arr.dtype != np.bool_:
+        raise TypeError(f"mask must be an array of bool, got {describe(arr)}")
+    cubes = tuple(n - 1 for n in shape)
+    if arr.shape == tuple(shape):
+        return MASK_POINTS, np.ascontiguousarray(arr)
+    if arr.shape == cubes:
+        return MASK_CUBES, np.ascontiguousarray(arr)
+    raise ValueError(f"mask must have the shape of volume {tuple(shape)} (one flag per "
+                     f"grid point) or {cubes} (one per cube), got {describe(arr)}")
+
+
+def _trusted_mesh(vertices, faces, normals):
+    """A Mesh around freshly made arrays, without Mesh's copies and checks
+    (the kernels wrote every element: finite vertices, faces in range)."""
+    from volvis_ref.mesh import Mesh
+
+    return Mesh._from_kernel(vertices, faces, normals)
+
+
+def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 0.0),
+                   method="topological", normals=True, mask=None):
+    """Isosurface of a 3D scalar field by marching cubes.
+
+    Parameters
+    ----------
+    volume : (ni, nj, nk) array_like of float
+        Samples at grid points, indexed ``[i, j, k]``, at least 2 along each
+        axis. float32 and float64 are read as they are (not copied);
+        integers and booleans are converted to float64. NaN marks missing
+        samples (see Notes); infinity is rejected.
+    level : float
+        The isovalue; finite.
+    spacing : (3,) array_like of float
+        Grid spacing along ``i, j, k``, positive (a scalar is used for all
+        three).
+    origin : (3,) array_like of float
+        Physical position of ``volume[0, 0, 0]``.
+    method : {"topological", "asymptotic", "lorensen"}
+        How ambiguous cubes are triangulated, see Notes.
+    normals : bool
+        Compute per-vertex normals.
+    mask : (ni, nj, nk) or (ni - 1, nj - 1, nk - 1) array_like of bool, optional
+        Where contouring is allowed. With one flag per grid point, a cube is
+        skipped when any of its eight corners is False; with one flag per
+        cube (cube ``(i, j, k)`` has corners ``(i..i+1, j..j+1, k..k+1)``), a
+        cube is skipped when its flag is False. Cubes are never skipped
+        otherwise.
+
+    Returns
+    -------
+    volvis_ref.mesh.Mesh
+        ``vertices`` (n, 3) float64 in physical ``[i, j, k]`` coordinates,
+        ``faces`` (m, 3) int64, ``normals`` (n, 3) float64 unit vectors (or
+        None when ``normals`` is false).
+
+    Raises
+    ------
+    ValueError, TypeError
+        Bad input: not 3D, an axis shorter than 2, infinite values, a level
+        that is NaN or infinite, spacing or origin of the wrong length, a
+        mask of the wrong shape or dtype.
+    MarchingCubesMemoryError
+        (a ``MemoryError``) when the output does not fit in memory; its
+        message and ``.nbytes`` give the size needed.
+
+    Notes
+    -----
+    *Signs.* A grid point is inside (positive) when its value is
+    ``>= level``, as everywhere in volvis.
+
+    *Vertices.* One vertex per bipolar grid edge, shared by the cubes around
+    it, at ``p0 + t (p1 - p0)`` with ``t = (level - f0) / (f1 - f0)`` from the
+    lower-index end ``p0``; configurations that need one also get an interior
+    vertex at the centroid of some of the cube's edge vertices (see
+    :mod:`volvis_ref.contour.mc_tables`). A vertex lies exactly on a grid
+    point whose value equals the level, so several vertices may coincide and
+    some triangles have zero area there; the surface is still closed (no
+    holes, no duplicate faces): triangles are only ever glued along the
+    segments on the cube faces, which both neighbours share.
+
+    *Orientation and normals.* Faces are oriented so that
+    ``cross(v1 - v0, v2 - v0)`` points outwards, from the inside
+    (``>= level``) to the outside, i.e. towards lower values. The vertex
+    normals point the same way: ``-grad f / |grad f|``, with the gradient
+    taken in physical space (central differences divided by the spacing of
+    each axis, one-sided at the border, as ``numpy.gradient(volume,
+    *spacing)``) and interpolated along the edge, so they are right for
+    anisotropic spacing.
+
+    *Methods.*
+
+    - ``"lorensen"``: the classic 256-case table of Lorensen and Cline [1]_
+      (15 base configurations, rotated and complemented). Cubes that share
+      an ambiguous face may disagree, which leaves holes: kept on purpose,
+      for teaching. Same vertices and triangle count as
+      ``skimage.measure.marching_cubes(method="lorensen")``.
+    - ``"asymptotic"``: each ambiguous face is resolved by the asymptotic
+      decider [2]_ (its positive corners are joined when the bilinear saddle
+      on that face is ``>= level``), the same in both cubes that share it,
+      so the surface has no holes.
+    - ``"topological"`` (default): also resolves the interior ambiguities,
+      so that in every cube the surface has the topology of the trilinear
+      interpolant (tunnels included): Chernyaev's 33 configurations [3]_,
+      [4]_, derived by the rule of Nielson [5]_ (see
+      :func:`volvis_ref.contour.mc_tables.interior_labels`).
+
+    *Missing data.* Cubes with a NaN corner are skipped (like masked
+    cubes): the surface has a boundary there. Vertices used by no face are
+    removed.
+
+    The output depends only on the input, not on the number of threads.
+
+    References
+    ----------
+    .. [1] W. E. Lorensen and H. E. Cline, "Marching cubes: a high
+       resolution 3D surface construction algorithm", SIGGRAPH 1987.
+       :DOI:`10.1145/37402.37422`
+    .. [2] G. M. Nielson and B. Hamann, "The asymptotic decider: resolving
+       the ambiguity in marching cubes", IEEE Visualization 1991.
+       :DOI:`10.1109/VISUAL.1991.175782`
+    .. [3] E. V. Chernyaev, "Marching cubes 33: construction of
+       topologically correct isosurfaces", CERN CN/95-17, 1995.
+    .. [4] T. Lewiner, H. Lopes, A. W. Vieira and G. Tavares, "Efficient
+       implementation of marching cubes' cases with topological
+       guarantees", Journal of Graphics Tools 8(2), 2003.
+       :DOI:`10.1080/10867651.2003.10487582`
+    .. [5] G. M. Nielson, "On marching cubes", IEEE TVCG 9(3), 2003.
+       :DOI:`10.1109/TVCG.2003.1207437`
+    """
+    from volvis_ref.contour import _mc_kernels as K
+    from volvis_ref.contour import mc_tables as T
+
+    # infinity is rejected by the first kernel (one pass over the data instead of two)
+    vol = as_array(volume, name="volume", ndim=3, dtype=None, finite=False, min_size=2)
+    level = as_scalar(level, name="level")
+    sp = as_vector(spacing, 3, name="spacing", positive=True)
+    org = as_vector(origin, 3, name="origin")
+    method = as_choice(method, _METHODS, name="method")
+    if not isinstance(normals, (bool, np.bool_)):
+        raise TypeError(f"normals must be a bool, got {describe(normals)}")
+    mask_kind, mask_arr = _as_mask(mask, vol.shape)
+    flat = _flat_tables()
+    ni, nj, nk = vol.shape
+    # per-cube configurations and per-point bipolar-edge bits of pass 1, rows
+    # padded to whole uint64 words so pass 2 can skip empty runs a word at a time
+    ncw = -(-(nk - 1) // 4)
+    new = -(-nk // 8)
+    cfgs = _allocate((ni - 1, nj - 1, 4 * ncw), np.uint16, "the per-cube configurations",
+                     zero=True)
+    ebits = _allocate((ni, nj, 8 * new), np.uint8, "the per-point edge flags", zero=True)
+    rows = np.zeros((ni, nj), dtype=np.uint8)
+    crows = np.zeros((ni - 1, nj - 1), dtype=np.uint8)
+    n_edges = np.empty((ni, 3), dtype=np.int64)
+    n_tris = np.empty(ni, dtype=np.int64)
+    n_ctr = np.empty(ni, dtype=np.int64)
+    n_skipped = np.empty(ni, dtype=np.int64)
+    n_inf = np.zeros(ni, dtype=np.int64)
+    n_chunks = min(ni, _N_CHUNKS)
+    K._mc_count(vol, level, _level_in(vol.dtype, level), K.METHODS[method], mask_kind,
+                mask_arr, T.FACES, flat["amb"], flat["n_amb"], flat["sub_base"], flat["cfg_base"],
+                flat["n_cand"], flat["cand_start"], flat["cand"], K._SECTION,
+                flat["tri_count"], flat["n_centers"], flat["needs_values"], n_chunks,
+                cfgs, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows)
+    if n_inf.any():
+        first = tuple(int(x) for x in np.argwhere(np.isinf(vol))[0])
+        raise ValueError(f"volume contains infinite values (first at index {first})")
+    per_slice = n_edges.sum(axis=1)
+    vert_start = np.zeros(ni + 1, dtype=np.int64)
+    np.cumsum(per_slice, out=vert_start[1:])
+    n_edge_vertices = int(vert_start[-1])
+    center_start = np.empty(ni, dtype=np.int64)
+    center_start[0] = n_edge_vertices
+    np.cumsum(n_ctr[:-1], out=center_start[1:])
+    center_start[1:] += n_edge_vertices
+    face_start = np.zeros(ni, dtype=np.int64)
+    np.cumsum(n_tris[:-1], out=face_start[1:])
+    nv = n_edge_vertices + int(n_ctr.sum())
+    nf = int(n_tris.sum())
+    total = nv * 3 * 8 * (2 if normals else 1) + nf * 3 * 8
+    verts = _allocate((nv, 3), np.float64, "the vertices", total)
+    nrms = _allocate((nv, 3) if normals else (0, 3), np.float64, "the normals", total)
+    faces = _allocate((nf, 3), np.int64, "the faces", total)
+    K._mc_write(vol, level, cfgs.view(np.uint64), ebits.view(np.uint64), rows, crows, sp, org,
+                bool(normals), vert_start, n_edges, center_start, face_start,
+                flat["tri_start"], flat["tri_count"], flat["tris"], flat["n_centers"],
+                flat["center_edges"], n_chunks, verts, nrms, faces)
+    del cfgs, ebits
+    if n_skipped.any() and nf:
+        used = np.zeros(nv, dtype=bool)
+        used[faces.reshape(-1)] = True
+        if not used.all():
+            new_id = np.cumsum(used) - 1
+            faces = new_id[faces]
+            verts = verts[used]
+            if normals:
+                nrms = nrms[used]
+    elif nf == 0:
+        verts = np.empty((0, 3))
+        nrms = np.empty((0, 3))
+    return _trusted_mesh(np.ascontiguousarray(verts), np.ascontiguousarray(faces),
+                         np.ascontiguousarray(nrms) if normals else None)

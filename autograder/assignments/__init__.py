@@ -50,6 +50,7 @@ ASSIGNMENT_MODULES = {
     "dual-contouring": "dual_contouring",
     "volume-rendering": "volume_rendering",
     "registration": "registration",
+    "reconstruction": "reconstruction",
 }
 
 VISIBILITIES = ("visible", "hidden")

@@ -20,6 +20,7 @@ EXPECTED_TASKS = {
     "volume-rendering": ["ray_box_intersection", "trilinear_sample", "over", "composite_ray",
                          "tf_lookup"],
     "registration": ["rigid_fit", "icp_step", "ransac_trials", "compose_cycle"],
+    "reconstruction": ["pca_normal", "orient_towards", "divergence", "pole_is_inside"],
 }
 ALL_TASKS = [(a, t) for a, ts in EXPECTED_TASKS.items() for t in ts]
 

@@ -137,28 +137,6 @@ def _divergence(v0, v1, v2, h, out):  # pragma: no cover - jitted
 
 
 @kernel
-def _splat_trilinear(u, values, n0, n1, n2):  # pragma: no cover - jitted
-    """``sum_s values[s] * hat(u_s - node)`` on the node grid (trilinear hats)."""
-    out = np.zeros((n0, n1, n2))
-    for s in range(u.shape[0]):
-        i = min(max(int(np.floor(u[s, 0])), 0), n0 - 2)
-        j = min(max(int(np.floor(u[s, 1])), 0), n1 - 2)
-        k = min(max(int(np.floor(u[s, 2])), 0), n2 - 2)
-        t0 = u[s, 0] - i
-        t1 = u[s, 1] - j
-        t2 = u[s, 2] - k
-        v = values[s]
-        for a in range(2):
-            wa = t0 if a else 1.0 - t0
-            for b in range(2):
-                wb = t1 if b else 1.0 - t1
-                for c in range(2):
-                    wc = t2 if c else 1.0 - t2
-                    out[i + a, j + b, k + c] += v * wa * wb * wc
-    return out
-
-
-@kernel
 def _splat_trilinear_add(u, values, out):  # pragma: no cover - jitted
     """``out += sum_s values[s] * hat(u_s - node)``, in place (trilinear hats)."""
     n0, n1, n2 = out.shape

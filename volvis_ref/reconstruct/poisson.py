@@ -257,7 +257,8 @@ def _indicator(pts, nrm, *, depth, resolution, screening, samples_per_node, scal
     _pk._divergence(v[0], v[1], v[2], h, div)
     # lumped screening: beta * sum_s area_s hat_node(p_s) / h^3, beta = alpha / h
     beta = screening / h
-    s = _pk._splat_trilinear(u, area * (beta / h ** 3), *shape)
+    s = np.zeros(shape)
+    _pk._splat_trilinear_add(u, area * (beta / h ** 3), s)
     target = 0.5
     b = (div + s * target).astype(np.float32)
     mg = _Multigrid(b, s.astype(np.float32), h, n_levels)

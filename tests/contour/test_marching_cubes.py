@@ -394,6 +394,72 @@ def test_mask_per_cube_and_per_point():
     assert len(cut.boundary_loops()) == 2
 
 
+def _gradient_nan_aware(f, spacing):
+    """np.gradient(f, *spacing) (central inside, one-sided at the border),
+    also one-sided next to NaN and 0 where both neighbours are NaN."""
+    out = []
+    for a in range(3):
+        g = np.zeros(f.shape)
+        x = np.moveaxis(f, a, 0)
+        y = np.moveaxis(g, a, 0)
+        n, h = x.shape[0], spacing[a]
+        for i in range(n):
+            lo = x[i - 1] if i > 0 else np.full(x.shape[1:], np.nan)
+            hi = x[i + 1] if i < n - 1 else np.full(x.shape[1:], np.nan)
+            ok_lo, ok_hi = ~np.isnan(lo), ~np.isnan(hi)
+            y[i] = np.where(ok_lo & ok_hi, (hi - lo) / (2 * h),
+                            np.where(ok_hi, (hi - x[i]) / h,
+                                     np.where(ok_lo, (x[i] - lo) / h, 0.0)))
+        out.append(g)
+    return np.stack(out, axis=-1)
+
+
+def _expected_normals(f, level, vertices, spacing, origin):
+    """-grad f / |grad f| interpolated along each vertex's grid edge."""
+    u = (vertices - np.asarray(origin)) / np.asarray(spacing)
+    base = np.floor(u + 1e-9).astype(int)
+    frac = u - base
+    axis = np.argmax(frac, axis=1)
+    t = frac[np.arange(len(u)), axis]
+    end = base.copy()
+    end[np.arange(len(u)), axis] += 1
+    end = np.minimum(end, np.array(f.shape) - 1)
+    g = _gradient_nan_aware(f, spacing)
+    gi = g[tuple(base.T)] * (1 - t)[:, None] + g[tuple(end.T)] * t[:, None]
+    n = -gi / np.linalg.norm(gi, axis=1, keepdims=True)
+    return n
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_normals_are_the_interpolated_physical_gradient(method, dtype):
+    rng = np.random.default_rng(7)
+    f = rng.uniform(-1.0, 1.0, (9, 11, 8)).astype(dtype)
+    spacing, origin = (0.5, 1.5, 0.8), (1.0, -2.0, 0.5)
+    level = 0.0123                      # no sample equals it: no vertex on a grid point
+    mesh = marching_cubes(f, level, method=method, spacing=spacing, origin=origin)
+    # interior (centroid) vertices of the topological tables have no single edge
+    u = (mesh.vertices - np.asarray(origin)) / np.asarray(spacing)
+    on_edge = np.sum(np.abs(u - np.round(u)) > 1e-9, axis=1) == 1
+    assert on_edge.sum() > 100
+    n = _expected_normals(f.astype(np.float64), level, mesh.vertices[on_edge], spacing,
+                          origin)
+    np.testing.assert_allclose(mesh.normals[on_edge], n, atol=1e-9)
+
+
+def test_normals_next_to_nan_are_one_sided():
+    rng = np.random.default_rng(3)
+    f = rng.uniform(-1.0, 1.0, (10, 9, 12))
+    f[rng.random(f.shape) < 0.08] = np.nan
+    spacing = (1.0, 0.7, 1.3)
+    mesh = marching_cubes(f, 0.0123, method="lorensen", spacing=spacing)
+    assert mesh.n_vertices > 100
+    n = _expected_normals(f, 0.0123, mesh.vertices, spacing, (0.0, 0.0, 0.0))
+    ok = np.all(np.isfinite(n), axis=1)            # a zero interpolated gradient: no truth
+    assert ok.mean() > 0.95
+    np.testing.assert_allclose(mesh.normals[ok], n[ok], atol=1e-9)
+
+
 def test_nan_cells_are_skipped():
     f = vr.datasets.sphere(shape=(24, 24, 24), dtype=np.float64).values.copy()
     f[12, 12, 0:5] = np.nan

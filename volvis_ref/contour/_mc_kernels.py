@@ -182,19 +182,20 @@ def _signs(vol, s, level, slevel, out, state):
     nj, nk = out.shape
     n_inf = 0
     for j in range(nj):
-        # fast vectorised scan; a row holding NaN or infinity (x - x != 0) is redone
+        # fast vectorised scan; a row holding NaN or infinity (x * 0 is NaN for
+        # them, 0 for finite x; not folded, the kernels' fast-math has no nnan or
+        # ninf) is redone
         any1 = np.uint8(0)
         all1 = np.uint8(1)
-        bad = np.uint8(0)
+        bad = vol.dtype.type(0.0)
         for k in range(nk):
             x = vol[s, j, k]
             c = np.uint8(x >= slevel)
             out[j, k] = c
             any1 |= c
             all1 &= c
-            d = x - x
-            bad |= np.uint8(d != d)
-        if not bad:
+            bad += x * vol.dtype.type(0.0)
+        if bad == bad:
             state[j] = all1 if all1 == any1 else 2
             continue
         lo = np.uint8(3)
@@ -218,18 +219,22 @@ def _chunk(ni, n_chunks, ch):
 @parallel_kernel
 def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, sub_base, cfg_base,
               n_cand, cand_start, cand, section, tri_count, n_centers, needs_values, n_chunks,
-              cfg_out, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows):
+              cube_bits, cfg_out, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows):
     """Pass 1. ``n_inf[s]``: infinite values in slice ``s``. ``n_edges[s, a]``:
     bipolar edges along axis ``a`` owned by slice ``s``; ``n_tris[s]``,
     ``n_ctr[s]``: triangles and interior vertices of the cubes of slab
     ``s``; ``n_skipped[s]``: cubes skipped for NaN or the mask;
-    ``cfg_out[s, j, k]``: configuration of each cube (left 0, as allocated,
-    when skipped or empty; rows may be padded); ``ebits[s, j, k]``: bit
-    ``a`` set when the grid edge from ``(s, j, k)`` along axis ``a`` is
-    bipolar (left 0 in rows without any; rows may be padded); ``rows[s, j]``:
-    union of the bits of row ``(s, j)``; ``crows[s, j]``: 1 when cube row
-    ``(s, j)`` has a non-empty cube (``ebits``, ``rows``, ``crows`` allocated
-    zero). Slabs are processed in ``n_chunks`` contiguous chunks (a fixed
+    ``cube_bits[s, j, w]``: bit ``b`` set when cube ``(s, j, 64 w + b)`` is
+    neither empty nor skipped; ``cfg_out[s, j, k]``: configuration of the
+    cubes whose configuration depends on their values
+    (``needs_values[case]``, methods other than Lorensen), not written for
+    the others (a dummy for Lorensen); ``ebits[s, j, k]``: bit ``a`` (0, 1,
+    2) set when the grid edge from ``(s, j, k)`` along axis ``a`` is
+    bipolar, bit 3 when the point is inside (``>= level``, not NaN; rows may
+    be padded, rows all outside without an edge are left 0); ``rows[s, j]``:
+    union of the edge bits of row ``(s, j)``; ``crows[s, j]``: 1 when cube
+    row ``(s, j)`` has a non-empty cube (``cube_bits``, ``ebits``, ``rows``,
+    ``crows`` allocated zero). Slabs are processed in ``n_chunks`` contiguous chunks (a fixed
     number, independent of the thread count) so that each worker reuses its
     buffers and reads every slice once."""
     ni, nj, nk = vol.shape
@@ -248,6 +253,8 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
         cases = np.zeros(8 * nfw, dtype=np.uint8)
         flag = np.zeros(8 * nfw, dtype=np.uint8)
         flag64 = flag.view(np.uint64)
+        nbw = cube_bits.shape[2]
+        row_bits = np.zeros(nbw, dtype=np.uint64)
         n_inf[s_lo] = _signs(vol, s_lo, level, slevel, sg0, st0)
         for s in range(s_lo, s_hi):
             n_tris[s] = 0
@@ -265,9 +272,13 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                 t = st0[j]
                 jj = j + 1 if j < nj - 1 else j
                 if t < 2 and st0[jj] == t and nst[j] == t:
-                    continue            # ebits and rows were allocated zero
+                    # no edge (rows allocated zero); the inside bit where inside
+                    if t == 1:
+                        for k in range(nk):
+                            ebits[s, j, k] = 8
+                    continue
                 # bit 0: edge along i, 1: along j, 2: along k (bipolar: signs
-                # 0 and 1, no NaN)
+                # 0 and 1, no NaN); bit 3: inside
                 acc = 0
                 for k in range(nk - 1):
                     a = sg0[j, k]
@@ -275,7 +286,7 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                     b1 = np.uint8((a ^ sg0[jj, k]) == 1)
                     b2 = np.uint8((a ^ sg0[j, k + 1]) == 1)
                     b = b0 | (b1 << 1) | (b2 << 2)
-                    ebits[s, j, k] = b
+                    ebits[s, j, k] = b | ((a & 1) << 3)
                     acc |= b
                     c0 += b0
                     c1 += b1
@@ -284,7 +295,7 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                 b0 = np.uint8((a ^ nxt[j, nk - 1]) == 1)
                 b1 = np.uint8((a ^ sg0[jj, nk - 1]) == 1)
                 b = b0 | (b1 << 1)
-                ebits[s, j, nk - 1] = b
+                ebits[s, j, nk - 1] = b | ((a & 1) << 3)
                 acc |= b
                 c0 += b0
                 c1 += b1
@@ -300,7 +311,7 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
             for j in range(nj - 1):
                 t = st0[j]
                 if t < 2 and st0[j + 1] == t and st1[j] == t and st1[j + 1] == t:
-                    continue            # cfg_out was allocated zero
+                    continue            # cube_bits was allocated zero
                 # signs of the four corners with dk = 0 of the cubes of this row,
                 # at their case bits 0, 2, 4, 6; bit 1 (value 2) of a sign is NaN
                 for k in range(nk):
@@ -316,6 +327,9 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                     cases[k] = cc
                     flag[k] = np.uint8(np.uint8(cc + 1) > 1) & (nanc ^ np.uint8(1))
                     skipped += nanc
+                for w in range(nbw):
+                    row_bits[w] = 0
+                any_cube = False
                 for w in range(nfw):
                     word = flag64[w]
                     while word:          # one set bit per flagged cube, lowest k first
@@ -342,12 +356,17 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                                     - level)
                             cfg = _config(v, method, faces, amb, n_amb, sub_base, cfg_base,
                                           n_cand, cand_start, cand, section, labels)
+                            cfg_out[s, j, k] = cfg
                         else:
                             cfg = cfg_base[sub_base[case]]
-                        cfg_out[s, j, k] = cfg
-                        crows[s, j] = 1
+                        row_bits[k >> 6] |= np.uint64(1) << np.uint64(k & 63)
+                        any_cube = True
                         nt += tri_count[cfg]
                         nc += n_centers[cfg]
+                if any_cube:
+                    crows[s, j] = 1
+                    for w in range(nbw):
+                        cube_bits[s, j, w] = row_bits[w]
             n_tris[s] = nt
             n_ctr[s] = nc
             n_skipped[s] = skipped
@@ -500,7 +519,7 @@ def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_
     writing their vertices if ``write``; returns the next id. ``eb`` holds
     the edge bits of pass 1 as 8 points per ``uint64`` word, ``rows[s, j]``
     their union over a row."""
-    nj = vol.shape[1]
+    ni, nj, nk = vol.shape
     nw = eb.shape[2]
     dj = 1 if axis == 1 else 0
     dk = 1 if axis == 2 else 0
@@ -508,10 +527,23 @@ def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_
     wmask = np.uint64(0x0101010101010101) * bit
     h0, h1, h2 = spacing[0], spacing[1], spacing[2]
     o0, o1, o2 = origin[0], origin[1], origin[2]
+    # the flat volume: neighbours at fixed offsets (the fast normals below)
+    flat = vol.reshape(vol.size)
+    si = np.int64(nj * nk)
+    sj = np.int64(nk)
+    step = si if axis == 0 else (sj if axis == 1 else np.int64(1))
+    r0 = 0.5 / h0
+    r1 = 0.5 / h1
+    r2 = 0.5 / h2
+    # both ends of the edge have all six neighbours when s, j, k are in these ranges
+    s_in = 1 <= s and s + (1 if axis == 0 else 0) <= ni - 2
+    k_hi = nk - 2 - dk
+    j_hi = nj - 2 - dj
     n = start
     for j in range(nj):
         if (rows[s, j] >> axis) & 1 == 0:
             continue
+        row_in = s_in and 1 <= j and j <= j_hi
         for w in range(nw):
             word = eb[s, j, w] & wmask
             while word:                  # one set bit per bipolar edge, lowest k first
@@ -519,11 +551,9 @@ def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_
                 word &= word - np.uint64(1)
                 ids[j, k] = n
                 if write:
-                    f0 = np.float64(vol[s, j, k])
-                    if axis == 0:
-                        f1 = np.float64(vol[s + 1, j, k])
-                    else:
-                        f1 = np.float64(vol[s, j + dj, k + dk])
+                    p = s * si + j * sj + k
+                    f0 = np.float64(flat[p])
+                    f1 = np.float64(flat[p + step])
                     t = (level - f0) / (f1 - f0)
                     x0 = o0 + s * h0
                     x1 = o1 + j * h1
@@ -538,7 +568,31 @@ def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_
                     verts[n, 1] = x1
                     verts[n, 2] = x2
                     if want_normal:
-                        a0, a1, a2 = _normal_at(vol, s, j, k, axis, t, h0, h1, h2)
+                        done = False
+                        if row_in and 1 <= k and k <= k_hi:
+                            # central differences at both ends, interpolated; a NaN
+                            # neighbour makes the sum NaN: then the general code
+                            q = p + step
+                            u = 1.0 - t
+                            a0 = -(u * (np.float64(flat[p + si]) - np.float64(flat[p - si]))
+                                   + t * (np.float64(flat[q + si]) - np.float64(flat[q - si])))
+                            a1 = -(u * (np.float64(flat[p + sj]) - np.float64(flat[p - sj]))
+                                   + t * (np.float64(flat[q + sj]) - np.float64(flat[q - sj])))
+                            a2 = -(u * (np.float64(flat[p + 1]) - np.float64(flat[p - 1]))
+                                   + t * (np.float64(flat[q + 1]) - np.float64(flat[q - 1])))
+                            a0 *= r0
+                            a1 *= r1
+                            a2 *= r2
+                            nn = a0 * a0 + a1 * a1 + a2 * a2
+                            if nn == nn:
+                                done = True
+                                if nn > 0.0:
+                                    inv = 1.0 / np.sqrt(nn)
+                                    a0 *= inv
+                                    a1 *= inv
+                                    a2 *= inv
+                        if not done:
+                            a0, a1, a2 = _normal_at(vol, s, j, k, axis, t, h0, h1, h2)
                         normals[n, 0] = a0
                         normals[n, 1] = a1
                         normals[n, 2] = a2
@@ -609,16 +663,20 @@ def _center(vol, level, s, j, k, bits, spacing, origin, want_normal, pos, nrm, c
 
 
 @parallel_kernel
-def _mc_write(vol, level, cfgs, eb, rows, crows, spacing, origin, want_normal, vert_start,
-              n_edges, center_start, face_start, tri_start, tri_count, tris, n_centers,
-              center_edges, n_chunks, verts, normals, faces):
+def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing, origin,
+              want_normal, vert_start, n_edges, center_start, face_start, sub_base, cfg_base,
+              needs_values, tri_start, tri_count, tris, n_centers, center_edges, n_chunks, verts,
+              normals, faces):
     """Pass 2: vertices, normals and triangles of every slab, each written
-    at its slab's offsets (chunks as in :func:`_mc_count`). ``cfgs`` are the
-    configurations of pass 1 as 4 cubes per ``uint64`` word (0: empty),
-    ``crows[s, j]`` is 1 where cube row ``(s, j)`` has a non-empty cube;
-    ``eb`` and ``rows`` as in :func:`_fill_axis`: no pass over the volume."""
+    at its slab's offsets (chunks as in :func:`_mc_count`). The non-empty
+    cubes are the set bits of ``cube_bits``; a cube's case is read from the
+    inside bits (bit 3) of ``eb8`` at its corners, its configuration is the
+    case (Lorensen), ``cfgs`` where ``needs_values[case]``, else the one
+    configuration of the case. ``crows[s, j]`` is 1 where cube row ``(s, j)``
+    has a non-empty cube; ``eb`` (``eb8`` as ``uint64`` words) and ``rows``
+    as in :func:`_fill_axis`: no pass over the volume."""
     ni, nj, nk = vol.shape
-    ncw = cfgs.shape[2]
+    ncw = cube_bits.shape[2]
     for ch in prange(n_chunks):
         s_lo, s_hi = _chunk(ni, n_chunks, ch)
         if s_lo >= s_hi:
@@ -649,14 +707,24 @@ def _mc_write(vol, level, cfgs, eb, rows, crows, spacing, origin, want_normal, v
                 if crows[s, j] == 0:
                     continue
                 for w in range(ncw):
-                    word = cfgs[s, j, w]
-                    if word == 0:
-                        continue
-                    for q in range(4):
-                        cfg = np.int64((word >> np.uint64(16 * q)) & np.uint64(0xFFFF))
-                        if cfg == 0:
-                            continue
-                        k = 4 * w + q
+                    word = cube_bits[s, j, w]
+                    while word:          # one set bit per non-empty cube, lowest k first
+                        k = 64 * w + np.int64(trailing_zeros(word))
+                        word &= word - np.uint64(1)
+                        case = np.int64(
+                            ((eb8[s, j, k] >> 3) & 1) | (((eb8[s, j, k + 1] >> 3) & 1) << 1)
+                            | (((eb8[s, j + 1, k] >> 3) & 1) << 2)
+                            | (((eb8[s, j + 1, k + 1] >> 3) & 1) << 3)
+                            | (((eb8[s + 1, j, k] >> 3) & 1) << 4)
+                            | (((eb8[s + 1, j, k + 1] >> 3) & 1) << 5)
+                            | (((eb8[s + 1, j + 1, k] >> 3) & 1) << 6)
+                            | (((eb8[s + 1, j + 1, k + 1] >> 3) & 1) << 7))
+                        if method == 0:
+                            cfg = case
+                        elif needs_values[case]:
+                            cfg = np.int64(cfgs[s, j, k])
+                        else:
+                            cfg = cfg_base[sub_base[case]]
                         nt = tri_count[cfg]
                         for m in range(n_centers[cfg]):
                             local[12 + m] = cid

@@ -261,12 +261,17 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
     mask_kind, mask_arr = _as_mask(mask, vol.shape)
     flat = _flat_tables()
     ni, nj, nk = vol.shape
-    # per-cube configurations and per-point bipolar-edge bits of pass 1, rows
-    # padded to whole uint64 words so pass 2 can skip empty runs a word at a time
-    ncw = -(-(nk - 1) // 4)
+    # pass 1 leaves: one bit per non-empty cube; per point its bipolar-edge bits
+    # and inside bit, rows padded to whole uint64 words so pass 2 can skip
+    # empty runs a word at a time; the configurations that depend on the values
+    # (ambiguous cases of the methods other than Lorensen), in an array whose
+    # pages are touched only where there are such cubes
+    nbw = -(-(nk - 1) // 64)
     new = -(-nk // 8)
-    cfgs = _allocate((ni - 1, nj - 1, 4 * ncw), np.uint16, "the per-cube configurations",
-                     zero=True)
+    cube_bits = _allocate((ni - 1, nj - 1, nbw), np.uint64, "the per-cube flags", zero=True)
+    cfgs = (np.zeros((1, 1, 1), dtype=np.uint16) if method == "lorensen" else
+            _allocate((ni - 1, nj - 1, nk - 1), np.uint16, "the per-cube configurations",
+                      zero=True))
     ebits = _allocate((ni, nj, 8 * new), np.uint8, "the per-point edge flags", zero=True)
     rows = np.zeros((ni, nj), dtype=np.uint8)
     crows = np.zeros((ni - 1, nj - 1), dtype=np.uint8)
@@ -280,7 +285,7 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
                 mask_arr, T.FACES, flat["amb"], flat["n_amb"], flat["sub_base"], flat["cfg_base"],
                 flat["n_cand"], flat["cand_start"], flat["cand"], K._SECTION,
                 flat["tri_count"], flat["n_centers"], flat["needs_values"], n_chunks,
-                cfgs, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows)
+                cube_bits, cfgs, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows)
     if n_inf.any():
         first = tuple(int(x) for x in np.argwhere(np.isinf(vol))[0])
         raise ValueError(f"volume contains infinite values (first at index {first})")
@@ -300,11 +305,12 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
     verts = _allocate((nv, 3), np.float64, "the vertices", total)
     nrms = _allocate((nv, 3) if normals else (0, 3), np.float64, "the normals", total)
     faces = _allocate((nf, 3), np.int64, "the faces", total)
-    K._mc_write(vol, level, cfgs.view(np.uint64), ebits.view(np.uint64), rows, crows, sp, org,
-                bool(normals), vert_start, n_edges, center_start, face_start,
+    K._mc_write(vol, level, K.METHODS[method], cube_bits, cfgs, ebits, ebits.view(np.uint64),
+                rows, crows, sp, org, bool(normals), vert_start, n_edges, center_start,
+                face_start, flat["sub_base"], flat["cfg_base"], flat["needs_values"],
                 flat["tri_start"], flat["tri_count"], flat["tris"], flat["n_centers"],
                 flat["center_edges"], n_chunks, verts, nrms, faces)
-    del cfgs, ebits
+    del cube_bits, cfgs, ebits
     if n_skipped.any() and nf:
         used = np.zeros(nv, dtype=bool)
         used[faces.reshape(-1)] = True

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from volvis_ref._validate import as_choice, as_int, as_points, as_scalar
-from volvis_ref.registration.neighbors import NeighborIndex
+from volvis_ref.registration.neighbors import NeighborIndex, _RadiusGrid, _spatial_order
 from volvis_ref.registration.rigid import _kabsch, _rodrigues, as_transform
 
 __all__ = ["IcpResult", "icp", "point_to_plane_step"]
@@ -79,8 +79,11 @@ def point_to_plane_step(points, targets, normals) -> np.ndarray:
     a[:, :3] = np.cross(points, normals)
     a[:, 3:] = normals
     b = np.einsum("ij,ij->i", targets - points, normals)
-    ata = a.T @ a
-    atb = a.T @ b
+    return _solve_plane_step(a.T @ a, a.T @ b)
+
+
+def _solve_plane_step(ata: np.ndarray, atb: np.ndarray) -> np.ndarray:
+    """The rigid step of the point-to-plane normal equations ``ata x = atb``."""
     try:
         x = np.linalg.solve(ata, atb)
     except np.linalg.LinAlgError:
@@ -89,6 +92,17 @@ def point_to_plane_step(points, targets, normals) -> np.ndarray:
     out[:3, :3] = _rodrigues(x[:3])
     out[:3, 3] = x[3:]
     return out
+
+
+def _plane_step_from_sums(sums: np.ndarray) -> np.ndarray:
+    """:func:`point_to_plane_step` from the sums of :func:`_nn_kernels._plane_pass`."""
+    ata = np.empty((6, 6))
+    s = 0
+    for u in range(6):
+        for v in range(u, 6):
+            ata[u, v] = ata[v, u] = sums[s]
+            s += 1
+    return _solve_plane_step(ata, sums[21:27].copy())
 
 
 def _unit_normals(normals, n: int) -> np.ndarray:
@@ -227,10 +241,26 @@ def _closest(index, moved, bound, far, previous):
     return dist, idx, far
 
 
+def _interleaved_blocks(nblocks: int, stride: int = 16) -> np.ndarray:
+    """Blocks ``0, s, 2s, ..., 1, 1 + s, ...``: neighbouring blocks go to different threads."""
+    return np.concatenate([np.arange(r, nblocks, stride, dtype=np.int64)
+                           for r in range(min(stride, nblocks))])
+
+
 def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound, trim,
          index: NeighborIndex | None = None) -> IcpResult:
-    """:func:`icp` on validated inputs (also used by RANSAC's refinement)."""
-    if index is None:
+    """:func:`icp` on validated inputs (also used by RANSAC's refinement).
+
+    With a finite ``bound`` the correspondences come from a :class:`_RadiusGrid`
+    (the k-d tree ``index`` otherwise, or when the grid would be too coarse);
+    both give the exact nearest target point within ``bound``. Point-to-plane
+    without ``trim`` runs each iteration as one fused kernel
+    (:func:`_nn_kernels._plane_pass`: move, search, normal equations).
+    """
+    from volvis_ref.registration import _nn_kernels as nk
+
+    grid = _RadiusGrid.build(dst, bound) if np.isfinite(bound) else None
+    if grid is None and index is None:
         index = NeighborIndex(dst)
     scale = float(np.linalg.norm(src.max(axis=0) - src.min(axis=0))) or 1.0
     history = []
@@ -239,31 +269,61 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
     iterations = 0
     converged = False
     n = src.shape[0]
+    fused = grid is not None and method == "point_to_plane" and trim is None
+    if grid is not None:
+        src = np.ascontiguousarray(src, dtype=np.float64)
+        moved = np.empty((n, 3))
+        far = np.zeros(n)
+        first = True
+        if fused:
+            # queries in spatial order touch the grid coherently; the sums do not need
+            # the original order
+            src = src[_spatial_order(src, grid.h)]
+            perm = _interleaved_blocks(-(-n // nk.BLOCK))
+            nrm_c = np.ascontiguousarray(normals[grid.order], dtype=np.float64)
     while True:
-        rot, tr = transform[:3, :3], transform[:3, 3]
-        moved = src @ rot.T + tr
-        dist, idx, far = _closest(index, moved, bound, far, previous)
-        previous = moved
-        sel = np.flatnonzero(np.isfinite(dist))
-        fitness = sel.size / n
-        if trim is not None and sel.size:
-            keep = max(1, int(math.ceil(trim * sel.size)))
-            sel = sel[np.argsort(dist[sel], kind="stable")[:keep]]
-        rmse = float(np.sqrt(np.mean(dist[sel] ** 2))) if sel.size else math.inf
+        rot = np.ascontiguousarray(transform[:3, :3])
+        tr = np.ascontiguousarray(transform[:3, 3])
+        if fused:
+            sums = nk._plane_pass(src, rot, tr, *grid.args(), bound, moved, far, not first,
+                                  nrm_c, perm).sum(axis=0)
+            first = False
+            count = int(sums[27])
+            fitness = count / n
+            rmse = math.sqrt(sums[28] / count) if count else math.inf
+        else:
+            if grid is not None:
+                dist, idx = nk._query_pass(src, rot, tr, *grid.args(), bound, moved, far,
+                                           not first)
+                first = False
+            else:
+                moved = src @ rot.T + tr
+                dist, idx, far = _closest(index, moved, bound, far, previous)
+                previous = moved
+            sel = np.flatnonzero(np.isfinite(dist))
+            fitness = sel.size / n
+            if trim is not None and sel.size:
+                keep = max(1, int(math.ceil(trim * sel.size)))
+                sel = sel[np.argsort(dist[sel], kind="stable")[:keep]]
+            count = sel.size
+            rmse = float(np.sqrt(np.mean(dist[sel] ** 2))) if sel.size else math.inf
         history.append(rmse)
         if iterations and not converged:  # the fit stopped improving (as Open3D's criterion)
             prev_rmse, prev_fitness = history[-2], fitness_history[-1]
             converged = (abs(prev_rmse - rmse) <= tolerance * prev_rmse
                          and abs(prev_fitness - fitness) <= tolerance * max(prev_fitness, 1e-300))
         fitness_history.append(fitness)
-        if converged or iterations >= max_iterations or sel.size < 6:
+        if converged or iterations >= max_iterations or count < 6:
             break
-        p = moved[sel]
-        q = dst[idx[sel]]
-        if method == "point_to_point":
-            step = _kabsch(p, q, np.ones(sel.size))
+        if fused:
+            step = _plane_step_from_sums(sums)
         else:
-            step = point_to_plane_step(p, q, normals[idx[sel]])
+            p = moved[sel]
+            q = dst[idx[sel]]
+            if method == "point_to_point":
+                step = _kabsch(p, q, np.ones(sel.size))
+            else:
+                step = point_to_plane_step(p, q, normals[idx[sel]])
         transform = step @ transform
         iterations += 1
         angle = math.acos(min(1.0, max(-1.0, (np.trace(step[:3, :3]) - 1.0) / 2.0)))

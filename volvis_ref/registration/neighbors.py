@@ -5,15 +5,34 @@ Every neighbour query of the registration code goes through
 in one place. A k-d tree query returns the same neighbours whatever the number
 of workers, so results never depend on the thread count. Ties between equally
 distant points are broken by the tree, consistently between calls.
+
+ICP's correspondence search, bounded by its ``max_distance``, uses the private
+:class:`_RadiusGrid` instead: a uniform grid of cells about half the bound,
+whose answers are the exact nearest neighbours within the bound (ties to the
+smallest index).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from volvis_ref._validate import as_int, as_points, as_scalar
 
 __all__ = ["NeighborIndex", "nearest_neighbors"]
+
+#: A grid may have at most this many cells per indexed point (and at least
+#: ``_MIN_CELLS`` cells); beyond, its cells grow.
+_CELLS_PER_POINT = 16
+_MIN_CELLS = 1 << 15
+
+#: Cells per bound along an axis, before the growth above.
+_SPLIT = 1
+
+#: A grid whose cells would have to exceed this multiple of the bound (a very
+#: small bound over a very large box) is not built: the k-d tree is faster.
+_MAX_CELL_FACTOR = 2.0
 
 
 class NeighborIndex:
@@ -89,6 +108,133 @@ class NeighborIndex:
         if max_nn == 1:
             dist, idx = dist[:, None], idx[:, None]
         return dist, idx
+
+
+class _RadiusGrid:
+    """Exact nearest neighbours within a fixed bound, from a uniform grid.
+
+    The cells (cubes of side ``h``, about ``bound / 2``) cover the bounding
+    box of ``points``; a query scans its own cell, then those of the
+    ``(2 w + 1) ** 3`` around it (``w h`` just above ``bound``) whose box is
+    not farther than the best point so far (see
+    :mod:`volvis_ref.registration._nn_kernels`). Every point within ``bound``
+    is in those cells, so the answer is exact: the nearest point with
+    distance ``< bound`` (strictly, as the k-d tree's
+    ``distance_upper_bound``), ties to the smallest index, whatever the number
+    of threads. Use :meth:`build`, which returns ``None`` when the grid would
+    need cells much larger than ``bound``.
+
+    Parameters
+    ----------
+    points : (m, 3) float64
+        Validated, finite, C-contiguous (not copied: the caller must not
+        modify them).
+    bound : float
+        ``> 0`` and finite.
+    h : float
+        Cell side.
+    w : int
+        Cells searched on each side of a query's own cell; ``w h > bound``.
+    slack : float
+        Widening of the cell boxes, above any rounding error.
+    lo, hi : (3,) float64
+        The bounding box of ``points``.
+    """
+
+    __slots__ = ("points", "bound", "h", "w", "origin", "dims", "slack", "lo_box", "hi_box",
+                 "start", "order", "sorted_points")
+
+    def __init__(self, points: np.ndarray, bound: float, h: float, w: int, slack: float,
+                 lo: np.ndarray, hi: np.ndarray):
+        from volvis_ref.registration._nn_kernels import _build_grid
+
+        self.points = points
+        self.bound = float(bound)
+        self.h = float(h)
+        self.w = int(w)
+        self.slack = float(slack)
+        self.lo_box = lo
+        self.hi_box = hi
+        self.origin = self.lo_box.copy()
+        self.dims = np.floor((self.hi_box - self.lo_box) / self.h).astype(np.int64) + 1
+        self.start, self.order, self.sorted_points = _build_grid(
+            points, self.origin, 1.0 / self.h, self.dims)
+
+    @classmethod
+    def build(cls, points: np.ndarray, bound: float):
+        """The grid for ``(m, 3)`` ``points`` and ``bound``; ``None`` when it would be too coarse.
+
+        The cells' side is ``bound / _SPLIT`` (a little more), grown while the
+        grid would have more than ``max(_CELLS_PER_POINT * m, _MIN_CELLS)``
+        cells; ``None`` when it would exceed ``_MAX_CELL_FACTOR * bound``.
+        """
+        from volvis_ref.registration._nn_kernels import _bounds
+
+        if not (np.isfinite(bound) and bound > 0):
+            return None
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        lo, hi, big = _bounds(points)
+        # far above the rounding error of (x - origin) / h for any query near the grid
+        slack = 1e-9 * (float(big) + 8.0 * bound)
+        reach = bound * (1.0 + 1e-9) + 4.0 * slack  # w h must be at least this
+        h = reach / _SPLIT
+        limit = max(_CELLS_PER_POINT * points.shape[0], _MIN_CELLS)
+        extent = hi - lo
+        while True:
+            cells = float(np.prod(np.floor(extent / h) + 1.0))
+            if cells <= limit:
+                break
+            h *= max(1.05, (cells / limit) ** (1.0 / 3.0))
+            if h > _MAX_CELL_FACTOR * bound:
+                return None
+        w = max(1, int(math.ceil(reach / h)))
+        return cls(points, bound, h, w, slack, lo, hi)
+
+    @property
+    def n(self) -> int:
+        return self.points.shape[0]
+
+    def args(self) -> tuple:
+        """The grid's arrays in the order the kernels take them."""
+        return (self.sorted_points, self.order, self.start, self.origin, self.h, self.w,
+                self.dims, self.lo_box, self.hi_box, self.slack)
+
+    def query(self, queries: np.ndarray):
+        """Nearest indexed point of each ``(q, 3)`` query within ``bound``.
+
+        Returns
+        -------
+        distances : (q,) float64
+            ``inf`` where there is none.
+        indices : (q,) int64
+            ``n`` where there is none.
+        """
+        from volvis_ref.registration._nn_kernels import _grid_query
+
+        q = np.ascontiguousarray(queries, dtype=np.float64)
+        return _grid_query(q, *self.args(), self.bound * self.bound)
+
+
+def _spatial_order(points: np.ndarray, h: float) -> np.ndarray:
+    """An order of ``(n, 3)`` ``points`` cell by cell of a grid with cells of side ``>= h``.
+
+    Neighbouring points end up close in the order, so that queries made in it
+    touch memory coherently. The cells grow until there are at most
+    ``max(_CELLS_PER_POINT * n, _MIN_CELLS)`` of them.
+    """
+    from volvis_ref.registration._nn_kernels import _bounds, _build_grid
+
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    lo, hi, _ = _bounds(points)
+    limit = max(_CELLS_PER_POINT * points.shape[0], _MIN_CELLS)
+    h = float(h)
+    while True:
+        cells = float(np.prod(np.floor((hi - lo) / h) + 1.0))
+        if cells <= limit:
+            break
+        h *= max(1.05, (cells / limit) ** (1.0 / 3.0))
+    dims = np.floor((hi - lo) / h).astype(np.int64) + 1
+    return _build_grid(points, lo, 1.0 / h, dims)[1]
 
 
 def nearest_neighbors(points, queries, *, k: int = 1, max_distance: float | None = None):

@@ -1,0 +1,378 @@
+"""Numba kernels of the bounded nearest-neighbour grid and of ICP's fused passes.
+
+The grid (built by :func:`_build_grid`, wrapped by
+:class:`volvis_ref.registration.neighbors._RadiusGrid`) is a dense uniform
+grid of cubic cells of side ``h`` over the bounding box of the indexed points,
+whose origin is the box's minimum corner. Point ``j`` lies in cell
+``floor((p_j - origin) / h)`` (clamped into the grid); the points are stored
+sorted by cell, a cell's points in increasing index order, and
+``start[c]:start[c + 1]`` are the slots of cell ``c = (ix * ny + iy) * nz + iz``.
+
+Conventions shared by every query (see :func:`_nearest_in_block`):
+
+* the answer is the exact nearest indexed point among those with squared
+  distance ``d2 < bound ** 2`` (strictly, as ``scipy.spatial.cKDTree`` with
+  ``distance_upper_bound``); the query searches the cells within ``w``
+  cells of its own, which requires ``w h > bound`` (with a margin);
+* ties (equal squared distances) go to the smallest index;
+* results do not depend on the number of threads: every query is independent,
+  and sums are accumulated per fixed block of points and added in block order.
+
+Cell boxes are widened by ``slack`` (a tiny length, far above the rounding
+error of ``(p - origin) / h``) before they are used to prune, so a point
+placed in a neighbouring cell by rounding is never missed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from volvis_ref._jit import kernel, parallel_kernel, prange
+
+#: Points per block of the ICP passes (a block's sums are accumulated serially).
+BLOCK = 512
+
+#: Number of partial sums per block of :func:`_plane_pass`: the 21 upper-triangle
+#: entries of ``A^T A``, the 6 of ``A^T b``, the pair count and the sum of ``d2``.
+NSUMS = 29
+
+
+@kernel
+def _bounds(points):  # pragma: no cover - jitted
+    """Per-axis minimum and maximum of ``(m, 3)`` ``points``; the largest ``|coordinate|``."""
+    lo = points[0].copy()
+    hi = points[0].copy()
+    for i in range(1, points.shape[0]):
+        for d in range(3):
+            v = points[i, d]
+            if v < lo[d]:
+                lo[d] = v
+            if v > hi[d]:
+                hi[d] = v
+    big = 0.0
+    for d in range(3):
+        big = max(big, abs(lo[d]), abs(hi[d]))
+    return lo, hi, big
+
+
+@kernel
+def _build_grid(points, origin, inv_h, dims):  # pragma: no cover - jitted
+    """Sort ``points`` into the cells of a grid (a stable counting sort).
+
+    Parameters
+    ----------
+    points : (m, 3) float64
+    origin : (3,) float64
+        Minimum corner of the grid.
+    inv_h : float
+        ``1 / h``, the inverse cell side.
+    dims : (3,) int64
+        Cells along each axis (``>= 1``).
+
+    Returns
+    -------
+    start : (nx * ny * nz + 1,) int64
+        Cell ``c``'s points are the slots ``start[c]:start[c + 1]``.
+    order : (m,) int64
+        Index of the point in each slot (increasing within a cell).
+    sorted_points : (m, 3) float64
+        ``points[order]``.
+    """
+    m = points.shape[0]
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    ncell = nx * ny * nz
+    cell = np.empty(m, dtype=np.int64)
+    start = np.zeros(ncell + 1, dtype=np.int64)
+    for i in range(m):
+        cx = int(math.floor((points[i, 0] - origin[0]) * inv_h))
+        cy = int(math.floor((points[i, 1] - origin[1]) * inv_h))
+        cz = int(math.floor((points[i, 2] - origin[2]) * inv_h))
+        cx = min(max(cx, 0), nx - 1)
+        cy = min(max(cy, 0), ny - 1)
+        cz = min(max(cz, 0), nz - 1)
+        c = (cx * ny + cy) * nz + cz
+        cell[i] = c
+        start[c + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    fill = start[:ncell].copy()
+    order = np.empty(m, dtype=np.int64)
+    sorted_points = np.empty((m, 3))
+    for i in range(m):
+        s = fill[cell[i]]
+        fill[cell[i]] = s + 1
+        order[s] = i
+        sorted_points[s, 0] = points[i, 0]
+        sorted_points[s, 1] = points[i, 1]
+        sorted_points[s, 2] = points[i, 2]
+    return start, order, sorted_points
+
+
+@kernel
+def _axis_gap(x, lo, hi):  # pragma: no cover - jitted
+    """Distance from ``x`` to the interval ``[lo, hi]`` (0 inside)."""
+    if x < lo:
+        return lo - x
+    if x > hi:
+        return x - hi
+    return 0.0
+
+
+@kernel
+def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs):  # pragma: no cover - jitted
+    """Update ``(best2, bj, bs)`` (squared distance, index, slot) with cell ``c``.
+
+    Ties go to the smaller index.
+    """
+    for s in range(start[c], start[c + 1]):
+        dx = gp[s, 0] - x
+        dy = gp[s, 1] - y
+        dz = gp[s, 2] - z
+        d2 = dx * dx + dy * dy + dz * dz
+        if d2 < best2 or (d2 == best2 and order[s] < bj):
+            best2 = d2
+            bj = order[s]
+            bs = s
+    return best2, bj, bs
+
+
+@kernel
+def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_box,
+                      slack):  # pragma: no cover - jitted
+    """The nearest indexed point of ``(x, y, z)`` among the cells around its own.
+
+    The block searched is the ``(2w + 1) ** 3`` cells centred on the query's
+    cell. Every indexed point outside it is at least ``lb`` away, ``lb`` being
+    the distance from the query to the block's boundary (``>= w h - slack``),
+    or to the indexed points' bounding box ``[lo_box, hi_box]`` when the query
+    is more than ``w + 1`` cells outside the grid. The search scans the query's
+    own cell first, starting from ``best2 = lb ** 2``, then the other cells
+    of the block that meet the ball of radius ``sqrt(best2)`` (widened by
+    ``slack``) and whose (widened) box is not farther than the running best.
+
+    Returns
+    -------
+    slot : int
+        Slot (row of ``gp``) of the nearest point when one is at squared
+        distance ``<= lb ** 2``, else -1; its index is ``order[slot]``.
+    best2 : float
+        Its squared distance; otherwise ``lb ** 2``. Either way ``sqrt(best2)``
+        is a lower bound on the distance to every indexed point, exact when
+        ``slot >= 0``; any point closer than ``w h - slack`` is found.
+    """
+    m = order.shape[0]
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    inv_h = 1.0 / h
+    fx = (x - origin[0]) * inv_h
+    fy = (y - origin[1]) * inv_h
+    fz = (z - origin[2]) * inv_h
+    e = w + 1.0
+    if not (-e <= fx <= nx + e and -e <= fy <= ny + e and -e <= fz <= nz + e):
+        gx = max(_axis_gap(x, lo_box[0], hi_box[0]) - slack, 0.0)
+        gy = max(_axis_gap(y, lo_box[1], hi_box[1]) - slack, 0.0)
+        gz = max(_axis_gap(z, lo_box[2], hi_box[2]) - slack, 0.0)
+        return -1, gx * gx + gy * gy + gz * gz
+    cx = int(math.floor(fx))
+    cy = int(math.floor(fy))
+    cz = int(math.floor(fz))
+    lb = min(x - (origin[0] + (cx - w) * h), (origin[0] + (cx + w + 1) * h) - x,
+             y - (origin[1] + (cy - w) * h), (origin[1] + (cy + w + 1) * h) - y,
+             z - (origin[2] + (cz - w) * h), (origin[2] + (cz + w + 1) * h) - z) - slack
+    lb = max(lb, 0.0)
+    best2 = lb * lb
+    bj = m
+    bs = -1
+    own = -1
+    if 0 <= cx < nx and 0 <= cy < ny and 0 <= cz < nz:
+        own = (cx * ny + cy) * nz + cz
+        best2, bj, bs = _scan_cell(x, y, z, own, gp, order, start, best2, bj, bs)
+    # the other cells that meet the ball of the running best (within the block)
+    r = math.sqrt(best2) + slack
+    x0 = max(cx - w, int(math.floor((x - r - origin[0]) * inv_h)), 0)
+    x1 = min(cx + w, int(math.floor((x + r - origin[0]) * inv_h)), nx - 1)
+    y0 = max(cy - w, int(math.floor((y - r - origin[1]) * inv_h)), 0)
+    y1 = min(cy + w, int(math.floor((y + r - origin[1]) * inv_h)), ny - 1)
+    z0 = max(cz - w, int(math.floor((z - r - origin[2]) * inv_h)), 0)
+    z1 = min(cz + w, int(math.floor((z + r - origin[2]) * inv_h)), nz - 1)
+    for ix in range(x0, x1 + 1):
+        lo = origin[0] + ix * h
+        gx = _axis_gap(x, lo - slack, lo + h + slack)
+        gx2 = gx * gx
+        if gx2 > best2 * (1.0 + 1e-12):
+            continue
+        for iy in range(y0, y1 + 1):
+            lo = origin[1] + iy * h
+            gy = _axis_gap(y, lo - slack, lo + h + slack)
+            gxy2 = gx2 + gy * gy
+            if gxy2 > best2 * (1.0 + 1e-12):
+                continue
+            for iz in range(z0, z1 + 1):
+                c = (ix * ny + iy) * nz + iz
+                if c == own:
+                    continue
+                lo = origin[2] + iz * h
+                gz = _axis_gap(z, lo - slack, lo + h + slack)
+                if gxy2 + gz * gz > best2 * (1.0 + 1e-12):
+                    continue
+                best2, bj, bs = _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs)
+    return bs, best2
+
+
+@parallel_kernel
+def _grid_query(queries, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack,
+                bound2):  # pragma: no cover - jitted
+    """Nearest indexed point of every query with squared distance ``< bound2``.
+
+    Returns
+    -------
+    dist : (q,) float64
+        Distance, ``inf`` when there is none.
+    idx : (q,) int64
+        Index, ``m`` when there is none.
+    """
+    nq = queries.shape[0]
+    m = order.shape[0]
+    dist = np.empty(nq)
+    idx = np.empty(nq, dtype=np.int64)
+    for i in prange(nq):
+        s, d2 = _nearest_in_block(queries[i, 0], queries[i, 1], queries[i, 2], gp, order,
+                                  start, origin, h, w, dims, lo_box, hi_box, slack)
+        if s >= 0 and d2 < bound2:
+            dist[i] = math.sqrt(d2)
+            idx[i] = order[s]
+        else:
+            dist[i] = np.inf
+            idx[i] = m
+    return dist, idx
+
+
+@kernel
+def _move_and_skip(src, i, rot, tr, moved, far, use_far, bound):  # pragma: no cover - jitted
+    """Move source point ``i``; tell whether it certainly has no target within ``bound``.
+
+    ``moved[i]`` holds its previous position and ``far[i]`` a lower bound on
+    its previous distance to the target; the bound minus the distance moved
+    stays valid. Writes the new position and bound.
+    """
+    px, py, pz = src[i, 0], src[i, 1], src[i, 2]
+    x = rot[0, 0] * px + rot[0, 1] * py + rot[0, 2] * pz + tr[0]
+    y = rot[1, 0] * px + rot[1, 1] * py + rot[1, 2] * pz + tr[1]
+    z = rot[2, 0] * px + rot[2, 1] * py + rot[2, 2] * pz + tr[2]
+    lb = 0.0
+    if use_far:
+        dx = x - moved[i, 0]
+        dy = y - moved[i, 1]
+        dz = z - moved[i, 2]
+        lb = max(far[i] - math.sqrt(dx * dx + dy * dy + dz * dz), 0.0)
+    moved[i, 0] = x
+    moved[i, 1] = y
+    moved[i, 2] = z
+    far[i] = lb
+    return x, y, z, lb > bound
+
+
+@parallel_kernel
+def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
+                moved, far, use_far):  # pragma: no cover - jitted
+    """Move the source by ``(rot, tr)`` and find each point's target within ``bound``.
+
+    ``moved`` and ``far`` carry the previous positions and the lower bounds on
+    the distances to the target between calls (``use_far=False`` on the first
+    call): a point whose bound, reduced by the distance it moved, still
+    exceeds ``bound`` is not searched. The result is exactly that of searching
+    every point.
+
+    Returns
+    -------
+    dist : (n,) float64
+        Distance to the nearest target point with distance ``< bound``, else ``inf``.
+    idx : (n,) int64
+        Its index, else ``m``.
+    """
+    n = src.shape[0]
+    m = order.shape[0]
+    bound2 = bound * bound
+    # np.empty, filled in the one parallel loop (np.full would be a parallel loop of its own)
+    dist = np.empty(n)
+    idx = np.empty(n, dtype=np.int64)
+    for i in prange(n):
+        dist[i] = np.inf
+        idx[i] = m
+        x, y, z, skip = _move_and_skip(src, i, rot, tr, moved, far, use_far, bound)
+        if skip:
+            continue
+        s, d2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_box,
+                                  slack)
+        far[i] = math.sqrt(d2)
+        if s >= 0 and d2 < bound2:
+            far[i] = 0.0
+            dist[i] = math.sqrt(d2)
+            idx[i] = order[s]
+    return dist, idx
+
+
+@parallel_kernel
+def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
+                moved, far, use_far, normals, perm):  # pragma: no cover - jitted
+    """:func:`_query_pass` fused with the point-to-plane normal equations.
+
+    For every pair ``(p_i, q_j)`` found (``p_i`` the moved source point,
+    ``q_j`` its nearest target point within ``bound``, ``n_j`` the target
+    normal), the row ``a = (p_i x n_j, n_j)`` and right-hand side
+    ``b = (q_j - p_i) · n_j`` are added to ``A^T A`` and ``A^T b``.
+    ``normals`` are in the grid's slot order (``normals[order]``), as ``gp``.
+
+    ``perm`` lists the blocks of :data:`BLOCK` points in the order they are
+    handed to the threads (interleaved, to balance the load); each block's
+    sums are accumulated serially in point order, so the caller's ordered sum
+    over blocks does not depend on the number of threads.
+
+    Returns
+    -------
+    partial : (nblocks, NSUMS) float64
+        Per block: the upper triangle of ``A^T A`` (row by row), ``A^T b``, the
+        number of pairs and the sum of their squared distances.
+    """
+    n = src.shape[0]
+    m = order.shape[0]
+    bound2 = bound * bound
+    nblocks = perm.shape[0]
+    partial = np.empty((nblocks, NSUMS))  # every entry is written below
+    for k in prange(nblocks):
+        b = perm[k]
+        acc = np.empty(NSUMS)
+        for e in range(NSUMS):
+            acc[e] = 0.0
+        a = np.empty(6)
+        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
+            x, y, z, skip = _move_and_skip(src, i, rot, tr, moved, far, use_far, bound)
+            if skip:
+                continue
+            s, d2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims,
+                                      lo_box, hi_box, slack)
+            if not (s >= 0 and d2 < bound2):
+                far[i] = math.sqrt(d2)
+                continue
+            far[i] = 0.0
+            nx, ny, nz = normals[s, 0], normals[s, 1], normals[s, 2]
+            a[0] = y * nz - z * ny
+            a[1] = z * nx - x * nz
+            a[2] = x * ny - y * nx
+            a[3] = nx
+            a[4] = ny
+            a[5] = nz
+            r = (gp[s, 0] - x) * nx + (gp[s, 1] - y) * ny + (gp[s, 2] - z) * nz
+            e = 0
+            for u in range(6):
+                for v in range(u, 6):
+                    acc[e] += a[u] * a[v]
+                    e += 1
+            for u in range(6):
+                acc[21 + u] += a[u] * r
+            acc[27] += 1.0
+            acc[28] += d2
+        for e in range(NSUMS):
+            partial[b, e] = acc[e]
+    return partial

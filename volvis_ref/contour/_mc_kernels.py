@@ -41,6 +41,10 @@ from volvis_ref._jit import kernel, parallel_kernel, prange
 METHODS = {"lorensen": 0, "asymptotic": 1, "topological": 2}
 MASK_NONE, MASK_POINTS, MASK_CUBES = 0, 1, 2
 
+# byte constants of the vectorised loops
+U0, U1, U2, U3, U4, U6 = (np.uint8(x) for x in (0, 1, 2, 3, 4, 6))
+U55, UAA = np.uint8(0x55), np.uint8(0xAA)
+
 # vertical edges (along k) of a cube met counter-clockwise by a section k = t
 _SECTION = np.array([(0, 1), (4, 5), (6, 7), (2, 3)], dtype=np.int64)
 
@@ -192,8 +196,9 @@ def _signs(vol, s, level, slevel, out, state):
             x = vol[s, j, k]
             c = np.uint8(x >= slevel)
             out[j, k] = c
-            any1 |= c
-            all1 &= c
+            # numba computes uint8 | uint8 in uint64: casts keep the lanes bytes
+            any1 = np.uint8(any1 | c)
+            all1 = np.uint8(all1 & c)
             bad += x * vol.dtype.type(0.0)
         if bad == bad:
             state[j] = all1 if all1 == any1 else 2
@@ -219,7 +224,8 @@ def _chunk(ni, n_chunks, ch):
 @parallel_kernel
 def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, sub_base, cfg_base,
               n_cand, cand_start, cand, section, tri_count, n_centers, needs_values, n_chunks,
-              cube_bits, cfg_out, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows):
+              cube_bits, cfg_out, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, eb64, rows,
+              crows):
     """Pass 1. ``n_inf[s]``: infinite values in slice ``s``. ``n_edges[s, a]``:
     bipolar edges along axis ``a`` owned by slice ``s``; ``n_tris[s]``,
     ``n_ctr[s]``: triangles and interior vertices of the cubes of slab
@@ -234,7 +240,10 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
     be padded, rows all outside without an edge are left 0); ``rows[s, j]``:
     union of the edge bits of row ``(s, j)``; ``crows[s, j]``: 1 when cube
     row ``(s, j)`` has a non-empty cube (``cube_bits``, ``ebits``, ``rows``,
-    ``crows`` allocated zero). Slabs are processed in ``n_chunks`` contiguous chunks (a fixed
+    ``crows`` allocated zero; ``eb64``: ``ebits`` as ``uint64`` words). The
+    loops over the points and cubes of a row work on bytes only (no wider
+    accumulator), so that they vectorise at full width: the edges are counted
+    afterwards from ``eb64``, eight points per word. Slabs are processed in ``n_chunks`` contiguous chunks (a fixed
     number, independent of the thread count) so that each worker reuses its
     buffers and reads every slice once."""
     ni, nj, nk = vol.shape
@@ -255,6 +264,8 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
         flag64 = flag.view(np.uint64)
         nbw = cube_bits.shape[2]
         row_bits = np.zeros(nbw, dtype=np.uint64)
+        n_ew = eb64.shape[2]
+        ones = np.uint64(0x0101010101010101)
         n_inf[s_lo] = _signs(vol, s_lo, level, slevel, sg0, st0)
         for s in range(s_lo, s_hi):
             n_tris[s] = 0
@@ -279,27 +290,31 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                     continue
                 # bit 0: edge along i, 1: along j, 2: along k (bipolar: signs
                 # 0 and 1, no NaN); bit 3: inside
-                acc = 0
+                # (numba computes uint8 operations in uint64; the casts after each
+                # one let the loop vectorise on bytes, several times faster)
+                acc = np.uint8(0)
                 for k in range(nk - 1):
                     a = sg0[j, k]
-                    b0 = np.uint8((a ^ nxt[j, k]) == 1)
-                    b1 = np.uint8((a ^ sg0[jj, k]) == 1)
-                    b2 = np.uint8((a ^ sg0[j, k + 1]) == 1)
-                    b = b0 | (b1 << 1) | (b2 << 2)
-                    ebits[s, j, k] = b | ((a & 1) << 3)
-                    acc |= b
-                    c0 += b0
-                    c1 += b1
-                    c2 += b2
+                    b0 = np.uint8(np.uint8(a ^ nxt[j, k]) == U1)
+                    b1 = np.uint8(np.uint8(a ^ sg0[jj, k]) == U1)
+                    b2 = np.uint8(np.uint8(a ^ sg0[j, k + 1]) == U1)
+                    b = np.uint8(b0 | np.uint8(b1 << U1) | np.uint8(b2 << U2))
+                    ebits[s, j, k] = np.uint8(b | np.uint8(np.uint8(a & U1) << U3))
+                    acc = np.uint8(acc | b)
                 a = sg0[j, nk - 1]
-                b0 = np.uint8((a ^ nxt[j, nk - 1]) == 1)
-                b1 = np.uint8((a ^ sg0[jj, nk - 1]) == 1)
-                b = b0 | (b1 << 1)
-                ebits[s, j, nk - 1] = b | ((a & 1) << 3)
-                acc |= b
-                c0 += b0
-                c1 += b1
+                b0 = np.uint8(np.uint8(a ^ nxt[j, nk - 1]) == U1)
+                b1 = np.uint8(np.uint8(a ^ sg0[jj, nk - 1]) == U1)
+                b = np.uint8(b0 | np.uint8(b1 << U1))
+                ebits[s, j, nk - 1] = np.uint8(b | np.uint8(np.uint8(a & U1) << U3))
+                acc = np.uint8(acc | b)
                 rows[s, j] = acc
+                # count the edges: per bit, the sum of a word's eight 0/1 bytes
+                # is the top byte of the word times 0x0101010101010101
+                for w in range(n_ew):
+                    x = eb64[s, j, w]
+                    c0 += np.int64(((x & ones) * ones) >> np.uint64(56))
+                    c1 += np.int64((((x >> np.uint64(1)) & ones) * ones) >> np.uint64(56))
+                    c2 += np.int64((((x >> np.uint64(2)) & ones) * ones) >> np.uint64(56))
             n_edges[s, 0] = c0
             n_edges[s, 1] = c1
             n_edges[s, 2] = c2
@@ -315,18 +330,23 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                 # signs of the four corners with dk = 0 of the cubes of this row,
                 # at their case bits 0, 2, 4, 6; bit 1 (value 2) of a sign is NaN
                 for k in range(nk):
-                    pair[k] = np.uint8(sg0[j, k] | (sg0[j + 1, k] << 2) | (sg1[j, k] << 4)
-                                       | (sg1[j + 1, k] << 6))
+                    pair[k] = np.uint8(np.uint8(sg0[j, k] | np.uint8(sg0[j + 1, k] << U2))
+                                       | np.uint8(np.uint8(sg1[j, k] << U4)
+                                                  | np.uint8(sg1[j + 1, k] << U6)))
                 # case of every cube (vectorised); flag: not skipped for NaN and
                 # neither all inside nor all outside
+                anynan = np.uint8(0)
                 for k in range(nk - 1):
                     p0 = pair[k]
                     p1 = pair[k + 1]
-                    nanc = np.uint8(((p0 | p1) & 0xAA) != 0)
-                    cc = np.uint8((p0 & 0x55) | ((p1 & 0x55) << 1))
+                    nanc = np.uint8(np.uint8(np.uint8(p0 | p1) & UAA) != U0)
+                    cc = np.uint8(np.uint8(p0 & U55) | np.uint8(np.uint8(p1 & U55) << U1))
                     cases[k] = cc
-                    flag[k] = np.uint8(np.uint8(cc + 1) > 1) & (nanc ^ np.uint8(1))
-                    skipped += nanc
+                    flag[k] = np.uint8(np.uint8(np.uint8(cc + U1) > U1) & np.uint8(nanc ^ U1))
+                    anynan = np.uint8(anynan | nanc)
+                if anynan:
+                    for k in range(nk - 1):
+                        skipped += ((pair[k] | pair[k + 1]) & 0xAA) != 0
                 for w in range(nbw):
                     row_bits[w] = 0
                 any_cube = False

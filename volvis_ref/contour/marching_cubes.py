@@ -285,7 +285,8 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
                 mask_arr, T.FACES, flat["amb"], flat["n_amb"], flat["sub_base"], flat["cfg_base"],
                 flat["n_cand"], flat["cand_start"], flat["cand"], K._SECTION,
                 flat["tri_count"], flat["n_centers"], flat["needs_values"], n_chunks,
-                cube_bits, cfgs, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, rows, crows)
+                cube_bits, cfgs, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits,
+                ebits.view(np.uint64), rows, crows)
     if n_inf.any():
         first = tuple(int(x) for x in np.argwhere(np.isinf(vol))[0])
         raise ValueError(f"volume contains infinite values (first at index {first})")

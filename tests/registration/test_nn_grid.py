@@ -86,7 +86,7 @@ def test_lower_bound_is_valid_for_every_query():
         grid = _RadiusGrid.build(pts, bound)
         args = grid.args()
         for i, (x, y, z) in enumerate(q):
-            slot, best2 = nk._nearest_in_block(x, y, z, *args)
+            slot, best2 = nk._nearest_in_block(x, y, z, *args, -1)
             assert np.sqrt(best2) <= true[i] * (1 + 1e-12)
             if slot >= 0:
                 assert np.sqrt(best2) == pytest.approx(true[i], rel=1e-14)
@@ -136,10 +136,11 @@ def test_query_pass_with_skipping_equals_plain_queries():
     grid = _RadiusGrid.build(b, 0.05)
     tree = cKDTree(b)
     moved, far = np.empty_like(a), np.zeros(len(a))
+    hint = np.full(len(a), -1, dtype=np.int64)
     for k in range(8):
         t = _motion(k % 5) @ truth
         rot, tr = np.ascontiguousarray(t[:3, :3]), t[:3, 3].copy()
-        dist, idx = nk._query_pass(a, rot, tr, *grid.args(), 0.05, moved, far, k > 0)
+        dist, idx = nk._query_pass(a, rot, tr, *grid.args(), 0.05, moved, far, hint, k > 0)
         expected = a @ rot.T + tr
         np.testing.assert_allclose(moved, expected, atol=1e-12)
         td, ti = tree.query(expected, distance_upper_bound=0.05)
@@ -165,8 +166,8 @@ def test_plane_pass_sums_match_naive_and_do_not_depend_on_threads():
             for nt in sorted({1, threads}):
                 numba.set_num_threads(nt)
                 moved, far = np.empty_like(a), np.zeros(len(a))
-                out.append(nk._plane_pass(a, rot, tr, *grid.args(), 0.05, moved, far, False,
-                                          nrm, perm))
+                out.append(nk._plane_pass(a, rot, tr, *grid.args(), 0.05, moved, far,
+                                          np.full(len(a), -1), False, nrm, perm))
             assert np.array_equal(out[0], out[-1])
             sums = out[0].sum(axis=0)
             p = a @ rot.T + tr

@@ -139,8 +139,8 @@ def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs):  # pragma: no cover
 
 
 @kernel
-def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_box,
-                      slack):  # pragma: no cover - jitted
+def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack,
+                      hint):  # pragma: no cover - jitted
     """The nearest indexed point of ``(x, y, z)`` among the cells around its own.
 
     The block searched is the ``(2w + 1) ** 3`` cells centred on the query's
@@ -148,9 +148,12 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
     the distance from the query to the block's boundary (``>= w h - slack``),
     or to the indexed points' bounding box ``[lo_box, hi_box]`` when the query
     is more than ``w + 1`` cells outside the grid. The search scans the query's
-    own cell first, starting from ``best2 = lb ** 2``, then the other cells
-    of the block that meet the ball of radius ``sqrt(best2)`` (widened by
+    own cell first, starting from ``best2 = lb ** 2`` (or the squared distance
+    to the point in slot ``hint``, when ``hint >= 0`` and that is smaller: a
+    guess such as the previous iteration's match), then the other cells of
+    the block that meet the ball of radius ``sqrt(best2)`` (widened by
     ``slack``) and whose (widened) box is not farther than the running best.
+    The guess changes how much is searched, never the result.
 
     Returns
     -------
@@ -184,6 +187,15 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
     best2 = lb * lb
     bj = m
     bs = -1
+    if hint >= 0:
+        dx = gp[hint, 0] - x
+        dy = gp[hint, 1] - y
+        dz = gp[hint, 2] - z
+        d2 = dx * dx + dy * dy + dz * dz
+        if d2 <= best2:
+            best2 = d2
+            bj = order[hint]
+            bs = hint
     own = -1
     if 0 <= cx < nx and 0 <= cy < ny and 0 <= cz < nz:
         own = (cx * ny + cy) * nz + cz
@@ -238,7 +250,7 @@ def _grid_query(queries, gp, order, start, origin, h, w, dims, lo_box, hi_box, s
     idx = np.empty(nq, dtype=np.int64)
     for i in prange(nq):
         s, d2 = _nearest_in_block(queries[i, 0], queries[i, 1], queries[i, 2], gp, order,
-                                  start, origin, h, w, dims, lo_box, hi_box, slack)
+                                  start, origin, h, w, dims, lo_box, hi_box, slack, -1)
         if s >= 0 and d2 < bound2:
             dist[i] = math.sqrt(d2)
             idx[i] = order[s]
@@ -275,14 +287,15 @@ def _move_and_skip(src, i, rot, tr, moved, far, use_far, bound):  # pragma: no c
 
 @parallel_kernel
 def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
-                moved, far, use_far):  # pragma: no cover - jitted
+                moved, far, hint, use_far):  # pragma: no cover - jitted
     """Move the source by ``(rot, tr)`` and find each point's target within ``bound``.
 
     ``moved`` and ``far`` carry the previous positions and the lower bounds on
     the distances to the target between calls (``use_far=False`` on the first
     call): a point whose bound, reduced by the distance it moved, still
-    exceeds ``bound`` is not searched. The result is exactly that of searching
-    every point.
+    exceeds ``bound`` is not searched. ``hint`` carries each point's previous
+    match (a grid slot, -1 for none; start with -1), the first guess of its
+    search. The result is exactly that of searching every point.
 
     Returns
     -------
@@ -304,7 +317,8 @@ def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
         if skip:
             continue
         s, d2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_box,
-                                  slack)
+                                  slack, hint[i])
+        hint[i] = s
         far[i] = math.sqrt(d2)
         if s >= 0 and d2 < bound2:
             far[i] = 0.0
@@ -315,7 +329,7 @@ def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
 
 @parallel_kernel
 def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
-                moved, far, use_far, normals, perm):  # pragma: no cover - jitted
+                moved, far, hint, use_far, normals, perm):  # pragma: no cover - jitted
     """:func:`_query_pass` fused with the point-to-plane normal equations.
 
     For every pair ``(p_i, q_j)`` found (``p_i`` the moved source point,
@@ -351,7 +365,8 @@ def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
             if skip:
                 continue
             s, d2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims,
-                                      lo_box, hi_box, slack)
+                                      lo_box, hi_box, slack, hint[i])
+            hint[i] = s
             if not (s >= 0 and d2 < bound2):
                 far[i] = math.sqrt(d2)
                 continue

@@ -274,6 +274,7 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         src = np.ascontiguousarray(src, dtype=np.float64)
         moved = np.empty((n, 3))
         far = np.zeros(n)
+        hint = np.full(n, -1, dtype=np.int64)
         first = True
         if fused:
             # queries in spatial order touch the grid coherently; the sums do not need
@@ -285,8 +286,8 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         rot = np.ascontiguousarray(transform[:3, :3])
         tr = np.ascontiguousarray(transform[:3, 3])
         if fused:
-            sums = nk._plane_pass(src, rot, tr, *grid.args(), bound, moved, far, not first,
-                                  nrm_c, perm).sum(axis=0)
+            sums = nk._plane_pass(src, rot, tr, *grid.args(), bound, moved, far, hint,
+                                  not first, nrm_c, perm).sum(axis=0)
             first = False
             count = int(sums[27])
             fitness = count / n
@@ -294,7 +295,7 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         else:
             if grid is not None:
                 dist, idx = nk._query_pass(src, rot, tr, *grid.args(), bound, moved, far,
-                                           not first)
+                                           hint, not first)
                 first = False
             else:
                 moved = src @ rot.T + tr

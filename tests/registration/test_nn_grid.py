@@ -8,6 +8,7 @@ from scipy.spatial import cKDTree
 
 from volvis_ref.reconstruct import estimate_normals
 from volvis_ref.registration import _nn_kernels as nk
+from volvis_ref.registration import neighbors
 from volvis_ref.registration import icp, rotation_about
 from volvis_ref.registration.icp import _interleaved_blocks, _plane_step_from_sums
 from volvis_ref.registration.neighbors import _RadiusGrid, _spatial_order
@@ -31,9 +32,9 @@ def test_grid_query_matches_brute_force(seed, n, m, bound, flat):
     q = np.r_[pts[:k] + rng.normal(scale=bound, size=(k, 3)),
               rng.normal(scale=2.0, size=(m - k, 3))]
     grid = _RadiusGrid.build(pts, bound)
-    if grid is None:  # too many cells of size bound / 2 for so few points: ICP uses the tree
-        cells = np.prod(np.floor(np.ptp(pts, axis=0) / (2 * bound)) + 1)
-        assert cells > 32768
+    if grid is None:  # too many cells for so few points: ICP uses the tree
+        cells = np.prod(np.floor(np.ptp(pts, axis=0) * neighbors._SPLIT / bound) + 1)
+        assert cells > max(neighbors._MIN_CELLS, neighbors._CELLS_PER_POINT * n)
         return
     dist, idx = grid.query(q)
     nd, ni = naive_nearest_within(pts, q, bound)
@@ -43,13 +44,17 @@ def test_grid_query_matches_brute_force(seed, n, m, bound, flat):
     assert np.array_equal(idx, ti)
 
 
-def test_grid_query_matches_tree_on_scans():
+@pytest.mark.parametrize("split", [1, 2, 3])
+def test_grid_query_matches_tree_on_scans(monkeypatch, split):
+    monkeypatch.setattr(neighbors, "_SPLIT", split)  # w = split cells searched on each side
     a, b, truth = scan_pair(points=3000, noise=0.002, rng=4, views=(0, 1))
     moved = a @ truth[:3, :3].T + truth[:3, 3]
     tree = cKDTree(b)
     assert _RadiusGrid.build(b, 0.003) is None  # would need cells of ~0.0035 for 3,000 points
-    for bound in (0.03, 0.05, 0.3):
+    for bound in (0.05 * split, 0.3):
         grid = _RadiusGrid.build(b, bound)
+        if bound < 0.3:
+            assert grid.w == split
         dist, idx = grid.query(moved)
         td, ti = tree.query(moved, distance_upper_bound=bound)
         assert np.array_equal(idx, ti)
@@ -75,8 +80,10 @@ def test_ties_go_to_the_smallest_index_and_the_bound_is_strict():
     assert idx[0] == min(tied) and dist[0] == 0.5
 
 
-def test_lower_bound_is_valid_for_every_query():
+@pytest.mark.parametrize("split", [1, 2])
+def test_lower_bound_is_valid_for_every_query(monkeypatch, split):
     """sqrt(best2) never exceeds the true distance to the nearest point (it drives skipping)."""
+    monkeypatch.setattr(neighbors, "_SPLIT", split)
     rng = np.random.default_rng(3)
     pts = _surface(400, rng)
     q = np.r_[rng.uniform(-3, 3, (300, 3)), pts[:100] + rng.normal(scale=0.05, size=(100, 3)),
@@ -114,10 +121,10 @@ def test_grid_is_not_built_when_it_would_be_too_coarse():
     pts = np.array([[0.0, 0, 0], [1e4, 1e4, 1e4], [5e3, 0, 1e4]])
     assert _RadiusGrid.build(pts, 1e-3) is None
     assert _RadiusGrid.build(pts, np.inf) is None
-    grid = _RadiusGrid.build(pts, 400.0)  # cells grown beyond bound / 2, still exact
-    assert grid.h > 200.0 and grid.h * grid.w > 400.0
-    q = np.r_[pts + 150.0, pts - 300.0, pts * 0.5]
-    assert np.array_equal(grid.query(q)[1], naive_nearest_within(pts, q, 400.0)[1])
+    grid = _RadiusGrid.build(pts, 200.0)  # cells grown, still exact
+    assert grid.h > 200.0 / neighbors._SPLIT and grid.h * grid.w > 200.0
+    q = np.r_[pts + 100.0, pts - 150.0, pts * 0.5]
+    assert np.array_equal(grid.query(q)[1], naive_nearest_within(pts, q, 200.0)[1])
 
 
 def test_spatial_order_is_a_permutation():
@@ -131,7 +138,9 @@ def _motion(k):
     return rotation_about([1.0, -0.5, 0.3], 0.7 * k, translation=[0.01 * k, -0.004 * k, 0.0])
 
 
-def test_query_pass_with_skipping_equals_plain_queries():
+@pytest.mark.parametrize("split", [1, 2])
+def test_query_pass_with_skipping_equals_plain_queries(monkeypatch, split):
+    monkeypatch.setattr(neighbors, "_SPLIT", split)
     a, b, truth = scan_pair(points=2000, noise=0.002, rng=6, views=(0, 1))
     grid = _RadiusGrid.build(b, 0.05)
     tree = cKDTree(b)

@@ -131,7 +131,7 @@ def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs):  # pragma: no cover
         dy = gp[s, 1] - y
         dz = gp[s, 2] - z
         d2 = dx * dx + dy * dy + dz * dz
-        if d2 < best2 or (d2 == best2 and order[s] < bj):
+        if d2 <= best2 and (d2 < best2 or order[s] < bj):
             best2 = d2
             bj = order[s]
             bs = s

@@ -1,15 +1,15 @@
 """Nearest neighbours: the one wrapper around ``scipy.spatial.cKDTree``.
 
-Every neighbour query of the registration code goes through
+Every k-d tree query of the registration code goes through
 :class:`NeighborIndex`, so the tree options (``workers=-1``: all cores) live
 in one place. A k-d tree query returns the same neighbours whatever the number
 of workers, so results never depend on the thread count. Ties between equally
 distant points are broken by the tree, consistently between calls.
 
-ICP's correspondence search, bounded by its ``max_distance``, uses the private
-:class:`_RadiusGrid` instead: a uniform grid of cells about half the bound,
-whose answers are the exact nearest neighbours within the bound (ties to the
-smallest index).
+ICP's correspondence search, when bounded by its ``max_distance``, uses the
+private :class:`_RadiusGrid` instead: a uniform grid with cells the size of
+the bound, whose answers are the exact nearest neighbours within the bound
+(ties to the smallest index), the same as the tree's but for exact ties.
 """
 
 from __future__ import annotations
@@ -113,8 +113,8 @@ class NeighborIndex:
 class _RadiusGrid:
     """Exact nearest neighbours within a fixed bound, from a uniform grid.
 
-    The cells (cubes of side ``h``, about ``bound / 2``) cover the bounding
-    box of ``points``; a query scans its own cell, then those of the
+    The cells (cubes of side ``h``, just above ``bound / _SPLIT``) cover the
+    bounding box of ``points``; a query scans its own cell, then those of the
     ``(2 w + 1) ** 3`` around it (``w h`` just above ``bound``) whose box is
     not farther than the best point so far (see
     :mod:`volvis_ref.registration._nn_kernels`). Every point within ``bound``

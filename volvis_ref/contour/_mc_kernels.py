@@ -682,6 +682,20 @@ def _center(vol, level, s, j, k, bits, spacing, origin, want_normal, pos, nrm, c
         normals[cid, 2] = sz
 
 
+@kernel
+def _touch(vol, s):
+    """Read slice ``s`` of ``vol`` one value per 64-byte line, in order (so
+    the hardware prefetcher brings it into the cache); returns their sum
+    times 0 (0, or NaN when the slice holds NaN), to be kept by the caller."""
+    flat = vol.reshape(vol.size)
+    n = vol.shape[1] * vol.shape[2]
+    step = max(64 // flat.itemsize, 1)
+    acc = 0.0
+    for x in range(s * n, (s + 1) * n, step):
+        acc += np.float64(flat[x])
+    return acc * 0.0
+
+
 @parallel_kernel
 def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing, origin,
               want_normal, vert_start, n_edges, center_start, face_start, sub_base, cfg_base,
@@ -710,12 +724,21 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
         pos = np.empty(3)
         nrm = np.zeros(3)
         s0 = np.int64(s_lo)
+        guard = _touch(vol, s0)
+        if want_normal and s0 + 1 < ni:
+            guard += _touch(vol, s0 + 1)
         _fill_kj(vol, level, s0, eb, rows, ids_k0, ids_j0, vert_start[s0], spacing, origin,
                  want_normal, True, verts, normals)
         for s1 in range(s_lo, s_hi):
             s = np.int64(s1)
             if s == ni - 1:
                 break
+            # the vertices below are the first to read slice s + 1 (s + 2 for the
+            # normals), a few points per row, each a cache miss: read it in
+            # order first
+            ahead = s + 2 if want_normal else s + 1
+            if ahead < ni:
+                guard += _touch(vol, ahead)
             _fill_axis(vol, level, s, eb, rows, 0, ids_i0,
                        vert_start[s] + n_edges[s, 1] + n_edges[s, 2], spacing, origin,
                        want_normal, True, verts, normals)
@@ -777,3 +800,5 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
                             f += 1
             ids_k0, ids_k1 = ids_k1, ids_k0
             ids_j0, ids_j1 = ids_j1, ids_j0
+        if guard == 1.0:                 # never (0 or NaN): keeps the reads of _touch
+            verts[0, 0] = guard

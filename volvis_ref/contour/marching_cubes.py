@@ -264,14 +264,14 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
     # pass 1 leaves: one bit per non-empty cube; per point its bipolar-edge bits
     # and inside bit, rows padded to whole uint64 words so pass 2 can skip
     # empty runs a word at a time; the configurations that depend on the values
-    # (ambiguous cases of the methods other than Lorensen), in an array whose
-    # pages are touched only where there are such cubes
+    # (ambiguous cases of the methods other than Lorensen), written and read
+    # only there: not initialised, so its pages are touched only where there
+    # are such cubes
     nbw = -(-(nk - 1) // 64)
     new = -(-nk // 8)
     cube_bits = _allocate((ni - 1, nj - 1, nbw), np.uint64, "the per-cube flags", zero=True)
     cfgs = (np.zeros((1, 1, 1), dtype=np.uint16) if method == "lorensen" else
-            _allocate((ni - 1, nj - 1, nk - 1), np.uint16, "the per-cube configurations",
-                      zero=True))
+            _allocate((ni - 1, nj - 1, nk - 1), np.uint16, "the per-cube configurations"))
     ebits = _allocate((ni, nj, 8 * new), np.uint8, "the per-point edge flags", zero=True)
     rows = np.zeros((ni, nj), dtype=np.uint8)
     crows = np.zeros((ni - 1, nj - 1), dtype=np.uint8)

@@ -6,28 +6,36 @@ threads):
 
 1. :func:`_mc_count` is the only pass that reads the whole volume. Per slice
    it classifies the points (a vectorised scan; rows holding NaN or infinity
-   are redone exactly), stores per point three bits "the grid edge from here
-   along i / j / k is bipolar" (``ebits``) and their union per row
-   (``rows``), finds the configuration of every cube of slab ``s`` (stored
-   as a ``uint16`` per cube, 0 for an empty cube, ``crows[s, j]`` set when
-   cube row ``(s, j)`` has a non-empty cube) and counts the triangles, the
-   interior vertices and the bipolar grid edges owned by grid slice ``s``
-   (an edge is owned by its lower end point). The cube cases of a row are
-   computed vectorised from per-point sign bytes; only the non-trivial
-   cubes are visited, found eight at a time with a ``uint64`` word and
-   ``trailing_zeros``.
+   are redone exactly), stores per point a byte (``ebits``) with three bits
+   "the grid edge from here along i / j / k is bipolar" and one "inside",
+   the union of the edge bits per row (``rows``), marks every cube of slab
+   ``s`` that is neither empty nor skipped with a bit (``cube_bits``;
+   ``crows[s, j]`` set when cube row ``(s, j)`` has one), stores the
+   configuration of the cubes whose configuration depends on their values
+   (ambiguous cases, methods other than Lorensen; the only ones that read
+   the values) and counts the triangles, the interior vertices and the
+   bipolar grid edges owned by grid slice ``s`` (an edge is owned by its
+   lower end point). The cube cases of a row are computed vectorised from
+   per-point sign bytes; only the non-trivial cubes are visited, found eight
+   at a time with a ``uint64`` word and ``trailing_zeros``. Numba computes
+   ``uint8`` arithmetic in ``uint64``; the per-point and per-cube loops cast
+   back to ``uint8`` after every operation so that they vectorise on bytes
+   (several times faster) and count with word tricks afterwards.
 2. After a prefix sum over slabs, :func:`_mc_write` writes each slab's
    vertices, normals and triangles into its own ranges of the outputs. It
-   does not rescan the volume: it walks the set bits of ``ebits`` and the
-   non-zero configurations, a word at a time, and reads the volume only
-   where it interpolates.
+   does not rescan the volume: it walks the set bits of ``ebits`` and of
+   ``cube_bits``, a word at a time, takes a cube's case from the inside bits
+   of its corners, and reads the volume only where it interpolates (plus one
+   read in order of each slice just before its first, scattered, reads, which
+   would otherwise each miss the cache).
 
 Welding without a hash table: the vertices of slice ``s`` are numbered in a
 fixed order (edges along k row by row, then along j, then along i, each in
 row-major order), so the worker of slab ``s`` rebuilds the ids of the edges
-of slices ``s`` and ``s + 1`` in two small per-slab index arrays by walking
-the edge bits of the two slices with a counter starting at each slice's
-offset.
+of slices ``s`` and ``s + 1`` in a small per-slab index buffer (five planes:
+k and j edges of either slice, i edges between them) by walking the edge bits
+of the two slices with a counter starting at each slice's offset; the id of
+a cube's edge ``e`` is then one load at a per-slab offset ``off[e]``.
 """
 
 from __future__ import annotations
@@ -715,11 +723,12 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
         s_lo, s_hi = _chunk(ni, n_chunks, ch)
         if s_lo >= s_hi:
             continue
-        ids_k0 = np.empty((nj, nk - 1), dtype=np.int64)
-        ids_j0 = np.empty((nj - 1, nk), dtype=np.int64)
-        ids_k1 = np.empty((nj, nk - 1), dtype=np.int64)
-        ids_j1 = np.empty((nj - 1, nk), dtype=np.int64)
-        ids_i0 = np.empty((nj, nk), dtype=np.int64)
+        # edge ids: k and j edges of the lower slice in planes lo, lo + 1, i
+        # edges in plane 2, k and j edges of the upper slice in up, up + 1
+        ids = np.empty((5, nj, nk), dtype=np.int64)
+        idf = ids.reshape(5 * nj * nk)
+        off = np.empty(12, dtype=np.int64)
+        plo = 0
         local = np.empty(16, dtype=np.int64)
         pos = np.empty(3)
         nrm = np.zeros(3)
@@ -727,8 +736,8 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
         guard = _touch(vol, s0)
         if want_normal and s0 + 1 < ni:
             guard += _touch(vol, s0 + 1)
-        _fill_kj(vol, level, s0, eb, rows, ids_k0, ids_j0, vert_start[s0], spacing, origin,
-                 want_normal, True, verts, normals)
+        _fill_kj(vol, level, s0, eb, rows, ids[plo], ids[plo + 1], vert_start[s0], spacing,
+                 origin, want_normal, True, verts, normals)
         for s1 in range(s_lo, s_hi):
             s = np.int64(s1)
             if s == ni - 1:
@@ -739,11 +748,24 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
             ahead = s + 2 if want_normal else s + 1
             if ahead < ni:
                 guard += _touch(vol, ahead)
-            _fill_axis(vol, level, s, eb, rows, 0, ids_i0,
+            pup = 3 - plo
+            _fill_axis(vol, level, s, eb, rows, 0, ids[2],
                        vert_start[s] + n_edges[s, 1] + n_edges[s, 2], spacing, origin,
                        want_normal, True, verts, normals)
-            _fill_kj(vol, level, s + 1, eb, rows, ids_k1, ids_j1, vert_start[s + 1], spacing,
-                     origin, want_normal, s + 1 < s_hi, verts, normals)
+            _fill_kj(vol, level, s + 1, eb, rows, ids[pup], ids[pup + 1], vert_start[s + 1],
+                     spacing, origin, want_normal, s + 1 < s_hi, verts, normals)
+            # cube edge e = 4 a + 2 hi + lo (axis a, see mc_tables.EDGES): its id
+            # is at idf[j * nk + k + off[e]]
+            for e in range(12):
+                a = e >> 2
+                hi = (e >> 1) & 1
+                lo = e & 1
+                if a == 0:                # along i, from (s, j + hi, k + lo)
+                    off[e] = (2 * nj + hi) * nk + lo
+                elif a == 1:              # along j, from (s + hi, j, k + lo)
+                    off[e] = ((plo if hi == 0 else pup) + 1) * nj * nk + lo
+                else:                     # along k, from (s + hi, j + lo, k)
+                    off[e] = ((plo if hi == 0 else pup) * nj + lo) * nk
             f = face_start[s]
             cid = center_start[s]
             for j in range(nj - 1):
@@ -775,30 +797,15 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
                                     want_normal, pos, nrm, cid, verts, normals)
                             cid += 1
                         t0 = tri_start[cfg]
+                        base = j * nk + k
                         for t in range(t0, t0 + nt):
                             for m in range(3):
-                                e = tris[t, m]
+                                e = np.int64(tris[t, m])
                                 if e >= 12:
                                     faces[f, m] = local[e]
                                 else:
-                                    # the edge's id, inline (calls passing arrays
-                                    # are costly in this loop)
-                                    a = e >> 2
-                                    hi = (e >> 1) & 1
-                                    lo = e & 1
-                                    if a == 0:
-                                        faces[f, m] = ids_i0[j + hi, k + lo]
-                                    elif a == 1:
-                                        if hi == 0:
-                                            faces[f, m] = ids_j0[j, k + lo]
-                                        else:
-                                            faces[f, m] = ids_j1[j, k + lo]
-                                    elif hi == 0:
-                                        faces[f, m] = ids_k0[j + lo, k]
-                                    else:
-                                        faces[f, m] = ids_k1[j + lo, k]
+                                    faces[f, m] = idf[base + off[e]]
                             f += 1
-            ids_k0, ids_k1 = ids_k1, ids_k0
-            ids_j0, ids_j1 = ids_j1, ids_j0
+            plo = pup
         if guard == 1.0:                 # never (0 or NaN): keeps the reads of _touch
             verts[0, 0] = guard

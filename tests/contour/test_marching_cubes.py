@@ -55,6 +55,27 @@ def test_kernel_equals_naive_twin(method, seed):
     np.testing.assert_array_equal(cf, nf)
 
 
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_kernel_equals_naive_twin_next_to_constant_rows(method, sign):
+    # rows of constant sign next to a few varying ones: the kernel skips
+    # constant rows in its per-point pass, and the cubes beside them must
+    # still see their corners' signs
+    rng = np.random.default_rng(11)
+    f = np.full((6, 7, 9), sign)
+    f[3, 4, :] = rng.uniform(-1.0, 1.0, 9)
+    f[1, 1, 2:5] = -sign
+    f[4, 0, :] = -sign
+    spacing = (1.0, 0.5, 2.0)
+    mesh = marching_cubes(f, 0.05, method=method, spacing=spacing)
+    v, fa = naive_marching_cubes(f, 0.05, method=method, spacing=spacing)
+    assert len(fa) > 0
+    assert mesh.n_vertices == len(v) and mesh.n_faces == len(fa)
+    cv, cf = _canonical(mesh.vertices, mesh.faces)
+    nv, nf = _canonical(v, fa)
+    np.testing.assert_allclose(cv, nv, atol=1e-9)
+    np.testing.assert_array_equal(cf, nf)
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), method=st.sampled_from(METHODS),
        shape=st.tuples(st.integers(2, 6), st.integers(2, 6), st.integers(2, 6)))

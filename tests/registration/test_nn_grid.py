@@ -93,7 +93,7 @@ def test_lower_bound_is_valid_for_every_query(monkeypatch, split):
         grid = _RadiusGrid.build(pts, bound)
         args = grid.args()
         for i, (x, y, z) in enumerate(q):
-            slot, best2 = nk._nearest_in_block(x, y, z, *args, -1)
+            slot, best2, _ = nk._nearest_in_block(x, y, z, *args, -1)
             assert np.sqrt(best2) <= true[i] * (1 + 1e-12)
             if slot >= 0:
                 assert np.sqrt(best2) == pytest.approx(true[i], rel=1e-14)
@@ -146,10 +146,12 @@ def test_query_pass_with_skipping_equals_plain_queries(monkeypatch, split):
     tree = cKDTree(b)
     moved, far = np.empty_like(a), np.zeros(len(a))
     hint = np.full(len(a), -1, dtype=np.int64)
+    margin = np.empty(len(a))
     for k in range(8):
         t = _motion(k % 5) @ truth
         rot, tr = np.ascontiguousarray(t[:3, :3]), t[:3, 3].copy()
-        dist, idx = nk._query_pass(a, rot, tr, *grid.args(), 0.05, moved, far, hint, k > 0)
+        dist, idx = nk._query_pass(a, rot, tr, *grid.args(), 0.05, moved, far, hint, margin,
+                                     k > 0)
         expected = a @ rot.T + tr
         np.testing.assert_allclose(moved, expected, atol=1e-12)
         td, ti = tree.query(expected, distance_upper_bound=0.05)
@@ -176,7 +178,8 @@ def test_plane_pass_sums_match_naive_and_do_not_depend_on_threads():
                 numba.set_num_threads(nt)
                 moved, far = np.empty_like(a), np.zeros(len(a))
                 out.append(nk._plane_pass(a, rot, tr, *grid.args(), 0.05, moved, far,
-                                          np.full(len(a), -1), False, nrm, perm))
+                                          np.full(len(a), -1), np.empty(len(a)), False, nrm,
+                                          perm))
             assert np.array_equal(out[0], out[-1])
             sums = out[0].sum(axis=0)
             p = a @ rot.T + tr
@@ -212,3 +215,39 @@ def test_icp_with_the_grid_equals_icp_with_the_tree(monkeypatch, method, trim):
     assert fast.iterations == slow.iterations and fast.converged == slow.converged
     assert fast.fitness == slow.fitness
     np.testing.assert_allclose(fast.history, slow.history, rtol=1e-9)
+
+
+@pytest.mark.parametrize("split", [1, 2])
+def test_certified_matches_stay_exact_along_a_random_walk(monkeypatch, split):
+    """Small steps reuse certified matches (margin), larger ones search again: always exact."""
+    monkeypatch.setattr(neighbors, "_SPLIT", split)
+    a, b, truth = scan_pair(points=2000, noise=0.002, rng=9, views=(0, 1))
+    normals = estimate_normals(b)
+    grid = _RadiusGrid.build(b, 0.05)
+    nrm = np.ascontiguousarray(normals[grid.order])
+    perm = _interleaved_blocks(-(-len(a) // nk.BLOCK))
+    tree = cKDTree(b)
+    rng = np.random.default_rng(10)
+    state_q = [np.empty_like(a), np.zeros(len(a)), np.full(len(a), -1), np.empty(len(a))]
+    state_p = [np.empty_like(a), np.zeros(len(a)), np.full(len(a), -1), np.empty(len(a))]
+    t = truth.copy()
+    reused = 0
+    for k in range(30):
+        scale = [1e-5, 1e-4, 1e-3, 3e-3, 1e-2][k % 5]
+        t = rotation_about(rng.normal(size=3), np.degrees(scale), translation=rng.normal(
+            scale=scale, size=3)) @ t
+        rot, tr = np.ascontiguousarray(t[:3, :3]), t[:3, 3].copy()
+        before = state_q[2].copy(), state_q[3].copy()
+        dist, idx = nk._query_pass(a, rot, tr, *grid.args(), 0.05, *state_q, k > 0)
+        if k:
+            reused += np.sum((state_q[3] < before[1]) & (state_q[2] == before[0]))
+        moved = a @ rot.T + tr
+        td, ti = tree.query(moved, distance_upper_bound=0.05)
+        assert np.array_equal(idx, ti)
+        np.testing.assert_allclose(dist, td, rtol=1e-12)
+        sums = nk._plane_pass(a, rot, tr, *grid.args(), 0.05, *state_p, k > 0, nrm, perm)
+        fresh = nk._plane_pass(a, rot, tr, *grid.args(), 0.05, np.empty_like(a), np.zeros(len(a)),
+                               np.full(len(a), -1), np.empty(len(a)), False, nrm, perm)
+        assert np.array_equal(sums[:, 27], fresh[:, 27])
+        np.testing.assert_allclose(sums, fresh, rtol=1e-12, atol=1e-15)
+    assert reused > 5 * len(a)  # the certified path was taken often

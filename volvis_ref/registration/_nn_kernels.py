@@ -15,8 +15,18 @@ Conventions shared by every query (see :func:`_nearest_in_block`):
   ``distance_upper_bound``); the query searches the cells within ``w``
   cells of its own, which requires ``w h > bound`` (with a margin);
 * ties (equal squared distances) go to the smallest index;
+* squared distances are computed with the package's fast-math flags (fused
+  multiply-adds), so they may differ from the k-d tree's in the last bit: a
+  point within rounding of the bound, or two points within rounding of a tie,
+  may be decided differently than by the tree;
 * results do not depend on the number of threads: every query is independent,
   and sums are accumulated per fixed block of points and added in block order.
+
+Between ICP iterations each source point keeps its previous match and how
+much farther every other target point was (:func:`_correspond`): a point that
+has moved by less than half that margin keeps its match without a search,
+and a point known to be far from the target is not searched at all; both
+shortcuts are exact.
 
 Cell boxes are widened by ``slack`` (a tiny length, far above the rounding
 error of ``(p - origin) / h``) before they are used to prune, so a point
@@ -121,21 +131,28 @@ def _axis_gap(x, lo, hi):  # pragma: no cover - jitted
 
 
 @kernel
-def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs):  # pragma: no cover - jitted
-    """Update ``(best2, bj, bs)`` (squared distance, index, slot) with cell ``c``.
+def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs, second2):  # pragma: no cover - jitted
+    """Update the running best ``(best2, bj, bs)`` (squared distance, index, slot) with cell ``c``.
 
-    Ties go to the smaller index.
+    Ties go to the smaller index. ``second2`` is kept the smallest squared
+    distance of the other points seen (slot ``bs`` itself is skipped).
     """
     for s in range(start[c], start[c + 1]):
+        if s == bs:
+            continue
         dx = gp[s, 0] - x
         dy = gp[s, 1] - y
         dz = gp[s, 2] - z
         d2 = dx * dx + dy * dy + dz * dz
         if d2 <= best2 and (d2 < best2 or order[s] < bj):
+            if bs >= 0:
+                second2 = min(second2, best2)
             best2 = d2
             bj = order[s]
             bs = s
-    return best2, bj, bs
+        else:
+            second2 = min(second2, d2)
+    return best2, bj, bs, second2
 
 
 @kernel
@@ -164,6 +181,13 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
         Its squared distance; otherwise ``lb ** 2``. Either way ``sqrt(best2)``
         is a lower bound on the distance to every indexed point, exact when
         ``slot >= 0``; any point closer than ``w h - slack`` is found.
+    sep2 : float
+        When ``slot >= 0``, a lower bound on the squared distance to every
+        other indexed point: the least of the other points scanned, of the
+        boxes of the cells pruned, of the faces of the range of cells searched
+        and of ``lb ** 2`` (slightly reduced against rounding). It certifies
+        that the match stays the nearest point while the query moves by less
+        than half of ``sqrt(sep2) - sqrt(best2)``.
     """
     m = order.shape[0]
     nx, ny, nz = dims[0], dims[1], dims[2]
@@ -176,7 +200,7 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
         gx = max(_axis_gap(x, lo_box[0], hi_box[0]) - slack, 0.0)
         gy = max(_axis_gap(y, lo_box[1], hi_box[1]) - slack, 0.0)
         gz = max(_axis_gap(z, lo_box[2], hi_box[2]) - slack, 0.0)
-        return -1, gx * gx + gy * gy + gz * gz
+        return -1, gx * gx + gy * gy + gz * gz, 0.0
     cx = int(math.floor(fx))
     cy = int(math.floor(fy))
     cz = int(math.floor(fz))
@@ -196,29 +220,52 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
             best2 = d2
             bj = order[hint]
             bs = hint
+    second2 = lb * lb
     own = -1
     if 0 <= cx < nx and 0 <= cy < ny and 0 <= cz < nz:
         own = (cx * ny + cy) * nz + cz
-        best2, bj, bs = _scan_cell(x, y, z, own, gp, order, start, best2, bj, bs)
+        best2, bj, bs, second2 = _scan_cell(x, y, z, own, gp, order, start, best2, bj, bs,
+                                            second2)
     # the other cells that meet the ball of the running best (within the block)
     r = math.sqrt(best2) + slack
-    x0 = max(cx - w, int(math.floor((x - r - origin[0]) * inv_h)), 0)
-    x1 = min(cx + w, int(math.floor((x + r - origin[0]) * inv_h)), nx - 1)
-    y0 = max(cy - w, int(math.floor((y - r - origin[1]) * inv_h)), 0)
-    y1 = min(cy + w, int(math.floor((y + r - origin[1]) * inv_h)), ny - 1)
-    z0 = max(cz - w, int(math.floor((z - r - origin[2]) * inv_h)), 0)
-    z1 = min(cz + w, int(math.floor((z + r - origin[2]) * inv_h)), nz - 1)
+    x0r = int(math.floor((x - r - origin[0]) * inv_h))
+    x1r = int(math.floor((x + r - origin[0]) * inv_h))
+    y0r = int(math.floor((y - r - origin[1]) * inv_h))
+    y1r = int(math.floor((y + r - origin[1]) * inv_h))
+    z0r = int(math.floor((z - r - origin[2]) * inv_h))
+    z1r = int(math.floor((z + r - origin[2]) * inv_h))
+    x0, x1 = max(cx - w, x0r, 0), min(cx + w, x1r, nx - 1)
+    y0, y1 = max(cy - w, y0r, 0), min(cy + w, y1r, ny - 1)
+    z0, z1 = max(cz - w, z0r, 0), min(cz + w, z1r, nz - 1)
+    # points in the block but outside that range are beyond a face the ball cut
+    face = np.inf
+    if x0r > cx - w and x0r > 0:
+        face = min(face, x - (origin[0] + x0 * h))
+    if x1r < cx + w and x1r < nx - 1:
+        face = min(face, (origin[0] + (x1 + 1) * h) - x)
+    if y0r > cy - w and y0r > 0:
+        face = min(face, y - (origin[1] + y0 * h))
+    if y1r < cy + w and y1r < ny - 1:
+        face = min(face, (origin[1] + (y1 + 1) * h) - y)
+    if z0r > cz - w and z0r > 0:
+        face = min(face, z - (origin[2] + z0 * h))
+    if z1r < cz + w and z1r < nz - 1:
+        face = min(face, (origin[2] + (z1 + 1) * h) - z)
+    face = max(face - slack, 0.0)
+    second2 = min(second2, face * face)
     for ix in range(x0, x1 + 1):
         lo = origin[0] + ix * h
         gx = _axis_gap(x, lo - slack, lo + h + slack)
         gx2 = gx * gx
         if gx2 > best2 * (1.0 + 1e-12):
+            second2 = min(second2, gx2)
             continue
         for iy in range(y0, y1 + 1):
             lo = origin[1] + iy * h
             gy = _axis_gap(y, lo - slack, lo + h + slack)
             gxy2 = gx2 + gy * gy
             if gxy2 > best2 * (1.0 + 1e-12):
+                second2 = min(second2, gxy2)
                 continue
             for iz in range(z0, z1 + 1):
                 c = (ix * ny + iy) * nz + iz
@@ -226,10 +273,13 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
                     continue
                 lo = origin[2] + iz * h
                 gz = _axis_gap(z, lo - slack, lo + h + slack)
-                if gxy2 + gz * gz > best2 * (1.0 + 1e-12):
+                g2 = gxy2 + gz * gz
+                if g2 > best2 * (1.0 + 1e-12):
+                    second2 = min(second2, g2)
                     continue
-                best2, bj, bs = _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs)
-    return bs, best2
+                best2, bj, bs, second2 = _scan_cell(x, y, z, c, gp, order, start, best2, bj,
+                                                    bs, second2)
+    return bs, best2, second2 * (1.0 - 1e-12)
 
 
 @parallel_kernel
@@ -249,8 +299,8 @@ def _grid_query(queries, gp, order, start, origin, h, w, dims, lo_box, hi_box, s
     dist = np.empty(nq)
     idx = np.empty(nq, dtype=np.int64)
     for i in prange(nq):
-        s, d2 = _nearest_in_block(queries[i, 0], queries[i, 1], queries[i, 2], gp, order,
-                                  start, origin, h, w, dims, lo_box, hi_box, slack, -1)
+        s, d2, _ = _nearest_in_block(queries[i, 0], queries[i, 1], queries[i, 2], gp, order,
+                                     start, origin, h, w, dims, lo_box, hi_box, slack, -1)
         if s >= 0 and d2 < bound2:
             dist[i] = math.sqrt(d2)
             idx[i] = order[s]
@@ -261,41 +311,89 @@ def _grid_query(queries, gp, order, start, origin, h, w, dims, lo_box, hi_box, s
 
 
 @kernel
-def _move_and_skip(src, i, rot, tr, moved, far, use_far, bound):  # pragma: no cover - jitted
-    """Move source point ``i``; tell whether it certainly has no target within ``bound``.
+def _correspond(src, i, rot, tr, moved, far, hint, margin, use_far, bound, gp, order, start,
+                origin, h, w, dims, lo_box, hi_box, slack):  # pragma: no cover - jitted
+    """Move source point ``i`` by ``(rot, tr)`` and find its nearest target point.
 
-    ``moved[i]`` holds its previous position and ``far[i]`` a lower bound on
-    its previous distance to the target; the bound minus the distance moved
-    stays valid. Writes the new position and bound.
+    The state of point ``i`` between calls (``use_far=False`` on the first
+    call, which only writes it):
+
+    ``moved[i]``
+        its previous position;
+    ``far[i]``
+        a lower bound on its previous distance to the target (0 when it had a
+        match within ``bound``); reduced by the distance moved it stays a valid
+        bound, and while that exceeds ``bound`` the point is not searched;
+    ``hint[i]``
+        the grid slot of its previous nearest point (-1 for none);
+    ``margin[i]``
+        how much farther than that point every other one was, less twice the
+        distance moved since (see ``sep2`` of :func:`_nearest_in_block`); while
+        it stays positive, the point in ``hint[i]`` is still the nearest (by
+        the triangle inequality, strictly) and the search is not needed.
+
+    Returns
+    -------
+    x, y, z : float
+        The moved point.
+    slot : int
+        Slot of its nearest target point, -1 when it is not known (farther
+        than ``bound`` or beyond the block searched).
+    d2 : float
+        The squared distance to it.
+    found : bool
+        ``slot >= 0`` and ``d2 < bound ** 2``.
     """
     px, py, pz = src[i, 0], src[i, 1], src[i, 2]
     x = rot[0, 0] * px + rot[0, 1] * py + rot[0, 2] * pz + tr[0]
     y = rot[1, 0] * px + rot[1, 1] * py + rot[1, 2] * pz + tr[1]
     z = rot[2, 0] * px + rot[2, 1] * py + rot[2, 2] * pz + tr[2]
-    lb = 0.0
+    bound2 = bound * bound
     if use_far:
         dx = x - moved[i, 0]
         dy = y - moved[i, 1]
         dz = z - moved[i, 2]
-        lb = max(far[i] - math.sqrt(dx * dx + dy * dy + dz * dz), 0.0)
-    moved[i, 0] = x
-    moved[i, 1] = y
-    moved[i, 2] = z
-    far[i] = lb
-    return x, y, z, lb > bound
+        step = math.sqrt(dx * dx + dy * dy + dz * dz)
+        moved[i, 0] = x
+        moved[i, 1] = y
+        moved[i, 2] = z
+        lb = far[i] - step
+        if lb > bound:
+            far[i] = lb
+            return x, y, z, -1, np.inf, False
+        s = hint[i]
+        left = margin[i] - 2.0 * step
+        if s >= 0 and left > 0.0:
+            margin[i] = left
+            dx = gp[s, 0] - x
+            dy = gp[s, 1] - y
+            dz = gp[s, 2] - z
+            d2 = dx * dx + dy * dy + dz * dz
+            found = d2 < bound2
+            far[i] = 0.0 if found else math.sqrt(d2)
+            return x, y, z, s, d2, found
+    else:
+        moved[i, 0] = x
+        moved[i, 1] = y
+        moved[i, 2] = z
+    s, d2, sep2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box,
+                                    hi_box, slack, hint[i])
+    hint[i] = s
+    margin[i] = math.sqrt(sep2) - math.sqrt(d2) - 4.0 * slack if s >= 0 else -1.0
+    found = s >= 0 and d2 < bound2
+    far[i] = 0.0 if found else math.sqrt(d2)
+    return x, y, z, s, d2, found
 
 
 @parallel_kernel
 def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
-                moved, far, hint, use_far):  # pragma: no cover - jitted
+                moved, far, hint, margin, use_far):  # pragma: no cover - jitted
     """Move the source by ``(rot, tr)`` and find each point's target within ``bound``.
 
-    ``moved`` and ``far`` carry the previous positions and the lower bounds on
-    the distances to the target between calls (``use_far=False`` on the first
-    call): a point whose bound, reduced by the distance it moved, still
-    exceeds ``bound`` is not searched. ``hint`` carries each point's previous
-    match (a grid slot, -1 for none; start with -1), the first guess of its
-    search. The result is exactly that of searching every point.
+    ``moved``, ``far``, ``hint`` and ``margin`` carry each point's state
+    between calls (see :func:`_correspond`; ``use_far=False`` on the first
+    call, and ``hint`` filled with -1 before it). The result is exactly that
+    of searching every point.
 
     Returns
     -------
@@ -306,30 +404,25 @@ def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
     """
     n = src.shape[0]
     m = order.shape[0]
-    bound2 = bound * bound
     # np.empty, filled in the one parallel loop (np.full would be a parallel loop of its own)
     dist = np.empty(n)
     idx = np.empty(n, dtype=np.int64)
     for i in prange(n):
-        dist[i] = np.inf
-        idx[i] = m
-        x, y, z, skip = _move_and_skip(src, i, rot, tr, moved, far, use_far, bound)
-        if skip:
-            continue
-        s, d2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_box,
-                                  slack, hint[i])
-        hint[i] = s
-        far[i] = math.sqrt(d2)
-        if s >= 0 and d2 < bound2:
-            far[i] = 0.0
+        x, y, z, s, d2, found = _correspond(src, i, rot, tr, moved, far, hint, margin, use_far,
+                                            bound, gp, order, start, origin, h, w, dims, lo_box,
+                                            hi_box, slack)
+        if found:
             dist[i] = math.sqrt(d2)
             idx[i] = order[s]
+        else:
+            dist[i] = np.inf
+            idx[i] = m
     return dist, idx
 
 
 @parallel_kernel
 def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
-                moved, far, hint, use_far, normals, perm):  # pragma: no cover - jitted
+                moved, far, hint, margin, use_far, normals, perm):  # pragma: no cover - jitted
     """:func:`_query_pass` fused with the point-to-plane normal equations.
 
     For every pair ``(p_i, q_j)`` found (``p_i`` the moved source point,
@@ -350,8 +443,6 @@ def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
         number of pairs and the sum of their squared distances.
     """
     n = src.shape[0]
-    m = order.shape[0]
-    bound2 = bound * bound
     nblocks = perm.shape[0]
     partial = np.empty((nblocks, NSUMS))  # every entry is written below
     for k in prange(nblocks):
@@ -361,16 +452,11 @@ def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
             acc[e] = 0.0
         a = np.empty(6)
         for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            x, y, z, skip = _move_and_skip(src, i, rot, tr, moved, far, use_far, bound)
-            if skip:
+            x, y, z, s, d2, found = _correspond(src, i, rot, tr, moved, far, hint, margin,
+                                                use_far, bound, gp, order, start, origin, h, w,
+                                                dims, lo_box, hi_box, slack)
+            if not found:
                 continue
-            s, d2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims,
-                                      lo_box, hi_box, slack, hint[i])
-            hint[i] = s
-            if not (s >= 0 and d2 < bound2):
-                far[i] = math.sqrt(d2)
-                continue
-            far[i] = 0.0
             nx, ny, nz = normals[s, 0], normals[s, 1], normals[s, 2]
             a[0] = y * nz - z * ny
             a[1] = z * nx - x * nz

@@ -253,8 +253,9 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
 
     With a finite ``bound`` the correspondences come from a :class:`_RadiusGrid`
     (the k-d tree ``index`` otherwise, or when the grid would be too coarse);
-    both give the exact nearest target point within ``bound``. Point-to-plane
-    without ``trim`` runs each iteration as one fused kernel
+    both give the exact nearest target point within ``bound`` (the grid skips
+    the searches whose answer is certain, see :func:`_nn_kernels._correspond`).
+    Point-to-plane without ``trim`` runs each iteration as one fused kernel
     (:func:`_nn_kernels._plane_pass`: move, search, normal equations).
     """
     from volvis_ref.registration import _nn_kernels as nk
@@ -275,6 +276,7 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         moved = np.empty((n, 3))
         far = np.zeros(n)
         hint = np.full(n, -1, dtype=np.int64)
+        margin = np.empty(n)
         first = True
         if fused:
             # queries in spatial order touch the grid coherently; the sums do not need
@@ -287,7 +289,7 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         tr = np.ascontiguousarray(transform[:3, 3])
         if fused:
             sums = nk._plane_pass(src, rot, tr, *grid.args(), bound, moved, far, hint,
-                                  not first, nrm_c, perm).sum(axis=0)
+                                  margin, not first, nrm_c, perm).sum(axis=0)
             first = False
             count = int(sums[27])
             fitness = count / n
@@ -295,7 +297,7 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         else:
             if grid is not None:
                 dist, idx = nk._query_pass(src, rot, tr, *grid.args(), bound, moved, far,
-                                           hint, not first)
+                                           hint, margin, not first)
                 first = False
             else:
                 moved = src @ rot.T + tr

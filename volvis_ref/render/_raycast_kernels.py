@@ -6,15 +6,16 @@ Conventions shared by every kernel
   ``(n0, n1, n2)``; sample ``(i, j, k)`` is at flat offset
   ``i * n1 * n2 + j * n2 + k`` and at the physical point
   ``vorigin + (i, j, k) * spacing``.
-* Ray ``p`` is ``origins[p] + t * directions[p]`` (unit direction, ``t`` in
+* Ray ``p`` (pixel row ``p // w``, column ``p % w``) is ``o + t * d`` with
+  the origin ``o`` and unit direction ``d`` of :func:`pixel_ray` (``t`` in
   physical units). Its samples are at ``t = t0 + m * step`` for
   ``m = 0 .. nsamples - 1``, where ``t0`` is where the ray enters the box of
   grid points (clamped to ``t >= 0``, plus ``offsets[p] * step`` of jitter)
   and the last sample is the last one not past the exit.
 * Sample ``m`` of a ray is at the index coordinates ``u0 + m * du`` with
-  ``u0 = (origins[p] + t0 * directions[p] - vorigin) / spacing`` and
-  ``du = directions[p] * step / spacing`` (physical position
-  ``origins[p] + (t0 + m * step) * directions[p]`` up to rounding). It is
+  ``u0 = (o + t0 * d - vorigin) / spacing`` and
+  ``du = d * step / spacing`` (physical position
+  ``o + (t0 + m * step) * d`` up to rounding). It is
   trilinear in the cell model with the formula of
   :func:`volvis_ref.interpolate.trilinear`: ``u`` clamped to ``[0, n - 1]``,
   cell ``min(floor(u), n - 2)``, four lerps along axis 2, two along axis 1,
@@ -26,12 +27,15 @@ Conventions shared by every kernel
 * Colours are composited premultiplied (associated): a sample of straight
   colour ``c`` and opacity ``a`` contributes ``a * c``. The pixel is finally
   laid over the (straight) ``background`` and written as straight RGBA.
-* Pixels are processed in 8 x 8 tiles whose rays advance together
-  (``CHUNK`` samples per ray per round, so neighbouring rays share cache
-  lines), tiles visited in the order
+* Pixels are processed in 8 x 8 tiles, tiles visited in the order
   ``tile = (q * tile_stride) % ntiles`` (``tile_stride`` coprime with
   ``ntiles``) so that the threads' shares of the image are spread over it;
-  every pixel writes only its own row of ``out`` and ``scalar``.
+  every pixel writes only its own row of ``out`` and ``scalar``. Compositing
+  and projections take each ray of a tile in turn, in runs of up to ``RUN``
+  samples that are first all interpolated, then classified and combined
+  (:func:`sample_run`): the interpolations of a run do not depend on each
+  other, so the processor overlaps them. First hit lets the rays of a tile
+  advance together, ``CHUNK`` samples per ray per round.
 * Bricks for empty-space skipping cover 8 cells per axis: brick ``(a, b, c)``
   holds cells ``8a .. 8a + 7`` (grid points ``8a .. 8a + 8``) along axis 0,
   and so on; a sample belongs to the brick of its cell. Super-bricks group
@@ -53,8 +57,14 @@ BRICK = 1 << BRICK_SHIFT
 SUPER_SHIFT = BRICK_SHIFT + 2
 TILE = 8
 
-#: Samples each ray of a tile takes before the next ray of the tile has its turn.
+#: Samples each ray of a tile takes before the next ray of the tile has its turn (first hit).
 CHUNK = 8
+
+#: Most samples a ray interpolates in one run before classifying them (see :func:`sample_run`).
+RUN = 32
+
+#: Stride, in samples, of the first pass of MIP and MinIP that bounds the result.
+COARSE = 8
 
 #: Slack, in samples, on the last sample of a ray, so that a sample that
 #: lands on the exit face up to rounding is kept.
@@ -262,13 +272,20 @@ def tile_pixel(q, e, tile_stride, ntiles, tiles_w, h, w):
 
 @parallel_kernel
 def brick_ranges(values):
-    """Minimum and maximum of the grid points of every brick, and the count of non-finite samples.
+    """Minimum and maximum of the grid points of every brick, and whether a sample is not finite.
 
-    Returns ``(bmin, bmax, nbad)`` (``nbad`` counts a sample once per brick
-    that holds it) with ``bmin``, ``bmax`` of shape
+    Returns ``(bmin, bmax, nbad)`` with ``bmin``, ``bmax`` of shape
     ``(ceil((n0 - 1) / 8), ceil((n1 - 1) / 8), ceil((n2 - 1) / 8))`` float64;
     brick ``(a, b, c)`` spans grid points ``8a .. min(8a + 8, n0 - 1)`` and so
-    on. Non-finite samples are left out of the ranges.
+    on. ``nbad`` counts the grid rows ``values[i, j, :]`` holding a NaN or an
+    infinity (once per column of bricks that reads them); the ranges are
+    only meaningful when it is 0 (``0 * x`` is 0 for every finite ``x`` and
+    NaN otherwise, so one sum per row finds them).
+
+    One work item per column of bricks ``(a, b)``: the 9 x 9 grid rows of the
+    column are folded element by element into a row minimum and maximum
+    (long loops that vectorise), which are then reduced over each brick's
+    nine points along axis 2.
     """
     n0, n1, n2 = values.shape
     m0 = (n0 - 2) // BRICK + 1
@@ -276,32 +293,41 @@ def brick_ranges(values):
     m2 = (n2 - 2) // BRICK + 1
     bmin = np.empty((m0, m1, m2))
     bmax = np.empty((m0, m1, m2))
-    bad = np.zeros(m0, np.int64)
-    big = np.finfo(np.float64).max
-    for a in prange(m0):
-        i_lo = a * BRICK
-        i_hi = min(i_lo + BRICK, n0 - 1)
+    bad = np.zeros(m0 * m1, np.int64)
+    for ab in prange(m0 * m1):
+        a = ab // m1
+        b = ab - a * m1
+        lo = np.empty(n2, values.dtype)
+        hi = np.empty(n2, values.dtype)
+        first = True
         nbad = 0
-        for b in range(m1):
-            j_lo = b * BRICK
-            j_hi = min(j_lo + BRICK, n1 - 1)
-            for c in range(m2):
-                k_lo = c * BRICK
-                k_hi = min(k_lo + BRICK, n2 - 1)
-                lo = np.inf
-                hi = -np.inf
-                for i in range(i_lo, i_hi + 1):
-                    for j in range(j_lo, j_hi + 1):
-                        for k in range(k_lo, k_hi + 1):
-                            v = np.float64(values[i, j, k])
-                            if abs(v) <= big:
-                                lo = min(lo, v)
-                                hi = max(hi, v)
-                            else:
-                                nbad += 1
-                bmin[a, b, c] = lo
-                bmax[a, b, c] = hi
-        bad[a] = nbad
+        for i in range(a * BRICK, min(a * BRICK + BRICK, n0 - 1) + 1):
+            for j in range(b * BRICK, min(b * BRICK + BRICK, n1 - 1) + 1):
+                row = values[i, j]
+                zero = 0.0
+                for k in range(n2):
+                    zero += 0.0 * row[k]
+                if zero != 0.0:
+                    nbad += 1
+                    continue
+                if first:
+                    lo[:] = row
+                    hi[:] = row
+                    first = False
+                else:
+                    for k in range(n2):
+                        lo[k] = min(lo[k], row[k])
+                        hi[k] = max(hi[k], row[k])
+        bad[ab] = nbad
+        for c in range(m2):
+            k0 = c * BRICK
+            x = np.float64(lo[k0])
+            y = np.float64(hi[k0])
+            for k in range(k0 + 1, min(k0 + BRICK, n2 - 1) + 1):
+                x = min(x, np.float64(lo[k]))
+                y = max(y, np.float64(hi[k]))
+            bmin[a, b, c] = x if not first else np.inf
+            bmax[a, b, c] = y if not first else -np.inf
     return bmin, bmax, bad.sum()
 
 
@@ -377,35 +403,123 @@ def cell_at(u, n):
 
 
 @kernel
-def setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets, vorigin,
-               inv, lo, hi, step, pix, nsamp, t0s, u0, du):
+def pixel_ray(p, h, w, cam):
+    """Origin and unit direction of the ray of pixel ``p`` (row ``p // w``), as six floats.
+
+    ``cam`` packs the camera (see :func:`volvis_ref.render.raycast._camera_array`):
+    position, direction, right, up (3 each), the half height and half width
+    of the image plane, and 1 for perspective or 0 for parallel projection.
+    The formulas are those of :meth:`volvis_ref.render.Camera.rays`.
+    """
+    r = p // w
+    c = p - r * w
+    x = (2.0 * c + (1.0 - w)) * cam[13] / w
+    y = ((h - 1.0) - 2.0 * r) * cam[12] / h
+    if cam[14] != 0.0:
+        d0 = cam[3] + x * cam[6] + y * cam[9]
+        d1 = cam[4] + x * cam[7] + y * cam[10]
+        d2 = cam[5] + x * cam[8] + y * cam[11]
+        norm = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        return cam[0], cam[1], cam[2], d0 / norm, d1 / norm, d2 / norm
+    return (cam[0] + x * cam[6] + y * cam[9], cam[1] + x * cam[7] + y * cam[10],
+            cam[2] + x * cam[8] + y * cam[11], cam[3], cam[4], cam[5])
+
+
+@kernel
+def setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo, hi, step,
+               pix, nsamp, t0s, u0, du, dirs):
     """The rays of work item ``q``: pixel, sample count, first ``t``, index-space start and step.
 
     Sample ``m`` of ray ``e`` is at index coordinates ``u0[e] + m * du[e]``
     (``u0`` the first sample, ``du = direction * step / spacing``), i.e. at
-    ``t = t0s[e] + m * step``. Returns the number of rays in the tile.
+    ``t = t0s[e] + m * step``; ``dirs[e]`` is its unit direction. Returns
+    the number of rays in the tile.
     """
     cnt = 0
     for e in range(TILE * TILE):
         p = tile_pixel(q, e, tile_stride, ntiles, tiles_w, h, w)
         if p < 0:
             continue
-        t0, ns = ray_span(origins[p, 0], origins[p, 1], origins[p, 2], directions[p, 0],
-                          directions[p, 1], directions[p, 2], lo, hi, step, offsets[p])
+        o0, o1, o2, d0, d1, d2 = pixel_ray(p, h, w, cam)
+        t0, ns = ray_span(o0, o1, o2, d0, d1, d2, lo, hi, step, offsets[p])
         pix[cnt] = p
         nsamp[cnt] = ns
         t0s[cnt] = t0
+        dirs[cnt, 0] = d0
+        dirs[cnt, 1] = d1
+        dirs[cnt, 2] = d2
+        u0[cnt, 0] = (o0 + t0 * d0 - vorigin[0]) * inv[0]
+        u0[cnt, 1] = (o1 + t0 * d1 - vorigin[1]) * inv[1]
+        u0[cnt, 2] = (o2 + t0 * d2 - vorigin[2]) * inv[2]
         for a in range(3):
-            u0[cnt, a] = (origins[p, a] + t0 * directions[p, a] - vorigin[a]) * inv[a]
-            du[cnt, a] = directions[p, a] * step * inv[a]
+            du[cnt, a] = dirs[cnt, a] * step * inv[a]
         cnt += 1
     return cnt
+
+
+# --------------------------------------------------------------------------- runs of samples
+
+@kernel
+def sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, sign, vals, cells, fracs,
+               keep):
+    """Trilinear values of ``count`` consecutive samples of a ray, into ``vals[:count]``.
+
+    The samples are ``m, m + sign, m + 2 sign, ...`` (``sign`` is 1 or -1)
+    at the index coordinates ``a + s * b`` (formula of the module
+    docstring, so a sample's value does not depend on the run it is taken
+    in). With ``keep``, the flat offset of each sample's cell goes to
+    ``cells`` and its local coordinates to ``fracs (count, 3)``, for the
+    gradient. The loop has no dependence between samples, so the processor
+    overlaps their loads; classification and compositing come after it.
+    """
+    s0 = np.uint64(n1 * n2)
+    s1 = np.uint64(n2)
+    one = np.uint64(1)
+    top0 = n0 - 1.0
+    top1 = n1 - 1.0
+    top2 = n2 - 1.0
+    last0 = np.uint64(n0 - 2)
+    last1 = np.uint64(n1 - 2)
+    last2 = np.uint64(n2 - 2)
+    fm = np.float64(m)
+    fs = np.float64(sign)
+    for e in range(count):
+        u = min(max(a0 + fm * b0, 0.0), top0)
+        i = min(np.uint64(u), last0)
+        ti = u - np.float64(i)
+        u = min(max(a1 + fm * b1, 0.0), top1)
+        j = min(np.uint64(u), last1)
+        si = u - np.float64(j)
+        u = min(max(a2 + fm * b2, 0.0), top2)
+        k = min(np.uint64(u), last2)
+        ri = u - np.float64(k)
+        fm += fs
+        b = i * s0 + j * s1 + k
+        c00 = _lerp(np.float64(flat[b]), np.float64(flat[b + one]), ri)
+        c01 = _lerp(np.float64(flat[b + s1]), np.float64(flat[b + s1 + one]), ri)
+        c10 = _lerp(np.float64(flat[b + s0]), np.float64(flat[b + s0 + one]), ri)
+        c11 = _lerp(np.float64(flat[b + s0 + s1]), np.float64(flat[b + s0 + s1 + one]), ri)
+        vals[e] = _lerp(_lerp(c00, c01, si), _lerp(c10, c11, si), ti)
+        if keep:
+            cells[e] = np.int64(b)
+            fracs[e, 0] = ti
+            fracs[e, 1] = si
+            fracs[e, 2] = ri
+
+
+@kernel
+def cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2):
+    """Cell ``(i, j, k)`` of sample ``m`` of a ray."""
+    i, _ = cell_at(a0 + m * b0, n0)
+    j, _ = cell_at(a1 + m * b1, n1)
+    k, _ = cell_at(a2 + m * b2, n2)
+    return i, j, k
 
 
 # --------------------------------------------------------------------------- composite
 
 @parallel_kernel
-def composite_kernel(values, grad, origins, directions, offsets, vorigin, spacing, step, lut,
+def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
                      vlo, vscale, glo, gscale, shade, light, use_grad, early, skip, skip2,
                      use_skip, back_to_front, background, h, w, tile_stride, out, scalar):
     """Emission-absorption compositing along every ray.
@@ -416,16 +530,18 @@ def composite_kernel(values, grad, origins, directions, offsets, vorigin, spacin
 
     jumping over the super-bricks flagged in ``skip2`` and the bricks flagged
     in ``skip`` when ``use_skip`` (their samples have zero opacity, so the
-    result does not change). Back to
-    front, the over operator ``C = a c + (1 - a) C``, ``A = a + (1 - a) A``
-    from the last sample to the first, with neither skipping nor early
-    termination. ``use_grad`` (0/1) samples the gradient (2D tables,
-    shading); ``shade[5] != 0`` shades every sample (see :func:`phong`).
+    result does not change). Back to front, the over operator
+    ``C = a c + (1 - a) C``, ``A = a + (1 - a) A`` from the last sample to
+    the first, with neither skipping nor early termination. ``use_grad``
+    (0/1) samples the gradient (2D tables, shading); ``shade[5] != 0``
+    shades every sample (see :func:`phong`).
 
-    The rays of a tile advance together, ``CHUNK`` samples per ray per
-    round, so that they share the cache lines of the volume they cross.
-    Writes ``out (n, 4)`` (straight RGBA over the background) and
-    ``scalar (n,)`` (accumulated opacity before the background).
+    A ray is taken in runs of at most ``RUN`` samples that stay inside one
+    brick (front to back with skipping): :func:`sample_run` interpolates the
+    run, then its samples are classified and composited in order. The brick
+    tests are made once per brick the ray enters. Writes ``out (n, 4)``
+    (straight RGBA over the background) and ``scalar (n,)`` (accumulated
+    opacity before the background).
     """
     n0, n1, n2 = values.shape
     flat = values.ravel()
@@ -437,124 +553,138 @@ def composite_kernel(values, grad, origins, directions, offsets, vorigin, spacin
     tiles_w = (w + TILE - 1) // TILE
     ntiles = tiles_w * ((h + TILE - 1) // TILE)
     do_shade = shade[5] != 0.0
+    skipping = use_skip and not back_to_front
+    sign = -1 if back_to_front else 1
     nt = TILE * TILE
+    # front to back through a 1D table, unshaded: the common case, with the lookup inlined
+    fast = not back_to_front and not use_grad and not do_shade and lut.shape[1] == 1
+    clear = 1.0 - early
+    lutf = lut.ravel()
+    vtop = lut.shape[0] - 1.0
+    vlast = np.uint64(lut.shape[0] - 2)
+    one = np.uint64(1)
+    two = np.uint64(2)
+    three = np.uint64(3)
+    four = np.uint64(4)
+    five = np.uint64(5)
+    six = np.uint64(6)
+    seven = np.uint64(7)
     for q in prange(ntiles):
         pix = np.empty(nt, np.int64)
         nsamp = np.empty(nt, np.int64)
         t0s = np.empty(nt)
         u0 = np.empty((nt, 3))
         du = np.empty((nt, 3))
-        acc = np.zeros((nt, 4))
-        pos = np.zeros(nt, np.int64)
-        segment = np.zeros(nt, np.int64)
-        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets,
-                         vorigin, inv, lo, hi, step, pix, nsamp, t0s, u0, du)
-        if back_to_front:
-            for e in range(cnt):
-                pos[e] = nsamp[e] - 1
-        active = cnt
-        while active > 0:
-            active = 0
-            for e in range(cnt):
-                m = pos[e]
-                ns = nsamp[e]
-                if back_to_front:
-                    if m < 0:
+        vals = np.empty(RUN)
+        cells = np.empty(RUN, np.int64)
+        fracs = np.empty((RUN, 3))
+        dirs = np.empty((nt, 3))
+        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
+                         hi, step, pix, nsamp, t0s, u0, du, dirs)
+        for e in range(cnt):
+            ns = nsamp[e]
+            a0 = u0[e, 0]
+            a1 = u0[e, 1]
+            a2 = u0[e, 2]
+            b0 = du[e, 0]
+            b1 = du[e, 1]
+            b2 = du[e, 2]
+            p = pix[e]
+            d0 = dirs[e, 0]
+            d1 = dirs[e, 1]
+            d2 = dirs[e, 2]
+            cr = 0.0
+            cg = 0.0
+            cb = 0.0
+            ca = 0.0
+            tr = 1.0
+            m = ns - 1 if back_to_front else 0
+            left = ns
+            while left > 0:
+                count = min(RUN, left)
+                if skipping:
+                    i, j, k = cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2)
+                    if skip2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
+                        m = min(skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT), ns)
+                        left = ns - m
                         continue
-                    end = max(m - CHUNK, -1)
-                else:
-                    if m >= ns:
+                    if skip[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
+                        m = min(skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT), ns)
+                        left = ns - m
                         continue
-                    end = min(m + CHUNK, ns)
-                active += 1
-                a0 = u0[e, 0]
-                a1 = u0[e, 1]
-                a2 = u0[e, 2]
-                b0 = du[e, 0]
-                b1 = du[e, 1]
-                b2 = du[e, 2]
-                p = pix[e]
-                d0 = directions[p, 0]
-                d1 = directions[p, 1]
-                d2 = directions[p, 2]
-                cr = acc[e, 0]
-                cg = acc[e, 1]
-                cb = acc[e, 2]
-                ca = acc[e, 3]
-                seg = segment[e]
-                while (m > end) if back_to_front else (m < end):
-                    i, ti = cell_at(a0 + m * b0, n0)
-                    j, si = cell_at(a1 + m * b1, n1)
-                    k, ri = cell_at(a2 + m * b2, n2)
-                    if use_skip and not back_to_front and m >= seg:
-                        if skip2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
-                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
-                            continue
-                        if skip[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
-                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
-                            continue
-                        seg = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
-                    b = (i * n1 + j) * n2 + k
-                    v = trilinear_at(flat, b, s0, s1, ti, si, ri)
+                sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, sign, vals,
+                           cells, fracs, use_grad)
+                m += sign * count
+                left -= count
+                if fast:
+                    # transmittance form: one multiplication links a sample to the next
+                    for r in range(count):
+                        x = min(max((vals[r] - vlo) * vscale, 0.0), vtop)
+                        c = min(np.uint64(x), vlast)
+                        f = x - np.float64(c)
+                        c4 = c * four
+                        a = _lerp(lutf[c4 + three], lutf[c4 + seven], f)
+                        if a > 0.0:
+                            wgt = tr * a
+                            cr += wgt * _lerp(lutf[c4], lutf[c4 + four], f)
+                            cg += wgt * _lerp(lutf[c4 + one], lutf[c4 + five], f)
+                            cb += wgt * _lerp(lutf[c4 + two], lutf[c4 + six], f)
+                            tr *= 1.0 - a
+                            if tr <= clear:
+                                left = 0
+                                break
+                    ca = 1.0 - tr
+                    continue
+                for r in range(count):
                     g0 = 0.0
                     g1 = 0.0
                     g2 = 0.0
                     gm = 0.0
                     if use_grad:
-                        g0, g1, g2 = gradient_at(grad, b, s0, s1, ti, si, ri)
+                        g0, g1, g2 = gradient_at(grad, cells[r], s0, s1, fracs[r, 0], fracs[r, 1],
+                                                 fracs[r, 2])
                         gm = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-                    r, g, bl, a = lut_lookup(lut, v, vlo, vscale, gm, glo, gscale)
-                    if back_to_front:
-                        m -= 1
-                    else:
-                        m += 1
+                    rr, gg, bl, a = lut_lookup(lut, vals[r], vlo, vscale, gm, glo, gscale)
                     if a > 0.0:
                         if do_shade:
-                            r, g, bl = phong(r, g, bl, g0, g1, g2, d0, d1, d2, light, shade)
+                            rr, gg, bl = phong(rr, gg, bl, g0, g1, g2, d0, d1, d2, light, shade)
                         if back_to_front:
-                            cr = a * r + (1.0 - a) * cr
-                            cg = a * g + (1.0 - a) * cg
+                            cr = a * rr + (1.0 - a) * cr
+                            cg = a * gg + (1.0 - a) * cg
                             cb = a * bl + (1.0 - a) * cb
                             ca = a + (1.0 - a) * ca
                         else:
                             wgt = (1.0 - ca) * a
-                            cr += wgt * r
-                            cg += wgt * g
+                            cr += wgt * rr
+                            cg += wgt * gg
                             cb += wgt * bl
                             ca += wgt
                             if ca >= early:
-                                m = ns
+                                left = 0
                                 break
-                pos[e] = m
-                segment[e] = seg
-                acc[e, 0] = cr
-                acc[e, 1] = cg
-                acc[e, 2] = cb
-                acc[e, 3] = ca
-        for e in range(cnt):
-            scalar[pix[e]] = acc[e, 3]
-            finish_pixel(out, pix[e], acc[e, 0], acc[e, 1], acc[e, 2], acc[e, 3], background)
+            scalar[p] = ca
+            finish_pixel(out, p, cr, cg, cb, ca, background)
 
 
 # --------------------------------------------------------------------------- projections
 
 @parallel_kernel
-def projection_kernel(values, origins, directions, offsets, vorigin, spacing, step, kind,
+def projection_kernel(values, cam, offsets, vorigin, spacing, step, kind,
                       bmin, bmax, bmin2, bmax2, vmin, vmax, use_skip, h, w, tile_stride, scalar):
     """Maximum (``kind == 0``), minimum (1) or mean (2) of the samples along every ray.
 
-    With ``use_skip``, MIP jumps over bricks whose maximum does not exceed
-    the maximum found so far (and MinIP over bricks whose minimum is not
-    below the minimum so far), first on super-bricks (``bmin2``, ``bmax2``),
-    and stops once the ray has met the volume's maximum ``vmax`` (minimum
-    ``vmin``): the result is the same. Rays of a tile
-    advance together (see :func:`composite_kernel`). Writes ``scalar (n,)``,
-    NaN for rays without samples.
+    With ``use_skip``, MIP (MinIP) first takes every ``COARSE``-th sample
+    of the ray (and its last): their maximum (minimum) is a bound the
+    result cannot be below (above). The ray is then marched in runs inside
+    one brick, jumping over super-bricks (``bmax2``, ``bmin2``) and bricks
+    whose maximum does not exceed the bound (whose minimum is not below
+    it), and stops once it has met the volume's maximum ``vmax`` (minimum
+    ``vmin``). Skipped samples cannot change a maximum that already
+    reaches their brick's maximum, so the result is that of every sample.
+    Writes ``scalar (n,)``, NaN for rays without samples.
     """
     n0, n1, n2 = values.shape
     flat = values.ravel()
-    s0 = n1 * n2
-    s1 = n2
     inv = 1.0 / spacing
     lo = vorigin
     hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
@@ -568,37 +698,39 @@ def projection_kernel(values, origins, directions, offsets, vorigin, spacing, st
         t0s = np.empty(nt)
         u0 = np.empty((nt, 3))
         du = np.empty((nt, 3))
-        pos = np.zeros(nt, np.int64)
-        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets,
-                         vorigin, inv, lo, hi, step, pix, nsamp, t0s, u0, du)
-        if kind == 0:
-            acc = np.full(nt, -np.inf)
-        elif kind == 1:
-            acc = np.full(nt, np.inf)
-        else:
-            acc = np.zeros(nt)
-        active = cnt
-        while active > 0:
-            active = 0
-            for e in range(cnt):
-                m = pos[e]
-                ns = nsamp[e]
-                if m >= ns:
-                    continue
-                active += 1
-                end = min(m + CHUNK, ns)
-                a0 = u0[e, 0]
-                a1 = u0[e, 1]
-                a2 = u0[e, 2]
-                b0 = du[e, 0]
-                b1 = du[e, 1]
-                b2 = du[e, 2]
-                x = acc[e]
-                while m < end:
-                    i, ti = cell_at(a0 + m * b0, n0)
-                    j, si = cell_at(a1 + m * b1, n1)
-                    k, ri = cell_at(a2 + m * b2, n2)
+        vals = np.empty(RUN)
+        cells = np.empty(0, np.int64)
+        fracs = np.empty((0, 3))
+        dirs = np.empty((nt, 3))
+        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
+                         hi, step, pix, nsamp, t0s, u0, du, dirs)
+        for e in range(cnt):
+            ns = nsamp[e]
+            p = pix[e]
+            if ns == 0:
+                scalar[p] = np.nan
+                continue
+            a0 = u0[e, 0]
+            a1 = u0[e, 1]
+            a2 = u0[e, 2]
+            b0 = du[e, 0]
+            b1 = du[e, 1]
+            b2 = du[e, 2]
+            if kind == 0:
+                x = -np.inf
+            elif kind == 1:
+                x = np.inf
+            else:
+                x = 0.0
+            # with skipping, a first pass over every COARSE-th sample raises the bound x
+            for sweep in range(2 if skipping else 1):
+                stride = COARSE if skipping and sweep == 0 else 1
+                m = 0
+                while m < ns:
                     if skipping:
+                        if (x >= vmax) if kind == 0 else (x <= vmin):
+                            break
+                        i, j, k = cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2)
                         bi = i >> SUPER_SHIFT
                         bj = j >> SUPER_SHIFT
                         bk = k >> SUPER_SHIFT
@@ -611,26 +743,25 @@ def projection_kernel(values, origins, directions, offsets, vorigin, spacing, st
                         if (bmax[bi, bj, bk] <= x) if kind == 0 else (bmin[bi, bj, bk] >= x):
                             m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
                             continue
-                    v = trilinear_at(flat, (i * n1 + j) * n2 + k, s0, s1, ti, si, ri)
-                    m += 1
+                    if stride > 1:
+                        v = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, np.float64(m))
+                        x = max(x, v) if kind == 0 else min(x, v)
+                        m += stride
+                        continue
+                    count = min(RUN, ns - m)
+                    sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, 1, vals,
+                               cells, fracs, False)
+                    m += count
                     if kind == 0:
-                        x = max(x, v)
-                        if skipping and x >= vmax:
-                            m = ns
+                        for r in range(count):
+                            x = max(x, vals[r])
                     elif kind == 1:
-                        x = min(x, v)
-                        if skipping and x <= vmin:
-                            m = ns
+                        for r in range(count):
+                            x = min(x, vals[r])
                     else:
-                        x += v
-                pos[e] = m
-                acc[e] = x
-        for e in range(cnt):
-            ns = nsamp[e]
-            if ns == 0:
-                scalar[pix[e]] = np.nan
-            else:
-                scalar[pix[e]] = acc[e] / ns if kind == 2 else acc[e]
+                        for r in range(count):
+                            x += vals[r]
+            scalar[p] = x / ns if kind == 2 else x
 
 
 # --------------------------------------------------------------------------- first hit
@@ -645,7 +776,7 @@ def value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, s):
 
 
 @parallel_kernel
-def first_hit_kernel(values, grad, origins, directions, offsets, vorigin, spacing, step, level,
+def first_hit_kernel(values, grad, cam, offsets, vorigin, spacing, step, level,
                      bmax, bmax2, use_skip, refine, lut, vlo, vscale, glo, gscale, shade, light,
                      background, h, w, tile_stride, out, scalar):
     """The first crossing of ``level`` along every ray, refined, shaded.
@@ -679,8 +810,9 @@ def first_hit_kernel(values, grad, origins, directions, offsets, vorigin, spacin
         pos = np.zeros(nt, np.int64)
         hits = np.full(nt, -1, np.int64)
         segment = np.zeros(nt, np.int64)
-        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, origins, directions, offsets,
-                         vorigin, inv, lo, hi, step, pix, nsamp, t0s, u0, du)
+        dirs = np.empty((nt, 3))
+        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
+                         hi, step, pix, nsamp, t0s, u0, du, dirs)
         active = cnt
         while active > 0:
             active = 0
@@ -753,9 +885,9 @@ def first_hit_kernel(values, grad, origins, directions, offsets, vorigin, spacin
             k, ri = cell_at(a2 + sh * b2, n2)
             g0, g1, g2 = gradient_at(grad, (i * n1 + j) * n2 + k, s0, s1, ti, si, ri)
             gm = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-            d0 = directions[p, 0]
-            d1 = directions[p, 1]
-            d2 = directions[p, 2]
+            d0 = dirs[e, 0]
+            d1 = dirs[e, 1]
+            d2 = dirs[e, 2]
             r, g, bl, _a = lut_lookup(lut, level, vlo, vscale, gm, glo, gscale)
             r, g, bl = phong(r, g, bl, g0, g1, g2, d0, d1, d2, light, shade)
             scalar[p] = t0s[e] + sh * step

@@ -157,6 +157,13 @@ def _as_values(volume):
     return arr
 
 
+def _camera_array(camera) -> np.ndarray:
+    """The camera packed for the kernels (see ``_raycast_kernels.pixel_ray``): (15,) float64."""
+    half_h, half_w = camera._half_extent()
+    return np.concatenate([camera.position, camera.direction, camera.right, camera.up,
+                           [half_h, half_w, 1.0 if camera.projection == "perspective" else 0.0]])
+
+
 def _tile_stride(ntiles: int) -> int:
     """A stride coprime with ``ntiles`` near the golden section, to spread work items."""
     s = max(1, int(ntiles * 0.6180339887))
@@ -374,9 +381,9 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
     gscale = _scale(glo, ghi, lut.shape[1])
     dstep = step * float(sp.min())
 
-    origins, directions = camera.rays()
-    npix = origins.shape[0]
+    cam = _camera_array(camera)
     h, w = camera.image_size
+    npix = h * w
     if jitter:
         offsets = as_rng(rng, name="rng").random(npix)
     else:
@@ -395,19 +402,19 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
         grad = _k.gradient_table(values, sp) if use_grad else empty_grad
         skip = _skip_flags(bmin, bmax, lut[..., 3], lo, vscale)
         skip2 = _coarsen(skip, 1, np.min)
-        _k.composite_kernel(values, grad, origins, directions, offsets, org, sp, dstep, lut,
+        _k.composite_kernel(values, grad, cam, offsets, org, sp, dstep, lut,
                             lo, vscale, glo, gscale, shade, light, int(use_grad), early, skip,
                             skip2, bool(empty_space_skipping), mode == "composite_back_to_front", bg,
                             h, w, stride, out, scalar)
     elif mode == "first_hit":
         grad = _k.gradient_table(values, sp)
-        _k.first_hit_kernel(values, grad, origins, directions, offsets, org, sp, dstep, level,
+        _k.first_hit_kernel(values, grad, cam, offsets, org, sp, dstep, level,
                             bmax, _coarsen(bmax, -np.inf, np.max), bool(empty_space_skipping),
                             REFINE_STEPS, lut, lo, vscale,
                             glo, gscale, shade, light, bg, h, w, stride, out, scalar)
     else:
         kind = ("mip", "minip", "average").index(mode)
-        _k.projection_kernel(values, origins, directions, offsets, org, sp, dstep, kind,
+        _k.projection_kernel(values, cam, offsets, org, sp, dstep, kind,
                              bmin, bmax, _coarsen(bmin, np.inf, np.min),
                              _coarsen(bmax, -np.inf, np.max), vmin, vmax,
                              bool(empty_space_skipping), h, w, stride, scalar)

@@ -559,9 +559,15 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
     # front to back through a 1D table, unshaded: the common case, with the lookup inlined
     fast = not back_to_front and not use_grad and not do_shade and lut.shape[1] == 1
     clear = 1.0 - early
-    lutf = lut.ravel()
-    vtop = lut.shape[0] - 1.0
-    vlast = np.uint64(lut.shape[0] - 2)
+    # entry c of the 1D table as (rgba[c], rgba[c + 1] - rgba[c]): one cache line per entry
+    nv = lut.shape[0]
+    ramp = np.empty((nv - 1) * 8)
+    for c in range(nv - 1):
+        for ch in range(4):
+            ramp[8 * c + ch] = lut[c, 0, ch]
+            ramp[8 * c + 4 + ch] = lut[c + 1, 0, ch] - lut[c, 0, ch]
+    vtop = nv - 1.0
+    vlast = np.uint64(nv - 2)
     one = np.uint64(1)
     two = np.uint64(2)
     three = np.uint64(3)
@@ -569,6 +575,7 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
     five = np.uint64(5)
     six = np.uint64(6)
     seven = np.uint64(7)
+    eight = np.uint64(8)
     for q in prange(ntiles):
         pix = np.empty(nt, np.int64)
         nsamp = np.empty(nt, np.int64)
@@ -622,13 +629,13 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
                         x = min(max((vals[r] - vlo) * vscale, 0.0), vtop)
                         c = min(np.uint64(x), vlast)
                         f = x - np.float64(c)
-                        c4 = c * four
-                        a = _lerp(lutf[c4 + three], lutf[c4 + seven], f)
+                        c8 = c * eight
+                        a = ramp[c8 + three] + f * ramp[c8 + seven]
                         if a > 0.0:
                             wgt = tr * a
-                            cr += wgt * _lerp(lutf[c4], lutf[c4 + four], f)
-                            cg += wgt * _lerp(lutf[c4 + one], lutf[c4 + five], f)
-                            cb += wgt * _lerp(lutf[c4 + two], lutf[c4 + six], f)
+                            cr += wgt * (ramp[c8] + f * ramp[c8 + four])
+                            cg += wgt * (ramp[c8 + one] + f * ramp[c8 + five])
+                            cb += wgt * (ramp[c8 + two] + f * ramp[c8 + six])
                             tr *= 1.0 - a
                             if tr <= clear:
                                 left = 0

@@ -556,26 +556,6 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
     skipping = use_skip and not back_to_front
     sign = -1 if back_to_front else 1
     nt = TILE * TILE
-    # front to back through a 1D table, unshaded: the common case, with the lookup inlined
-    fast = not back_to_front and not use_grad and not do_shade and lut.shape[1] == 1
-    clear = 1.0 - early
-    # entry c of the 1D table as (rgba[c], rgba[c + 1] - rgba[c]): one cache line per entry
-    nv = lut.shape[0]
-    ramp = np.empty((nv - 1) * 8)
-    for c in range(nv - 1):
-        for ch in range(4):
-            ramp[8 * c + ch] = lut[c, 0, ch]
-            ramp[8 * c + 4 + ch] = lut[c + 1, 0, ch] - lut[c, 0, ch]
-    vtop = nv - 1.0
-    vlast = np.uint64(nv - 2)
-    one = np.uint64(1)
-    two = np.uint64(2)
-    three = np.uint64(3)
-    four = np.uint64(4)
-    five = np.uint64(5)
-    six = np.uint64(6)
-    seven = np.uint64(7)
-    eight = np.uint64(8)
     for q in prange(ntiles):
         pix = np.empty(nt, np.int64)
         nsamp = np.empty(nt, np.int64)
@@ -604,7 +584,6 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
             cg = 0.0
             cb = 0.0
             ca = 0.0
-            tr = 1.0
             m = ns - 1 if back_to_front else 0
             left = ns
             while left > 0:
@@ -623,25 +602,6 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
                            cells, fracs, use_grad)
                 m += sign * count
                 left -= count
-                if fast:
-                    # transmittance form: one multiplication links a sample to the next
-                    for r in range(count):
-                        x = min(max((vals[r] - vlo) * vscale, 0.0), vtop)
-                        c = min(np.uint64(x), vlast)
-                        f = x - np.float64(c)
-                        c8 = c * eight
-                        a = ramp[c8 + three] + f * ramp[c8 + seven]
-                        if a > 0.0:
-                            wgt = tr * a
-                            cr += wgt * (ramp[c8] + f * ramp[c8 + four])
-                            cg += wgt * (ramp[c8 + one] + f * ramp[c8 + five])
-                            cb += wgt * (ramp[c8 + two] + f * ramp[c8 + six])
-                            tr *= 1.0 - a
-                            if tr <= clear:
-                                left = 0
-                                break
-                    ca = 1.0 - tr
-                    continue
                 for r in range(count):
                     g0 = 0.0
                     g1 = 0.0
@@ -671,6 +631,89 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
                                 break
             scalar[p] = ca
             finish_pixel(out, p, cr, cg, cb, ca, background)
+
+
+@parallel_kernel
+def composite_1d_kernel(values, cam, offsets, vorigin, spacing, step, ramp, vlo, vscale, early,
+                        skip, skip2, use_skip, background, h, w, tile_stride, out, scalar):
+    """Front-to-back compositing through a 1D table, unshaded: the common case on its own.
+
+    The result of :func:`composite_kernel` with ``back_to_front == 0``,
+    ``use_grad == 0`` and no shading, in the transmittance form of the
+    front-to-back rule (``C += T a c``, ``T *= 1 - a``, ``A = 1 - T``: one
+    multiplication links a sample to the next) and with the table as
+    ``ramp ((nv - 1) * 8,)``: entry ``c`` holds ``rgba[c]`` then
+    ``rgba[c + 1] - rgba[c]``, one cache line. A kernel of its own, so that
+    its few live values stay in registers.
+    """
+    n0, n1, n2 = values.shape
+    flat = values.ravel()
+    inv = 1.0 / spacing
+    lo = vorigin
+    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
+    tiles_w = (w + TILE - 1) // TILE
+    ntiles = tiles_w * ((h + TILE - 1) // TILE)
+    nt = TILE * TILE
+    clear = 1.0 - early
+    vtop = ramp.shape[0] // 8 * 1.0
+    vlast = np.uint64(ramp.shape[0] // 8 - 1)
+    eight = np.uint64(8)
+    for q in prange(ntiles):
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        dirs = np.empty((nt, 3))
+        vals = np.empty(RUN)
+        cells = np.empty(RUN, np.int64)
+        fracs = np.empty((RUN, 3))
+        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
+                         hi, step, pix, nsamp, t0s, u0, du, dirs)
+        for e in range(cnt):
+            ns = nsamp[e]
+            a0 = u0[e, 0]
+            a1 = u0[e, 1]
+            a2 = u0[e, 2]
+            b0 = du[e, 0]
+            b1 = du[e, 1]
+            b2 = du[e, 2]
+            cr = 0.0
+            cg = 0.0
+            cb = 0.0
+            tr = 1.0
+            m = 0
+            while m < ns:
+                if use_skip:
+                    i, j, k = cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2)
+                    if skip2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
+                        m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
+                        continue
+                    if skip[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
+                        m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                        continue
+                count = min(RUN, ns - m)
+                sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, 1, vals, cells,
+                           fracs, False)
+                m += count
+                for r in range(count):
+                    x = min(max((vals[r] - vlo) * vscale, 0.0), vtop)
+                    c = min(np.uint64(x), vlast)
+                    f = x - np.float64(c)
+                    c *= eight
+                    a = ramp[c + np.uint64(3)] + f * ramp[c + np.uint64(7)]
+                    if a > 0.0:
+                        wgt = tr * a
+                        cr += wgt * (ramp[c] + f * ramp[c + np.uint64(4)])
+                        cg += wgt * (ramp[c + np.uint64(1)] + f * ramp[c + np.uint64(5)])
+                        cb += wgt * (ramp[c + np.uint64(2)] + f * ramp[c + np.uint64(6)])
+                        tr *= 1.0 - a
+                        if tr <= clear:
+                            m = ns
+                            break
+            p = pix[e]
+            scalar[p] = 1.0 - tr
+            finish_pixel(out, p, cr, cg, cb, 1.0 - tr, background)
 
 
 # --------------------------------------------------------------------------- projections

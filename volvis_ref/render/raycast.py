@@ -402,10 +402,17 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
         grad = _k.gradient_table(values, sp) if use_grad else empty_grad
         skip = _skip_flags(bmin, bmax, lut[..., 3], lo, vscale)
         skip2 = _coarsen(skip, 1, np.min)
-        _k.composite_kernel(values, grad, cam, offsets, org, sp, dstep, lut,
-                            lo, vscale, glo, gscale, shade, light, int(use_grad), early, skip,
-                            skip2, bool(empty_space_skipping), mode == "composite_back_to_front", bg,
-                            h, w, stride, out, scalar)
+        if mode == "composite" and not use_grad and lut.shape[1] == 1:
+            table = lut[:, 0, :]
+            ramp = np.ascontiguousarray(np.concatenate([table[:-1], np.diff(table, axis=0)], axis=1))
+            _k.composite_1d_kernel(values, cam, offsets, org, sp, dstep, ramp.ravel(), lo, vscale,
+                                   early, skip, skip2, bool(empty_space_skipping), bg, h, w,
+                                   stride, out, scalar)
+        else:
+            _k.composite_kernel(values, grad, cam, offsets, org, sp, dstep, lut, lo, vscale, glo,
+                                gscale, shade, light, int(use_grad), early, skip, skip2,
+                                bool(empty_space_skipping), mode == "composite_back_to_front",
+                                bg, h, w, stride, out, scalar)
     elif mode == "first_hit":
         grad = _k.gradient_table(values, sp)
         _k.first_hit_kernel(values, grad, cam, offsets, org, sp, dstep, level,

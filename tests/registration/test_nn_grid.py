@@ -251,3 +251,22 @@ def test_certified_matches_stay_exact_along_a_random_walk(monkeypatch, split):
         assert np.array_equal(sums[:, 27], fresh[:, 27])
         np.testing.assert_allclose(sums, fresh, rtol=1e-12, atol=1e-15)
     assert reused > 5 * len(a)  # the certified path was taken often
+
+
+def test_icp_on_tiny_clouds_and_inputs_untouched(monkeypatch):
+    rng = np.random.default_rng(11)
+    for n in (3, 7, 40):
+        src = rng.normal(size=(n, 3))
+        dst = src @ rotation_about([0, 0, 1], 2.0)[:3, :3].T + 0.01
+        normals = rng.normal(size=(n, 3))
+        copies = [x.copy() for x in (src, dst, normals)]
+        kw = dict(method="point_to_plane", max_distance=0.5, target_normals=normals,
+                  max_iterations=10)
+        fast = icp(src, dst, **kw)
+        for x, c in zip((src, dst, normals), copies):
+            assert np.array_equal(x, c)
+        with monkeypatch.context() as m:
+            m.setattr(_RadiusGrid, "build", classmethod(lambda cls, points, bound: None))
+            slow = icp(src, dst, **kw)
+        np.testing.assert_allclose(fast.transform, slow.transform, atol=1e-10)
+        assert fast.iterations == slow.iterations and fast.fitness == slow.fitness

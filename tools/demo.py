@@ -36,7 +36,10 @@ def run_lessons() -> list[tuple[str, float, str]]:
         t0 = time.perf_counter()
         status = "ok"
         try:
-            client.execute()
+            # the kernel's own log lines (a TCP transport warning, an interrupt at
+            # shutdown) would be mixed into the listing; errors in cells still come back
+            # through the messaging protocol, and a dead kernel raises DeadKernelError
+            client.execute(stderr=subprocess.DEVNULL)
         except CellExecutionError as exc:
             status = "FAILED: " + str(exc).strip().splitlines()[-1][:200]
         elapsed = time.perf_counter() - t0

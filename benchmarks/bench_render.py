@@ -18,7 +18,8 @@ opacity functions, with ``ScalarOpacityUnitDistance`` = the TF's
   interpolation, no shading. Each timed frame marks the mapper modified and
   calls ``plotter.render()`` (after a first ``show`` that is the warm-up).
 
-Target ratio 0.5 for each row. ``notes`` hold the CPU seconds of both
+Target ratio 0.5 for each row. ``notes`` hold the frames per second of both
+(one over the median time), the CPU seconds of both
 (``time.process_time`` of the median run's process, both threads; useful when
 the machine is shared) and the mean absolute difference between the two
 images (RGB in [0, 1] over black).
@@ -146,6 +147,8 @@ def run(quick: bool = False) -> list[Row]:
                 scene.close()
             rows.append(Row("render", f"{mode}, {name} {n}^3 float32, {size}x{size}, step 0.5 voxel",
                             "VTK FixedPointVolumeRayCastMapper (pyvista)", t_ours, t_vtk,
-                            target=0.5, notes={"cpu s ours/vtk": f"{cpu_ours:.3f}/{cpu_vtk:.3f}",
+                            target=0.5, notes={"frames/s ours/vtk": f"{1.0 / t_ours.median:.2f}/"
+                                                                        f"{1.0 / t_vtk.median:.2f}",
+                                               "cpu s ours/vtk": f"{cpu_ours:.3f}/{cpu_vtk:.3f}",
                                                "mean |rgb diff|": f"{diff:.3f}"}))
     return rows

@@ -9,10 +9,11 @@ changes of fitness and RMSE fall below 1e-6 (ours also on a step below 1e-6). Ta
 Open3D's time, with a rotation error no worse.
 
 Global registration: 20 seeded problems (scans 0 and 1 of ``scan_views``,
-40,000 points per view, noise 0.002, voxel-downsampled to about 9,000 points
-with a 0.025 voxel). Both libraries get the same points and normals (PCA,
-k = 20, oriented towards the scanner) and run FPFH (radius 0.125, at most 100
-neighbours), mutual nearest-neighbour matching, RANSAC (threshold 0.0375,
+40,000 points per view, noise 0.002, voxel-downsampled with a 0.022 voxel to
+about 9,000 points per cloud: about 8,100 in the source and 10,200 in the target).
+Both libraries get the same points and normals (PCA,
+k = 20, oriented towards the scanner) and run FPFH (radius 5 voxels = 0.11, at most
+100 neighbours), mutual nearest-neighbour matching, RANSAC (threshold 1.5 voxels = 0.033,
 edge-length check 0.9, confidence 0.999, at most 100,000 iterations) and a
 point-to-plane ICP refinement. A problem is solved when the final rotation
 error is below 1 degree and the translation error below 1 % of the object
@@ -33,7 +34,7 @@ import numpy as np
 from benchmarks._harness import Row, timeit
 
 OBJECT_SIZE = 3.3
-VOXEL = 0.025
+VOXEL = 0.022
 
 
 def _open3d():
@@ -166,7 +167,7 @@ def run(quick: bool = False) -> list[Row]:
 
         count = 5 if quick else 20
         problems = _global_problems(count, 10_000 if quick else 40_000)
-        sizes = [len(p[0]) for p in problems]
+        sizes = [len(p[k]) for p in problems for k in (0, 2)]
         t_ours = timeit(lambda: [_ours_global(p) for p in problems], repeat=1)
         t_theirs = timeit(lambda: [_open3d_global(o3d, p) for p in problems], repeat=1)
         ok_ours = sum(_solved(_ours_global(p), p[4]) for p in problems)

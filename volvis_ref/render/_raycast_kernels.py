@@ -42,6 +42,12 @@ Conventions shared by every kernel
   4 x 4 x 4 bricks (32 cells per axis) for a coarser first test. A skip
   jumps to the first sample of the ray's lattice past the (super-)brick, so
   the samples that are taken do not move.
+* The parallel kernels repeat their tile prologue (the per-tile buffers, the
+  call of :func:`setup_tile`) and the composite kernels their brick test, on
+  purpose. Measured single-threaded on the 256^3 benchmark volumes, a
+  ``setup_tile`` that allocates and returns the buffers made compositing 40 %
+  slower, and a shared brick-test helper cost 7-10 % (the code LLVM makes
+  of the hot loops changes; the exact cause was not pinned down).
 """
 
 from __future__ import annotations

@@ -28,6 +28,7 @@ from volvis_ref._validate import as_choice
 from volvis_ref.interpolate._axis import axis_cell, not_finite
 from volvis_ref.interpolate._domain import TOLERANCE, finish, prepare, with_common_doc
 from volvis_ref.interpolate._prefetch import prefetch
+from volvis_ref.interpolate._slabs import slab_order, unsort
 
 __all__ = ["cubic", "KINDS"]
 
@@ -120,8 +121,10 @@ def _cubic_2d_kernel(values, points, kind, origin, inv_spacing, fill):
 
 
 @parallel_kernel
-def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill):
+def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
     """Cubic interpolation of 3D ``values`` at ``points`` (n, 3): ``(out (n,), nbad)``.
+
+    ``out`` (n,) float64 comes from the caller (see ``_trilinear_uniform_kernel``).
 
     Organised like ``linear._trilinear_uniform_kernel``: chunks of ``_CHUNK``
     points in parallel; per chunk a first loop finds each point's cell and
@@ -140,7 +143,6 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill):
     q = points.ravel()
     s0 = n1 * n2
     s1 = n2
-    out = np.empty(n)
     m0 = n0 - 1.0
     m1 = n1 - 1.0
     m2 = n2 - 1.0
@@ -293,5 +295,11 @@ def cubic(values, points, *, kind="catmull-rom", spacing=None, origin=None, grid
     code = KINDS.index(as_choice(kind, KINDS, name="kind"))
     vals, pts, geom, fill = prepare(values, points, (1, 2, 3), spacing, origin, grid,
                                     fill_value, allow_rectilinear=False, func="cubic")
-    kernel_for = {1: _cubic_1d_kernel, 2: _cubic_2d_kernel, 3: _cubic_3d_kernel}[vals.ndim]
+    if vals.ndim == 3:
+        # points sorted by slab when that saves cache misses (see _slabs)
+        visit, order = slab_order(vals, pts, geom.origin, geom.inv_spacing, halo=3)
+        out = finish(_cubic_3d_kernel(vals, visit, code, geom.origin, geom.inv_spacing, fill,
+                                      np.empty(pts.shape[0])), pts)
+        return unsort(out, order)
+    kernel_for = {1: _cubic_1d_kernel, 2: _cubic_2d_kernel}[vals.ndim]
     return finish(kernel_for(vals, pts, code, geom.origin, geom.inv_spacing, fill), pts)

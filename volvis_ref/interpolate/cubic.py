@@ -39,6 +39,11 @@ KINDS = ("catmull-rom", "bspline")
 _CHUNK = 1024
 _AHEAD = 8
 
+#: Unsigned constants for the offsets of the 3D kernel's interior reads.
+_ONE = np.uint64(1)
+_TWO = np.uint64(2)
+_THREE = np.uint64(3)
+
 
 @kernel
 def _weights(t, kind):
@@ -143,6 +148,8 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
     q = points.ravel()
     s0 = n1 * n2
     s1 = n2
+    us0 = np.uint64(s0)
+    us1 = np.uint64(s1)
     m0 = n0 - 1.0
     m1 = n1 - 1.0
     m2 = n2 - 1.0
@@ -204,13 +211,16 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
                 for a in range(4):
                     for b in range(4):
                         rows[4 * a + b] = wi[a] * wj[b]
+                # unsigned offsets: no negative-index wrap-around test on each read
+                ufirst = np.uint64(first)
                 for r in range(16):
-                    off = first + (r >> 2) * s0 + (r & 3) * s1
+                    ur = np.uint64(r)
+                    off = ufirst + (ur >> _TWO) * us0 + (ur & _THREE) * us1
                     wab = rows[r]
                     acc0 += wab * flat[off]
-                    acc1 += wab * flat[off + 1]
-                    acc2 += wab * flat[off + 2]
-                    acc3 += wab * flat[off + 3]
+                    acc1 += wab * flat[off + _ONE]
+                    acc2 += wab * flat[off + _TWO]
+                    acc3 += wab * flat[off + _THREE]
             else:
                 ii = _taps(i, n0)
                 jj = _taps(cell[e, 1], n1)

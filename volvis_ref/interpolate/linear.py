@@ -29,6 +29,9 @@ __all__ = ["linear", "bilinear", "trilinear"]
 _CHUNK = 2048
 _AHEAD = 32
 
+#: An unsigned 1, for offsets that must stay unsigned (see the uniform kernel).
+_ONE = np.uint64(1)
+
 
 # --------------------------------------------------------------------------- kernels
 
@@ -160,6 +163,8 @@ def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
     q = points.ravel()
     s0 = n1 * n2
     s1 = n2
+    us0 = np.uint64(s0)
+    us1 = np.uint64(s1)
     m0 = n0 - 1.0
     m1 = n1 - 1.0
     m2 = n2 - 1.0
@@ -218,10 +223,16 @@ def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
             t = wi[e]
             s = wj[e]
             r = wk[e]
-            c00 = _lerp(flat[b], flat[b + 1], r)
-            c01 = _lerp(flat[b + s1], flat[b + s1 + 1], r)
-            c10 = _lerp(flat[b + s0], flat[b + s0 + 1], r)
-            c11 = _lerp(flat[b + s0 + s1], flat[b + s0 + s1 + 1], r)
+            # unsigned offsets: numba then skips its negative-index wrap-around
+            # test on each of the eight reads (measured 8-20 % faster)
+            row00 = np.uint64(b)
+            row01 = row00 + us1
+            row10 = row00 + us0
+            row11 = row10 + us1
+            c00 = _lerp(flat[row00], flat[row00 + _ONE], r)
+            c01 = _lerp(flat[row01], flat[row01 + _ONE], r)
+            c10 = _lerp(flat[row10], flat[row10 + _ONE], r)
+            c11 = _lerp(flat[row11], flat[row11 + _ONE], r)
             out[start + e] = _lerp(_lerp(c00, c01, s), _lerp(c10, c11, s), t)
         bad_per_chunk[c] = bad
     return out, bad_per_chunk.sum()

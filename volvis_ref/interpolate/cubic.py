@@ -284,6 +284,14 @@ def cubic(values, points, *, kind="catmull-rom", spacing=None, origin=None, grid
     constants. A NaN sample propagates to every result whose 4^d stencil
     touches it.
 
+    In 3D, a batch of at least 65,536 points in a volume larger than 2 MiB
+    is first sorted by slab (a counting sort), so that consecutive points
+    read the same few slabs of samples from the cache instead of 16 rows
+    each from memory: about 1.4 times faster for 4M random points in
+    256^3, at the price of temporary memory (a copy of the points and the
+    permutation, about 40 bytes a point). The results are the same, bit for
+    bit.
+
     References
     ----------
     .. [1] E. Catmull and R. Rom, "A class of local interpolating splines",

@@ -10,6 +10,11 @@ Random points (uniform in the volume, index coordinates; spacing 1 and origin
 
 ``notes`` hold the largest absolute difference between the two results.
 
+* ``trilinear`` vs its memory floor: a kernel that makes the same reads (the
+  eight corners of every point, prefetched the same way) and adds them up
+  without weights. It shows how much of the time is the machine fetching
+  random cache lines (about 4.25 a point) rather than arithmetic; no target.
+
 * Cold start: a fresh Python process imports ``volvis_ref.interpolate``
   (budget 1.5 s) and makes its first ``trilinear`` call (budget 1 s, compiled
   code loaded from numba's on-disk cache). The anchors are the budgets; the
@@ -26,6 +31,44 @@ import sys
 import numpy as np
 
 from benchmarks._harness import Row, Timing, timeit
+from volvis_ref._jit import parallel_kernel, prange
+from volvis_ref.interpolate._prefetch import prefetch
+
+_CHUNK = 2048
+_AHEAD = 32
+
+
+@parallel_kernel
+def _corner_reads(values, points, out):
+    """Sum of the eight cell corners of each point (index coordinates inside the grid).
+
+    Its loops mirror ``_trilinear_uniform_kernel`` on purpose (same chunks,
+    same prefetches, same reads) so that the difference is the arithmetic.
+    """
+    n = points.shape[0]
+    _, n1, n2 = values.shape
+    flat = values.ravel()
+    q = points.ravel()
+    s0 = n1 * n2
+    for c in prange((n + _CHUNK - 1) // _CHUNK):
+        start = c * _CHUNK
+        m = min(start + _CHUNK, n) - start
+        base = np.empty(m, np.int64)
+        for e in range(m):
+            p = 3 * (start + e)
+            base[e] = int(q[p]) * s0 + int(q[p + 1]) * n2 + int(q[p + 2])
+        for e in range(m):
+            if e + _AHEAD < m:
+                a = base[e + _AHEAD]
+                prefetch(flat, a)
+                prefetch(flat, a + n2)
+                prefetch(flat, a + s0)
+                prefetch(flat, a + s0 + n2)
+            b = base[e]
+            out[start + e] = (flat[b] + flat[b + 1] + flat[b + n2] + flat[b + n2 + 1]
+                              + flat[b + s0] + flat[b + s0 + 1] + flat[b + s0 + n2]
+                              + flat[b + s0 + n2 + 1])
+    return out
 
 _COLD = """
 import json, time
@@ -72,6 +115,7 @@ def run(quick: bool = False) -> list[Row]:
 
     shape, n, repeat = ((64, 64, 64), 200_000, 3) if quick else ((256, 256, 256), 4_000_000, 5)
     vol, points = _data(shape, n)
+    hi_cell = np.asarray(shape, dtype=np.float64) - 1.001  # keeps i + 1 inside for the floor
     coords = np.ascontiguousarray(points.T)
     problem = f"{shape[0]}^3 float32, {n:,} random points"
     rows = []
@@ -81,6 +125,10 @@ def run(quick: bool = False) -> list[Row]:
     diff = np.abs(vi.trilinear(vol, points) - map_coordinates(vol, coords, order=1)).max()
     rows.append(Row("interpolate", f"trilinear, {problem}", "scipy map_coordinates order=1",
                     ours, theirs, target=0.05, notes={"max abs diff": f"{diff:.1e}"}))
+    out, inside = np.empty(n), np.minimum(points, hi_cell)
+    floor = timeit(lambda: _corner_reads(vol, inside, out), repeat=repeat)
+    rows.append(Row("interpolate", f"trilinear, {problem}",
+                    "memory floor: the same corner reads, no arithmetic", ours, floor))
 
     ours = timeit(lambda: vi.cubic(vol, points, kind="bspline"), repeat=repeat)
     theirs = timeit(lambda: map_coordinates(vol, coords, order=3, prefilter=False,

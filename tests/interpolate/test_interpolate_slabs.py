@@ -123,3 +123,15 @@ def test_result_is_independent_of_the_number_of_threads():
     finally:
         numba.set_num_threads(before)
     np.testing.assert_array_equal(got, want)
+
+
+def test_batches_give_the_same_results_and_name_the_right_row(monkeypatch):
+    values = np.random.default_rng(9).random(WHOLE_SLABS, dtype=np.float32)
+    n = 3 * N + 17
+    points = _points(WHOLE_SLABS, n, seed=10)
+    want = _unsorted(values, points, 0)
+    monkeypatch.setattr(slabs, "_BATCH", N)  # four batches, the last of 17 points (not sorted)
+    np.testing.assert_array_equal(cubic(values, points), want)
+    points[2 * N + 5] = np.nan
+    with pytest.raises(ValueError, match=rf"first at row {2 * N + 5}\)"):
+        cubic(values, points)

@@ -29,7 +29,7 @@ import numpy as np
 
 from volvis_ref._jit import parallel_kernel, prange
 
-__all__ = ["NO_ORDER", "slab_order", "unsort"]
+__all__ = ["NO_ORDER", "in_slab_order", "slab_order", "unsort"]
 
 #: The order of points visited as given.
 NO_ORDER = np.empty(0, dtype=np.int32)
@@ -43,6 +43,10 @@ _MIN_VOLUME_BYTES = 2 << 20
 _MIN_POINTS = 1 << 16
 #: Blocks of points in the counting sort (fixed, so the order is too).
 _BLOCKS = 64
+#: Points sorted at a time by :func:`in_slab_order`: bounds the temporary
+#: memory (about 40 bytes a point, 340 MB) while leaving each batch many
+#: points per cache line of the volume.
+_BATCH = 1 << 23
 
 
 @parallel_kernel
@@ -169,3 +173,31 @@ def unsort(values, order):
     out = np.empty_like(values)
     _scatter(values, order, out)
     return out
+
+
+def in_slab_order(run, values, points, origin, inv_spacing, halo):
+    """``run(points to visit) -> (out, nbad)`` over ``points`` in slab order; ``(out, nbad)``.
+
+    ``run`` calls a kernel on an (m, 3) array of points and returns its
+    results (m,) in that array's order and its count of non-finite points.
+    The points go in batches of ``_BATCH``, each sorted by :func:`slab_order`
+    (or not, when that does not pay), and the results come back in the order
+    of ``points``.
+    """
+    n = points.shape[0]
+    if n <= _BATCH:
+        visit, order = slab_order(values, points, origin, inv_spacing, halo)
+        out, nbad = run(visit)
+        return unsort(out, order), nbad
+    out = np.empty(n)
+    nbad = 0
+    for lo in range(0, n, _BATCH):
+        part = points[lo:lo + _BATCH]
+        visit, order = slab_order(values, part, origin, inv_spacing, halo)
+        res, bad = run(visit)
+        nbad += bad
+        if order.shape[0] == 0:
+            out[lo:lo + part.shape[0]] = res
+        else:
+            _scatter(res, order, out[lo:lo + part.shape[0]])
+    return out, nbad

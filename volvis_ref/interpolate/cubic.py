@@ -28,7 +28,7 @@ from volvis_ref._validate import as_choice
 from volvis_ref.interpolate._axis import axis_cell, not_finite
 from volvis_ref.interpolate._domain import TOLERANCE, finish, prepare, with_common_doc
 from volvis_ref.interpolate._prefetch import prefetch
-from volvis_ref.interpolate._slabs import slab_order, unsort
+from volvis_ref.interpolate._slabs import in_slab_order
 
 __all__ = ["cubic", "KINDS"]
 
@@ -315,9 +315,11 @@ def cubic(values, points, *, kind="catmull-rom", spacing=None, origin=None, grid
                                     fill_value, allow_rectilinear=False, func="cubic")
     if vals.ndim == 3:
         # points sorted by slab when that saves cache misses (see _slabs)
-        visit, order = slab_order(vals, pts, geom.origin, geom.inv_spacing, halo=3)
-        out = finish(_cubic_3d_kernel(vals, visit, code, geom.origin, geom.inv_spacing, fill,
-                                      np.empty(pts.shape[0])), pts)
-        return unsort(out, order)
+        def run(visit):
+            return _cubic_3d_kernel(vals, visit, code, geom.origin, geom.inv_spacing, fill,
+                                    np.empty(visit.shape[0]))
+
+        return finish(in_slab_order(run, vals, pts, geom.origin, geom.inv_spacing, halo=3),
+                      pts)
     kernel_for = {1: _cubic_1d_kernel, 2: _cubic_2d_kernel}[vals.ndim]
     return finish(kernel_for(vals, pts, code, geom.origin, geom.inv_spacing, fill), pts)

@@ -289,8 +289,8 @@ def cubic(values, points, *, kind="catmull-rom", spacing=None, origin=None, grid
     read the same few slabs of samples from the cache instead of 16 rows
     each from memory: about 1.4 times faster for 4M random points in
     256^3, at the price of temporary memory (a copy of the points and the
-    permutation, about 40 bytes a point). The results are the same, bit for
-    bit.
+    permutation, about 40 bytes a point, sorted 8M points at a time, so at
+    most about 340 MB). The results are the same, bit for bit.
 
     References
     ----------

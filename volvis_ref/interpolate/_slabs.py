@@ -37,7 +37,7 @@ NO_ORDER = np.empty(0, dtype=np.int32)
 #: Bytes of samples one bucket's stencils may touch (within a core's L2).
 _BUCKET_BYTES = 1 << 20
 #: Sort only when the volume is larger than this (a core's L2; measured: at 1 MiB the
-#: sort costs more than it saves, from 4 MiB it saves 12-20 %) ...
+#: sort costs more than it saves, from 3.8 MiB it saves 12-19 %) ...
 _MIN_VOLUME_BYTES = 2 << 20
 #: ... and there are at least this many points (else the sort's set-up dominates).
 _MIN_POINTS = 1 << 16

@@ -24,6 +24,8 @@ $(PY):
 $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[test]"
+	@# compile the kernels once (numba caches them on disk), two topics at a time
+	$(PY) -m volvis_ref.warmup --jobs 2
 	@touch $@
 
 ## demo: run every lesson headless into build/lessons/*.html and grade the example submissions

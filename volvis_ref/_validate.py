@@ -28,6 +28,7 @@ __all__ = [
     "as_rng",
     "as_shape",
     "describe",
+    "read_only",
 ]
 
 
@@ -103,8 +104,8 @@ def as_array(
     Returns
     -------
     numpy.ndarray
-        Never the caller's buffer when ``copy`` is true; otherwise possibly the
-        caller's buffer, which kernels must treat as read-only.
+        With ``copy``, a new array of the caller's own; otherwise a read-only
+        array, possibly a view of the caller's buffer.
     """
     arr = _to_numeric_array(value, name)
     if ndim is not None:
@@ -129,9 +130,26 @@ def as_array(
             what = "infinite values" if allow_nan else "NaN or infinite values"
             raise ValueError(f"{name} contains {what} (first at index {_first(bad)})")
     out = np.ascontiguousarray(arr, dtype=target)
-    if copy and np.shares_memory(out, arr):
-        out = out.copy()
-    return out
+    if copy:
+        return out.copy() if np.shares_memory(out, arr) else out
+    return read_only(out)
+
+
+def read_only(arr: np.ndarray) -> np.ndarray:
+    """``arr`` itself if it is read-only, else a read-only view of it (no copy).
+
+    The validators return their arrays read-only, whether or not they are the
+    caller's buffer: nothing can write to the caller's data by mistake, and
+    the kernels meet one array type. numba compiles a kernel again for each
+    writeable flag it meets (the datasets' fields are read-only, a user's own
+    arrays are not), and the two compilations may round differently in the
+    last bit.
+    """
+    if not arr.flags.writeable:
+        return arr
+    view = arr.view()
+    view.flags.writeable = False
+    return view
 
 
 def _first(mask: np.ndarray):
@@ -192,7 +210,7 @@ def as_points(value, *, name: str = "points", dim: int | None = None,
         if bad.any():
             what = "infinite coordinates" if allow_nan else "NaN or infinite coordinates"
             raise ValueError(f"{name} contains {what} (first at row {int(np.argwhere(bad)[0][0])})")
-    return out
+    return read_only(out)
 
 
 def as_vector(value, n: int, *, name: str, positive: bool = False,

@@ -346,4 +346,5 @@ def test_float32_volume_is_not_copied(monkeypatch):
     monkeypatch.setattr(lin, "_trilinear_uniform_kernel", spy)
     vol = np.zeros((4, 4, 4), dtype=np.float32)
     lin.trilinear(vol, [[1.0, 1.0, 1.0]])
-    assert seen["values"] is vol
+    # the kernel reads the caller's buffer itself, through a read-only view
+    assert seen["values"].base is vol and not seen["values"].flags.writeable

@@ -34,7 +34,14 @@ def _points(shape, n, seed, margin=0.02):
 
 
 def _unsorted(values, points, kind, fill=np.nan):
-    """The 3D kernel on the points in the order given (no sort)."""
+    """The 3D kernel on the points in the order given (no sort).
+
+    ``values`` goes in read-only, as ``cubic`` passes it: a writeable array
+    would compile another specialization, whose floating-point contractions
+    may differ in the last bit.
+    """
+    values = values.view()
+    values.flags.writeable = False
     out, nbad = cubic_module._cubic_3d_kernel(values, points, kind, np.zeros(3), np.ones(3),
                                               fill, np.empty(points.shape[0]))
     assert nbad == 0

@@ -1,0 +1,178 @@
+"""Compile the kernels the lessons use once, ahead of time: ``python -m volvis_ref.warmup``.
+
+volvis_ref's numba kernels are compiled on their first call and cached on
+disk (see ``_jit.py``), so only the first call in a new environment is slow:
+the marching-cubes kernels alone take about 15 s per dtype. ``make install``
+runs this module after installing volvis, so that a student's first lesson,
+and every one after it, starts at full speed.
+
+Each topic calls its public functions on tiny inputs, in the dtypes the
+datasets produce (float32 volumes, float64 images and points). The topics
+run in ``--jobs`` processes at once (numba compiles on one core). A kernel
+missed here is not an error: it is compiled on its first call, as without a
+warm-up.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+__all__ = ["TOPICS", "warm", "main"]
+
+
+def _marching_cubes():
+    import volvis_ref as vr
+
+    for dtype in (np.float32, np.float64):
+        ball = vr.datasets.sphere(shape=(10, 11, 12), dtype=dtype)
+        for method in ("lorensen", "asymptotic", "topological"):
+            vr.contour.marching_cubes(ball.values, 0.0, method=method, spacing=ball.spacing,
+                                      origin=ball.origin)
+
+
+def _other_contouring():
+    import volvis_ref as vr
+
+    for dtype in (np.float32, np.float64):
+        ball = vr.datasets.sphere(shape=(10, 11, 12), dtype=dtype)
+        geometry = dict(spacing=ball.spacing, origin=ball.origin)
+        vr.contour.surface_nets(ball.values, 0.0, **geometry)
+        vr.contour.dual_contouring(ball.values, 0.0, **geometry)
+        vr.contour.dual_contouring(ball.values, 0.0, return_quads=True)
+        image = vr.datasets.topography(shape=(12, 13), dtype=dtype)
+        vr.contour.marching_squares(image.values, 0.5, spacing=image.spacing,
+                                    origin=image.origin)
+        vr.contour.marching_squares(image.values, [0.3, 0.6])
+        vr.contour.dual_contouring(image.values, 0.5, spacing=image.spacing, origin=image.origin)
+
+
+def _interpolate():
+    import volvis_ref as vr
+
+    rng = np.random.default_rng(0)
+    for dtype in (np.float32, np.float64):
+        vol = vr.datasets.marschner_lobb(shape=(9, 9, 9), dtype=dtype)
+        geometry = dict(spacing=vol.spacing, origin=vol.origin)
+        points = vol.origin + rng.random((50, 3)) * 8 * vol.spacing
+        vr.interpolate.trilinear(vol.values, points, **geometry)
+        vr.interpolate.nearest(vol.values, points, **geometry)
+        vr.interpolate.cubic(vol.values, points, **geometry)
+        vr.interpolate.cubic(vol.values, points, kind="bspline", **geometry)
+        vr.interpolate.gradient(vol.values, points=points, **geometry)
+        vr.interpolate.gradient(vol.values, **geometry)
+
+
+def _render():
+    import volvis_ref as vr
+    from volvis_ref import render as R
+
+    ct = vr.datasets.phantom(shape=(16, 16, 16))
+    camera = R.Camera((40.0, 30.0, 20.0), (8.0, 8.0, 8.0), (0.0, 0.0, 1.0), image_size=(16, 16))
+    tf = R.TransferFunction1D([0.0, 0.5, 1.0], [(0, 0, 0), (1, 0.5, 0), (1, 1, 1)],
+                              [0.0, 0.3, 0.8])
+    for mode in R.MODES:
+        if mode in ("composite", "composite_back_to_front"):
+            R.raycast(ct.values, camera, transfer_function=tf, mode=mode)
+        elif mode == "first_hit":
+            R.raycast(ct.values, camera, mode=mode, level=0.5)
+        else:
+            R.raycast(ct.values, camera, mode=mode)
+    R.raycast(ct.values, camera, transfer_function=tf, shading=R.Shading(), jitter=True, rng=0)
+    R.render_slices(ct.values, camera, transfer_function=tf)
+    R.slice_volume(ct.values, axis=0, index=8)
+    R.histogram(ct.values)
+    R.joint_histogram(ct.values)
+
+
+def _sphere_samples(vr):
+    points, _ = vr.datasets.sample_sphere(300)
+    normals = vr.reconstruct.estimate_normals(points, k=10)
+    return points, vr.reconstruct.orient_normals(points, normals, k=10)
+
+
+def _registration():
+    import volvis_ref as vr
+
+    reg = vr.registration
+    points, normals = _sphere_samples(vr)
+    moved = reg.apply_transform(reg.rotation_about((0.0, 0.0, 1.0), 3.0), points)
+    reg.icp(moved, points)
+    reg.icp(moved, points, method="point_to_plane", target_normals=normals)
+    pairs = reg.match_features(reg.fpfh(moved, normals, radius=0.5),
+                               reg.fpfh(points, normals, radius=0.5))
+    reg.ransac(moved, points, pairs, threshold=0.05, max_iterations=200, rng=0)
+
+
+def _reconstruction():
+    import volvis_ref as vr
+
+    points, normals = _sphere_samples(vr)
+    vr.reconstruct.poisson(points, normals, depth=4)
+    vr.reconstruct.power_crust(points)
+
+
+#: Topics, the most expensive to compile first (cold, on one core: about 33, 31, 27,
+#: 20, 14 and 12 s), so that two jobs finish close together.
+TOPICS = {
+    "marching cubes": _marching_cubes,
+    "reconstruction": _reconstruction,
+    "other contouring": _other_contouring,
+    "render": _render,
+    "interpolate": _interpolate,
+    "registration": _registration,
+}
+
+
+def warm(topic: str) -> float:
+    """Run one topic's calls; returns the seconds it took."""
+    if topic not in TOPICS:
+        raise ValueError(f"topic must be one of {sorted(TOPICS)}, got {topic!r}")
+    t0 = time.perf_counter()
+    TOPICS[topic]()
+    return time.perf_counter() - t0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m volvis_ref.warmup", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--jobs", type=int, default=2,
+                        help="topics compiled at once, in separate processes (default 2)")
+    parser.add_argument("--topic", choices=sorted(TOPICS), help="warm only this topic, here")
+    args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs must be >= 1, got {args.jobs}")
+    if args.topic:
+        print(f"  {args.topic:<34} {warm(args.topic):6.1f} s", flush=True)
+        return 0
+    print("Compiling volvis_ref's kernels once (cached on disk for every later run):",
+          flush=True)
+    t0 = time.perf_counter()
+    pending = list(TOPICS)
+    running = []
+    failed = []
+    while pending or running:
+        while pending and len(running) < args.jobs:
+            topic = pending.pop(0)
+            running.append((topic, subprocess.Popen(
+                [sys.executable, "-m", "volvis_ref.warmup", "--topic", topic])))
+        time.sleep(0.1)
+        for item in list(running):
+            if item[1].poll() is not None:
+                running.remove(item)
+                if item[1].returncode:
+                    failed.append(item[0])
+    print(f"  done in {time.perf_counter() - t0:.1f} s", flush=True)
+    if failed:
+        print(f"  warm-up failed for: {', '.join(failed)} (those kernels compile on first use)",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

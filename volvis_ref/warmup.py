@@ -25,6 +25,22 @@ import numpy as np
 __all__ = ["TOPICS", "warm", "main"]
 
 
+def _grids():
+    import volvis_ref as vr
+
+    g = vr.grids
+    probe = np.random.default_rng(0).random((20, 2)) * 2.0
+    uniform = g.UniformGrid((5, 5), spacing=0.5)  # 2D, as in lesson 01
+    scattered = g.ScatteredPoints(uniform.points)
+    for grid in (uniform, g.RectilinearGrid(uniform.axes),
+                 g.StructuredGrid(uniform.points.reshape(5, 5, 2)),
+                 g.UnstructuredGrid(uniform.points, uniform.cells, uniform.cell_type),
+                 scattered.triangulate()):
+        grid.locate(probe)
+    scattered.nearest(probe)
+    g.UniformGrid((5, 5, 5), spacing=0.5).locate(np.full((3, 3), 1.2))
+
+
 def _marching_cubes():
     import volvis_ref as vr
 
@@ -117,13 +133,14 @@ def _reconstruction():
 
 
 #: Topics, the most expensive to compile first (cold, on one core: about 33, 31, 27,
-#: 20, 14 and 12 s), so that two jobs finish close together.
+#: 20, 15, 12 and 11 s), so that two jobs finish close together.
 TOPICS = {
     "marching cubes": _marching_cubes,
     "reconstruction": _reconstruction,
     "other contouring": _other_contouring,
     "render": _render,
     "interpolate": _interpolate,
+    "grids": _grids,
     "registration": _registration,
 }
 

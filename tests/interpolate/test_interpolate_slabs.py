@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from scipy.ndimage import map_coordinates
 
+from volvis_ref._validate import read_only
 from volvis_ref.interpolate import cubic
 
 slabs = sys.modules["volvis_ref.interpolate._slabs"]
@@ -36,12 +37,11 @@ def _points(shape, n, seed, margin=0.02):
 def _unsorted(values, points, kind, fill=np.nan):
     """The 3D kernel on the points in the order given (no sort).
 
-    ``values`` goes in read-only, as ``cubic`` passes it: a writeable array
-    would compile another specialization, whose floating-point contractions
-    may differ in the last bit.
+    ``values`` and ``points`` go in read-only, as ``cubic`` passes them: a
+    writeable array would compile another specialization, whose
+    floating-point contractions may differ in the last bit.
     """
-    values = values.view()
-    values.flags.writeable = False
+    values, points = read_only(values), read_only(points)
     out, nbad = cubic_module._cubic_3d_kernel(values, points, kind, np.zeros(3), np.ones(3),
                                               fill, np.empty(points.shape[0]))
     assert nbad == 0

@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import parallel_kernel, prange
+from volvis_ref._validate import read_only
 
 __all__ = ["NO_ORDER", "in_slab_order", "slab_order", "unsort"]
 
@@ -163,7 +164,9 @@ def slab_order(values, points, origin, inv_spacing, halo):
     moved = np.empty((n, 3))
     order = np.empty(n, np.int32)
     _sort_by_key(keys, nbuckets, points, moved, order)
-    return moved, order
+    # read-only like the validated points, so the kernel meets one array type
+    # (another compilation could round differently in the last bit)
+    return read_only(moved), order
 
 
 def unsort(values, order):

@@ -25,7 +25,7 @@ import numpy as np
 
 from volvis_ref._jit import kernel, parallel_kernel, prange
 from volvis_ref._validate import as_choice
-from volvis_ref.interpolate._axis import axis_cell, not_finite
+from volvis_ref.interpolate._axis import U1, U2, U3, axis_cell, not_finite
 from volvis_ref.interpolate._domain import TOLERANCE, finish, prepare, with_common_doc
 from volvis_ref.interpolate._prefetch import prefetch
 from volvis_ref.interpolate._slabs import in_slab_order
@@ -38,11 +38,6 @@ KINDS = ("catmull-rom", "bspline")
 #: Points per work item of the 3D kernel, and how far ahead it prefetches.
 _CHUNK = 1024
 _AHEAD = 8
-
-#: Unsigned constants for the offsets of the 3D kernel's interior reads.
-_ONE = np.uint64(1)
-_TWO = np.uint64(2)
-_THREE = np.uint64(3)
 
 
 @kernel
@@ -215,12 +210,12 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
                 ufirst = np.uint64(first)
                 for r in range(16):
                     ur = np.uint64(r)
-                    off = ufirst + (ur >> _TWO) * us0 + (ur & _THREE) * us1
+                    off = ufirst + (ur >> U2) * us0 + (ur & U3) * us1
                     wab = rows[r]
                     acc0 += wab * flat[off]
-                    acc1 += wab * flat[off + _ONE]
-                    acc2 += wab * flat[off + _TWO]
-                    acc3 += wab * flat[off + _THREE]
+                    acc1 += wab * flat[off + U1]
+                    acc2 += wab * flat[off + U2]
+                    acc3 += wab * flat[off + U3]
             else:
                 ii = _taps(i, n0)
                 jj = _taps(cell[e, 1], n1)

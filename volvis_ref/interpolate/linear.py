@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import kernel, parallel_kernel, prange
-from volvis_ref.interpolate._axis import axis_cell, not_finite
+from volvis_ref.interpolate._axis import U1, axis_cell, not_finite
 from volvis_ref.interpolate._domain import TOLERANCE, UNIFORM, finish, prepare, with_common_doc
 from volvis_ref.interpolate._prefetch import prefetch
 
@@ -28,9 +28,6 @@ __all__ = ["linear", "bilinear", "trilinear"]
 #: prefetches the corners (measured on 256^3 float32 with random points).
 _CHUNK = 2048
 _AHEAD = 32
-
-#: An unsigned 1, for offsets that must stay unsigned (see the uniform kernel).
-_ONE = np.uint64(1)
 
 
 # --------------------------------------------------------------------------- kernels
@@ -223,16 +220,15 @@ def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
             t = wi[e]
             s = wj[e]
             r = wk[e]
-            # unsigned offsets: numba then skips its negative-index wrap-around
-            # test on each of the eight reads (measured 8-20 % faster)
+            # unsigned offsets (see _axis.U1)
             row00 = np.uint64(b)
             row01 = row00 + us1
             row10 = row00 + us0
             row11 = row10 + us1
-            c00 = _lerp(flat[row00], flat[row00 + _ONE], r)
-            c01 = _lerp(flat[row01], flat[row01 + _ONE], r)
-            c10 = _lerp(flat[row10], flat[row10 + _ONE], r)
-            c11 = _lerp(flat[row11], flat[row11 + _ONE], r)
+            c00 = _lerp(flat[row00], flat[row00 + U1], r)
+            c01 = _lerp(flat[row01], flat[row01 + U1], r)
+            c10 = _lerp(flat[row10], flat[row10 + U1], r)
+            c11 = _lerp(flat[row11], flat[row11 + U1], r)
             out[start + e] = _lerp(_lerp(c00, c01, s), _lerp(c10, c11, s), t)
         bad_per_chunk[c] = bad
     return out, bad_per_chunk.sum()

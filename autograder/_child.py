@@ -1,41 +1,70 @@
-"""The program a sandbox child runs: load the student's code, call one function on each case.
+"""The program a sandbox child runs: confine itself, load the student's code, call one function.
 
-This file is executed as a script (``python -I -B _child.py``), never imported
-by the grader, and it imports nothing from ``autograder`` or ``volvis_ref``:
-the child must start fast and must not see the grader's code or data.
+This file is executed as a script (``python -I -S -B _child.py``), never
+imported by the grader, and it imports nothing from ``autograder`` or
+``volvis_ref``: the child must start fast and must not see the grader's code.
 
-Protocol (the parent is :mod:`autograder.sandbox`):
+Order of events, all before any student code runs:
+
+1. read the whole job (JSON on stdin, at most :data:`MAX_SPEC` bytes);
+2. set the resource limits (``RLIMIT_CPU``, ``RLIMIT_AS``, ``RLIMIT_NPROC``,
+   ``RLIMIT_FSIZE``, ``RLIMIT_NOFILE``, ``RLIMIT_CORE``);
+3. in the weak mode, restrict the file system with Landlock (where the kernel
+   has it): read-only access to the Python runtime, the allowed packages and
+   the job's inputs, read-write access to the work directory only, no TCP,
+   no signals or abstract sockets outside the sandbox;
+4. set ``no_new_privs`` and install the seccomp filter (:func:`_seccomp_program`);
+5. put the allowed packages' directory on ``sys.path`` (nothing else is there:
+   the interpreter runs with ``-I -S``), import numpy, read the inputs.
+
+The parent (:mod:`autograder.sandbox`) has already started this process as an
+unprivileged user with no capabilities (when the grader is root), inside
+bubblewrap's namespaces in the strong mode.
+
+Protocol:
 
 stdin
-    One JSON object, read completely before any student code runs: the task
-    name, the function name, the path of the student's module, the path of the
-    inputs ``.npz``, the path of the output ``.npz``, a random token, the
-    resource limits, the module prefixes that must not be imported, and for
-    each case how its arguments are stored in the ``.npz``.
+    One JSON object: task and function names, the module's path, the inputs'
+    path, a random token, the limits, the confinement to apply, and for each
+    case how its arguments are stored in the inputs ``.npz``.
 inputs ``.npz``
     The arguments of every case, loaded with ``allow_pickle=False``.
-output ``.npz``
-    Written once, after the last case, with the captured ``numpy.savez``:
-    ``__token__`` (the token from stdin), ``__meta__`` (JSON: one record per
-    case with its status, the kind of value returned, the error text) and the
-    returned arrays ``o<case>`` or ``o<case>_<item>`` for tuples.
+result file descriptor (``result_fd`` in the job)
+    The results, written once after the last case as an uncompressed ``.npz``:
+    ``__token__``, ``__meta__`` (JSON: one record per case) and the returned
+    arrays ``o<case>`` or ``o<case>_<item>``. Nothing is ever reported through
+    stdout or stderr; they are only captured as feedback for the student.
 
-Nothing is ever reported through stdout or stderr; they are only captured
-as feedback for the student. The process ends with ``os._exit`` so that no
-``atexit`` handler registered by student code runs after the output is written.
+The process ends with ``os._exit`` so that no ``atexit`` handler registered by
+student code runs after the results are written.
 """
 
+import ctypes
 import importlib.abc
 import importlib.util
+import io
 import json
 import os
+import platform
 import resource
+import struct
 import sys
 import time
 import traceback
 
 MAX_TEXT = 4000
 MAX_ITEMS = 32
+#: Largest job description read from stdin (bytes).
+MAX_SPEC = 64 * 2**20
+
+_libc = ctypes.CDLL(None, use_errno=True)
+_libc.syscall.restype = ctypes.c_long
+_libc.prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
+                        ctypes.c_ulong]
+
+PR_SET_NO_NEW_PRIVS = 38
+PR_SET_SECCOMP = 22
+SECCOMP_MODE_FILTER = 2
 
 
 def _limit(which, soft, hard=None):
@@ -44,37 +73,6 @@ def _limit(which, soft, hard=None):
         resource.setrlimit(which, (soft, hard))
     except (ValueError, OSError):
         pass
-
-
-def _drop_privileges(uid):
-    """Become ``uid`` (not root), keeping only the capability to read files.
-
-    Python may be installed where only root can read (``/root/.pyenv``), so
-    ``CAP_DAC_READ_SEARCH`` stays; everything else goes, ``no_new_privs`` stops
-    set-uid programs from giving it back, and ``RLIMIT_NPROC`` now applies.
-    """
-    import ctypes
-
-    libc = ctypes.CDLL(None, use_errno=True)
-    if libc.prctl(8, 1, 0, 0, 0) != 0:  # PR_SET_KEEPCAPS
-        return False
-    os.setgroups([])
-    os.setresgid(uid, uid, uid)
-    os.setresuid(uid, uid, uid)
-
-    class Header(ctypes.Structure):
-        _fields_ = [("version", ctypes.c_uint32), ("pid", ctypes.c_int)]
-
-    class Data(ctypes.Structure):
-        _fields_ = [("effective", ctypes.c_uint32), ("permitted", ctypes.c_uint32),
-                    ("inheritable", ctypes.c_uint32)]
-
-    header = Header(0x20080522, 0)  # _LINUX_CAPABILITY_VERSION_3
-    data = (Data * 2)()
-    data[0].effective = data[0].permitted = 1 << 2  # CAP_DAC_READ_SEARCH
-    libc.capset(ctypes.byref(header), data)
-    libc.prctl(38, 1, 0, 0, 0)  # PR_SET_NO_NEW_PRIVS
-    return os.geteuid() == uid
 
 
 def _apply_limits(limits):
@@ -87,24 +85,240 @@ def _apply_limits(limits):
     _limit(resource.RLIMIT_NOFILE, int(limits["open_files"]))
 
 
-class _Refuse(importlib.abc.MetaPathFinder):
-    """Refuses to import the reference implementation of the graded task."""
+# --------------------------------------------------------------------------- seccomp
 
-    def __init__(self, prefixes, task):
-        self.prefixes = tuple(prefixes)
+# Syscalls the child never needs and that would let it reach outside: file
+# handles (open_by_handle_at opens any inode of a mounted file system),
+# tracing and reading other processes' memory, namespaces and mounts, kernel
+# keyrings, BPF, perf, modules and kexec, io_uring (which bypasses seccomp),
+# SysV IPC and POSIX message queues (they outlive the process), new sessions
+# (each would get its own scheduler group and escape the CPU share), and
+# swap, reboot, clock and accounting calls. Numbers per architecture.
+_DENIED = {
+    "x86_64": {
+        "open_by_handle_at": 304, "name_to_handle_at": 303, "ptrace": 101,
+        "process_vm_readv": 310, "process_vm_writev": 311, "kcmp": 312,
+        "mount": 165, "umount2": 166, "pivot_root": 155, "chroot": 161,
+        "unshare": 272, "setns": 308, "bpf": 321, "perf_event_open": 298,
+        "keyctl": 250, "add_key": 248, "request_key": 249,
+        "kexec_load": 246, "kexec_file_load": 320, "init_module": 175,
+        "finit_module": 313, "delete_module": 176, "userfaultfd": 323,
+        "io_uring_setup": 425, "io_uring_enter": 426, "io_uring_register": 427,
+        "open_tree": 428, "move_mount": 429, "fsopen": 430, "fsconfig": 431,
+        "fsmount": 432, "fspick": 433, "mount_setattr": 442,
+        "shmget": 29, "semget": 64, "msgget": 68, "mq_open": 240,
+        "setsid": 112, "swapon": 167, "swapoff": 168, "reboot": 169, "acct": 163,
+        "settimeofday": 164, "clock_settime": 227, "clock_adjtime": 305, "adjtimex": 159,
+        "syslog": 103, "quotactl": 179, "iopl": 172, "ioperm": 173, "personality": 135,
+        "lookup_dcookie": 212, "vhangup": 153, "pidfd_getfd": 438,
+    },
+    "aarch64": {
+        "open_by_handle_at": 265, "name_to_handle_at": 264, "ptrace": 117,
+        "process_vm_readv": 270, "process_vm_writev": 271, "kcmp": 272,
+        "mount": 40, "umount2": 39, "pivot_root": 41, "chroot": 51,
+        "unshare": 97, "setns": 268, "bpf": 280, "perf_event_open": 241,
+        "keyctl": 219, "add_key": 217, "request_key": 218,
+        "kexec_load": 104, "kexec_file_load": 294, "init_module": 105,
+        "finit_module": 273, "delete_module": 106, "userfaultfd": 282,
+        "io_uring_setup": 425, "io_uring_enter": 426, "io_uring_register": 427,
+        "open_tree": 428, "move_mount": 429, "fsopen": 430, "fsconfig": 431,
+        "fsmount": 432, "fspick": 433, "mount_setattr": 442,
+        "shmget": 194, "semget": 190, "msgget": 186, "mq_open": 180,
+        "setsid": 157, "swapon": 224, "swapoff": 225, "reboot": 142, "acct": 89,
+        "settimeofday": 170, "clock_settime": 112, "clock_adjtime": 266, "adjtimex": 171,
+        "syslog": 116, "quotactl": 60, "personality": 92,
+        "lookup_dcookie": 18, "vhangup": 58, "pidfd_getfd": 438,
+    },
+}
+_ARCH = {"x86_64": 0xC000003E, "aarch64": 0xC00000B7}
+_CLONE = {"x86_64": 56, "aarch64": 220}
+_CLONE3 = 435
+_SOCKET = {"x86_64": 41, "aarch64": 198}
+_IOCTL = {"x86_64": 16, "aarch64": 29}
+#: CLONE_NEWNS | NEWCGROUP | NEWUTS | NEWIPC | NEWUSER | NEWPID | NEWNET | NEWTIME.
+_CLONE_NAMESPACES = 0x00020000 | 0x02000000 | 0x04000000 | 0x08000000 | 0x10000000 \
+    | 0x20000000 | 0x40000000 | 0x00000080
+TIOCSTI = 0x5412
+AF_UNIX = 1
+EPERM = 1
+ENOSYS = 38
+
+_RET_ALLOW = 0x7FFF0000
+_RET_KILL_PROCESS = 0x80000000
+
+
+def _seccomp_program(machine):
+    """The BPF program: deny the calls in :data:`_DENIED` with EPERM, allow the rest.
+
+    Also denied: ``clone`` with any namespace flag, ``socket`` outside
+    ``AF_UNIX`` (no network even without a network namespace), the
+    ``TIOCSTI`` ioctl (typing into a terminal), and the x32 ABI; ``clone3``
+    answers ``ENOSYS`` (its flags sit in memory a filter cannot read, and the C
+    library then falls back to ``clone``). A foreign architecture kills the
+    process.
+    """
+    ld, jeq, jset, jge, ret = 0x20, 0x15, 0x45, 0x35, 0x06
+    deny, nosys = 0x00050000 | EPERM, 0x00050000 | ENOSYS
+    prog = []
+
+    def op(code, k, jt=0, jf=0):
+        prog.append(struct.pack("HBBI", code, jt, jf, k))
+
+    op(ld, 4)                                   # seccomp_data.arch
+    op(jeq, _ARCH[machine], 1, 0)
+    op(ret, _RET_KILL_PROCESS)
+    op(ld, 0)                                   # seccomp_data.nr
+    op(jge, 0x40000000, 0, 1)                   # x32 system calls
+    op(ret, deny)
+    op(jeq, _CLONE3, 0, 1)
+    op(ret, nosys)
+    for nr in sorted(set(_DENIED[machine].values())):
+        op(jeq, nr, 0, 1)
+        op(ret, deny)
+    # clone(flags, ...): flags are the first argument (low word at offset 16)
+    op(jeq, _CLONE[machine], 0, 3)
+    op(ld, 16)
+    op(jset, _CLONE_NAMESPACES, 0, 1)
+    op(ret, deny)
+    op(ld, 0)
+    op(jeq, _SOCKET[machine], 0, 3)
+    op(ld, 16)                                  # socket(domain, ...)
+    op(jeq, AF_UNIX, 1, 0)
+    op(ret, deny)
+    op(ld, 0)
+    op(jeq, _IOCTL[machine], 0, 3)
+    op(ld, 24)                                  # ioctl(fd, request, ...)
+    op(jeq, TIOCSTI, 0, 1)
+    op(ret, deny)
+    op(ret, _RET_ALLOW)
+    return b"".join(prog)
+
+
+def _install_seccomp():
+    machine = platform.machine()
+    if machine not in _ARCH:
+        return f"seccomp: unsupported architecture {machine}"
+    code = _seccomp_program(machine)
+    buf = ctypes.create_string_buffer(code, len(code))
+
+    class FProg(ctypes.Structure):
+        _fields_ = [("len", ctypes.c_ushort), ("filter", ctypes.c_void_p)]
+
+    prog = FProg(len(code) // 8, ctypes.cast(buf, ctypes.c_void_p))
+    if _libc.prctl(PR_SET_SECCOMP, SECCOMP_MODE_FILTER, ctypes.addressof(prog), 0, 0) != 0:
+        return f"seccomp: {os.strerror(ctypes.get_errno())}"
+    return None
+
+
+# --------------------------------------------------------------------------- landlock
+
+_LL_CREATE, _LL_ADD_RULE, _LL_RESTRICT = 444, 445, 446
+_LL_VERSION = 1
+_FS_EXECUTE, _FS_WRITE_FILE, _FS_READ_FILE, _FS_READ_DIR = 1, 2, 4, 8
+_FS_TRUNCATE = 1 << 14
+_FS_IOCTL_DEV = 1 << 15
+_FS_FILE_RIGHTS = _FS_EXECUTE | _FS_WRITE_FILE | _FS_READ_FILE | _FS_TRUNCATE
+_FS_READ = _FS_EXECUTE | _FS_READ_FILE | _FS_READ_DIR
+
+
+def _landlock(rules):
+    """Allow only ``rules`` (``[(path, "ro", "list" or "rw")]``) for the rest of this process.
+
+    ``"list"`` lets the child list a folder's names (and those of the folders
+    below it) without reading any file in it: the standard library's folder
+    must be listable for imports, its ``site-packages`` must not be readable.
+
+    Returns ``None`` when the restriction holds, else why it could not be set
+    (an old kernel, or a container whose own filter refuses the calls).
+    """
+    abi = _libc.syscall(_LL_CREATE, None, ctypes.c_size_t(0), ctypes.c_uint32(_LL_VERSION))
+    if abi < 1:
+        return f"landlock: not available ({os.strerror(ctypes.get_errno())})"
+    handled = (1 << 13) - 1                     # ABI 1: execute ... make_sym
+    if abi >= 2:
+        handled |= 1 << 13                      # refer
+    if abi >= 3:
+        handled |= _FS_TRUNCATE
+    if abi >= 5:
+        handled |= _FS_IOCTL_DEV
+    attr = struct.pack("Q", handled)
+    if abi >= 4:
+        attr += struct.pack("Q", 0b11)          # no TCP bind or connect
+    if abi >= 6:
+        attr += struct.pack("Q", 0b11)          # scoped: abstract sockets, signals
+    attr_buf = ctypes.create_string_buffer(attr, len(attr))
+    fd = _libc.syscall(_LL_CREATE, attr_buf, ctypes.c_size_t(len(attr)), ctypes.c_uint32(0))
+    if fd < 0:
+        return f"landlock: {os.strerror(ctypes.get_errno())}"
+    read_write = handled & ~(1 << 13)
+    try:
+        for path, access in rules:
+            try:
+                pfd = os.open(path, os.O_PATH | os.O_CLOEXEC)
+            except OSError:
+                continue
+            try:
+                is_dir = os.path.isdir(path)
+                allowed = {"ro": _FS_READ, "list": _FS_READ_DIR}.get(access, read_write) & handled
+                if not is_dir:
+                    allowed &= _FS_FILE_RIGHTS | _FS_IOCTL_DEV
+                rule = struct.pack("=Qi", allowed, pfd)
+                rule_buf = ctypes.create_string_buffer(rule, len(rule))
+                if _libc.syscall(_LL_ADD_RULE, ctypes.c_int(fd), ctypes.c_int(1), rule_buf,
+                                 ctypes.c_uint32(0)) != 0:
+                    return f"landlock: rule for {path}: {os.strerror(ctypes.get_errno())}"
+            finally:
+                os.close(pfd)
+        if _libc.prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0:
+            return "landlock: no_new_privs could not be set"
+        if _libc.syscall(_LL_RESTRICT, ctypes.c_int(fd), ctypes.c_uint32(0)) != 0:
+            return f"landlock: {os.strerror(ctypes.get_errno())}"
+    finally:
+        os.close(fd)
+    return None
+
+
+def _confine(spec):
+    """Apply the job's confinement; returns what was applied and what failed."""
+    applied, problems = [], []
+    rules = spec.get("landlock")
+    if rules:
+        problem = _landlock([(str(p), str(a)) for p, a in rules])
+        (problems.append(problem) if problem else applied.append("landlock"))
+    if _libc.prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) == 0:
+        applied.append("no_new_privs")
+    else:
+        problems.append("no_new_privs could not be set")
+    problem = _install_seccomp()
+    (problems.append(problem) if problem else applied.append("seccomp"))
+    return applied, problems
+
+
+# --------------------------------------------------------------------------- imports
+
+
+class _NotAvailable(importlib.abc.MetaPathFinder):
+    """Last on ``sys.meta_path``: explains a module that is not on the sandbox's path.
+
+    This is a message, not a barrier: the packages that are not allowed are
+    simply not there (bubblewrap does not mount them; Landlock does not let
+    the child read them).
+    """
+
+    def __init__(self, allowed, task):
+        self.allowed = ", ".join(allowed)
         self.task = task
         self.attempts = []
 
     def find_spec(self, fullname, path=None, target=None):
-        for prefix in self.prefixes:
-            if fullname == prefix or fullname.startswith(prefix + "."):
-                self.attempts.append(fullname)
-                raise ImportError(
-                    f"{fullname} cannot be imported while task {self.task!r} is graded: "
-                    f"it contains the reference solution. Write the function yourself "
-                    f"(numpy, and numba or scipy if you like).",
-                    name=fullname)
-        return None
+        if "." in fullname:
+            return None
+        self.attempts.append(fullname)
+        raise ModuleNotFoundError(
+            f"No module named {fullname!r}: while {self.task!r} is graded only the "
+            f"standard library and {self.allowed} can be imported (the reference library "
+            f"volvis_ref and other toolkits are not available; write the function yourself)",
+            name=fullname)
 
 
 def _text(value, limit=MAX_TEXT):
@@ -119,19 +333,38 @@ def _format_exception(exc):
     return _text("".join(keep).strip(), MAX_TEXT)
 
 
+def _read_spec():
+    chunks, size = [], 0
+    while True:
+        chunk = os.read(0, 1 << 20)
+        if not chunk:
+            break
+        size += len(chunk)
+        if size > MAX_SPEC:
+            os._exit(4)
+        chunks.append(chunk)
+    return json.loads(b"".join(chunks).decode("utf-8"))
+
+
 def main():
-    spec = json.loads(sys.stdin.read())
-    sys.stdin.close()
+    spec = _read_spec()
     try:
-        sys.stdin = open(os.devnull)
+        null = os.open(os.devnull, os.O_RDONLY)
+        os.dup2(null, 0)
+        os.close(null)
+        sys.stdin = open(0, closefd=False)
     except OSError:
         pass
+    result_fd = int(spec["result_fd"])
+    os.set_inheritable(result_fd, False)
     _apply_limits(spec["limits"])
-    if spec.get("run_as") is not None and os.geteuid() == 0:
-        try:
-            _drop_privileges(int(spec["run_as"]))
-        except OSError:
-            pass
+    applied, problems = _confine(spec)
+    if spec.get("require") and problems:
+        os.write(2, ("[grader] the sandbox could not be set up: " + "; ".join(problems)
+                     + "\n").encode())
+        os._exit(5)
+    for entry in spec.get("path", []):
+        sys.path.append(entry)
 
     import numpy as np
 
@@ -143,14 +376,11 @@ def main():
     dumps = json.dumps
     perf = time.perf_counter
     exit_now = os._exit
+    write = os.write
     token = spec["token"]
-    output_path = spec["output"]
 
-    refuse = _Refuse(spec["blocked"], spec["task"])
-    sys.meta_path.insert(0, refuse)
-    for name in list(sys.modules):
-        if any(name == p or name.startswith(p + ".") for p in refuse.prefixes):
-            del sys.modules[name]
+    explain = _NotAvailable(spec.get("allowed", []), spec["task"])
+    sys.meta_path.append(explain)
 
     with load(spec["inputs"], allow_pickle=False) as data:
         arrays = {key: data[key] for key in data.files}
@@ -264,18 +494,22 @@ def main():
         records.append(meta)
         outputs.update(arrays_out)
 
-    report = {"records": records, "blocked_imports": sorted(set(refuse.attempts)),
-              "load_time": load_time}
+    report = {"records": records, "blocked_imports": sorted(set(explain.attempts))[:20],
+              "load_time": load_time, "confinement": applied, "problems": problems}
     try:
         sys.stdout.flush()
         sys.stderr.flush()
     except BaseException:  # noqa: BLE001
         pass
     try:
-        savez(output_path, __token__=asarray(token), __meta__=asarray(dumps(report)), **outputs)
+        buffer = io.BytesIO()
+        savez(buffer, __token__=asarray(token), __meta__=asarray(dumps(report)), **outputs)
+        view = memoryview(buffer.getbuffer())
+        while view:
+            view = view[write(result_fd, view):]
     except BaseException as exc:  # noqa: BLE001
         try:
-            os.write(2, f"\n[grader] could not write the results: {exc}\n".encode())
+            write(2, f"\n[grader] could not write the results: {exc}\n".encode())
         except OSError:
             pass
         exit_now(3)

@@ -8,7 +8,7 @@ import pytest
 
 from autograder import sandbox
 
-from tests.autograder.support import run_parallel
+from tests.autograder.support import ROOT, run_parallel
 
 MODES = ["rlimits"] + (["bwrap"] if sandbox.available_mode() == "bwrap" else [])
 
@@ -25,8 +25,8 @@ def probe(x):
         int("NUMBA_CACHE_DIR" in os.environ and
             os.environ["NUMBA_CACHE_DIR"].startswith(os.environ["HOME"])),
         int(set(env) <= {"PATH", "HOME", "NUMBA_CACHE_DIR", "LANG", "LC_ALL", "TMPDIR",
-                         "MPLBACKEND", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
-                         "MKL_NUM_THREADS", "NUMBA_NUM_THREADS", "VOLVIS_SANDBOX", "PWD"}),
+                         "MPLBACKEND", "MPLCONFIGDIR", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                         "MKL_NUM_THREADS", "NUMBA_NUM_THREADS", "LD_LIBRARY_PATH", "PWD"}),
         int("numba" in sys.modules),                # numba only when the student imports it
         int(sys.flags.isolated),
     ], dtype=np.int64) + 0 * x
@@ -74,7 +74,7 @@ def test_outcomes_of_each_kind():
     assert by["returns_number"].outputs[0].value == 2.5
     assert by["prints"].outputs[0].value == 1
     assert len(by["prints"].stdout) < sandbox.MAX_CAPTURE + 100
-    assert "truncated" in by["prints"].stdout
+    assert "dropped by the grader" in by["prints"].stdout
 
 
 def test_missing_function_and_syntax_error_are_per_case_reports():
@@ -104,6 +104,7 @@ def test_object_inputs_are_refused():
 
 def test_forged_output_file_is_rejected(tmp_path):
     path = tmp_path / "result.npz"
+    path.write_bytes(b"")
     np.savez(path, __token__=np.asarray("not-the-token"), __meta__=np.asarray('{"records": []}'))
     with pytest.raises(ValueError, match="token"):
         sandbox._decode_outputs(path, "the-token", 0)
@@ -146,7 +147,7 @@ def test_mode_validation():
 
 
 @pytest.mark.skipif(shutil.which("bwrap") is None, reason="bubblewrap is not installed")
-def test_bwrap_mode_has_no_network_and_hides_the_grader():
+def test_bwrap_mode_has_no_network_and_no_grader_files():
     src = '''
 import os
 import socket
@@ -158,16 +159,17 @@ def f(x):
         net = 1
     except OSError:
         net = 0
-    import volvis_ref
-    ref = os.path.dirname(volvis_ref.__file__)
-    hidden = int(os.listdir(os.path.join(ref, "interpolate")) == [])
-    return np.array([net, hidden, int(os.access(ref, os.W_OK))])
-'''
-    res = sandbox.run(src, "f", [[0]], task="t", mode="bwrap",
-                      blocked=["volvis_ref.interpolate"])
-    assert res.mode == "bwrap"
-    net, hidden, writable = res.outputs[0].value
-    assert net == 0 and hidden == 1 and writable == 0
+    try:
+        import volvis_ref
+        ref = 1
+    except ImportError:
+        ref = 0
+    return np.array([net, ref, int(os.path.exists(%r))])
+''' % str(ROOT)
+    res = sandbox.run(src, "f", [[0]], task="t", mode="bwrap")
+    assert res.mode == "bwrap" and "namespaces" in res.confinement
+    net, ref, repo = res.outputs[0].value
+    assert net == 0 and ref == 0 and repo == 0
 
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="the uid switch happens only when grading as root")

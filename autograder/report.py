@@ -7,6 +7,16 @@ specifications"): a top-level ``score`` and ``execution_time`` and a list of
 one test for its visible cases and one for its hidden cases (``visibility``
 ``"visible"`` and ``"hidden"``), so a student sees the hidden part's score only
 when the instructor publishes it.
+
+Everything a submission wrote is hostile: its stdout and stderr, exception
+messages and tracebacks, type and function names, its file name, values it
+returned and the comparators' messages about them. Each output format has one
+function that every such string goes through where it is emitted, so no
+student text can forge a score, a table row, markup or a spreadsheet formula:
+:func:`_line` and :func:`_block` (plain text), :func:`_md` and :func:`_block`
+(Markdown), :func:`_h` (HTML) and :func:`_csv` (the summary). All of them
+first pass the text through :func:`_plain` (control characters out, length
+capped); the caps are stated at each call.
 """
 
 from __future__ import annotations
@@ -18,18 +28,104 @@ import io
 import json
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
 
 from autograder.grade import CaseResult, SubmissionResult, TaskResult, total_points
+from autograder.sandbox import MAX_CAPTURE
 
 __all__ = ["results_json", "feedback_markdown", "feedback_html", "task_text", "task_html",
            "figure_png", "write_reports", "write_summary"]
 
-MAX_LOG = 2000
+# Length caps, in characters of student text before escaping (a cut is marked
+# "[... N characters cut]"). The sandbox keeps MAX_CAPTURE characters of each
+# stream and marks its own cut: a log it kept is shown whole.
+MAX_LOG = MAX_CAPTURE + 100
+MAX_TRACEBACK = 4100  # the sandbox keeps 4000 characters of an error
+MAX_MESSAGE = 2000  # one message: a table cell, a problem, a paragraph
+MAX_NAME = 200  # a name: submission, task, case, sandbox mode
 _MARK = {"passed": "passed", "not_implemented": "not implemented"}
+
+# --------------------------------------------------------------------------- student text
+
+# Terminal escape sequences: CSI (ESC [ or the C1 byte), OSC (ESC ] ... BEL/ST; an
+# unterminated one ends at the line's end), any other ESC x.
+_ANSI = re.compile(r"(?:\x1b\[|\x9b)[0-?]*[ -/]*[@-~]?"
+                   r"|\x1b\][^\x07\x1b\x9c\n]*(?:\x07|\x1b\\|\x9c)?|\x1b[ -/]*[0-~]?")
+# Line breaks other than \n (\r\n, \r, VT, FF, FS/GS/RS, NEL, LS, PS) become \n.
+_BREAKS = re.compile(r"\r\n?|[\x0b\x0c\x1c-\x1e\x85\u2028\u2029]")
+# What is left of C0/C1 (but \t and \n) and the bidirectional overrides that reorder text.
+_CONTROL = re.compile(r"[\x00-\x08\x0e-\x1b\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e"
+                      r"\u2066-\u2069]")
+_NEWLINE_MARK = " \u21b5 "  # "↵": where an inline text had a line break
+# Markdown: characters that can start inline markup, anywhere in a line ...
+_MD_ACTIVE = re.compile(r"[\\`*_\[\]<>#|!&~]")
+# ... and at the start of a line: list items ("-", "+", "1." "1)"), setext underlines.
+_MD_LEADING = re.compile(r"^(\d*)([-+=.)])")
+
+
+def _plain(value: Any, limit: int) -> str:
+    """``value`` as printable text of at most ``limit`` characters and a cut marker.
+
+    Terminal escape sequences are removed, other line breaks become ``\\n`` and
+    the remaining control characters (but ``\\n`` and ``\\t``) become U+FFFD.
+    The cut comes before any escaping, so it never splits an escape sequence.
+    """
+    text = value if isinstance(value, str) else str(value)
+    text = _CONTROL.sub("\ufffd", _BREAKS.sub("\n", _ANSI.sub("", text)))
+    if len(text) > limit:
+        text = f"{text[:limit]} [... {len(text) - limit} characters cut]"
+    return text
+
+
+def _line(value: Any, limit: int) -> str:
+    """Plain text on one line: a student's line breaks cannot start a line of ours."""
+    text = _plain(value, limit).replace("\t", " ").strip()
+    return re.sub(r" *\n[ \n]*", _NEWLINE_MARK, text)
+
+
+def _block(value: Any, limit: int) -> str:
+    """Plain text indented by four spaces, under a label of ours.
+
+    In plain text no student line can pass for one of ours; in Markdown this
+    is an indented code block (after a blank line), which no content can
+    close or leave, whatever fences, tables or HTML it holds.
+    """
+    return "\n".join("    " + ln for ln in _plain(value, limit).rstrip().split("\n"))
+
+
+def _md(value: Any, limit: int) -> str:
+    """Inline Markdown showing ``value`` literally: markup characters are backslash-escaped."""
+    return _MD_LEADING.sub(r"\1\\\2", _MD_ACTIVE.sub(r"\\\g<0>", _line(value, limit)))
+
+
+def _md_code(value: Any, limit: int) -> str:
+    """A Markdown code span of ``value``: delimited by a backtick run longer than any in it."""
+    text = _line(value, limit)
+    ticks = "`" * (1 + max((len(run) for run in re.findall(r"`+", text)), default=0))
+    return f"{ticks} {text} {ticks}"  # CommonMark strips one space on each side
+
+
+def _h(value: Any, limit: int) -> str:
+    """HTML text (element content or quoted attribute value) showing ``value`` literally."""
+    return html.escape(_plain(value, limit), quote=True)
+
+
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _csv(value: Any, limit: int) -> Any:
+    """A summary cell: text starting like a formula gets a leading ``'`` (OWASP's rule)."""
+    if isinstance(value, (int, float)):
+        return value
+    text = _plain(value, limit)
+    return "'" + text if text.startswith(_FORMULA_START) else text
+
+
+# --------------------------------------------------------------------------- results.json
 
 
 def _num(x: float) -> float:
@@ -48,19 +144,20 @@ def _status_word(c: CaseResult) -> str:
 
 def _case_line(c: CaseResult) -> str:
     mark = "PASS" if c.passed else ("TODO" if c.status == "not_implemented" else "FAIL")
-    line = f"[{mark}] {c.name}: {c.message}"
+    line = f"[{mark}] {_line(c.name, MAX_NAME)}: {_line(c.message, MAX_MESSAGE)}"
     if c.error is not None and c.tolerance is not None:
         line += f" (error {_fmt(c.error)}, tolerance {_fmt(c.tolerance)})"
     return line
 
 
-def _log(task: TaskResult) -> str:
-    parts = []
-    if task.stdout.strip():
-        parts.append("stdout:\n" + task.stdout[:MAX_LOG])
-    if task.stderr.strip():
-        parts.append("stderr:\n" + task.stderr[:MAX_LOG])
-    return "\n".join(parts)
+def _logs(task: TaskResult) -> list[tuple[str, str]]:
+    """``(label, raw text)`` of the task's non-empty output streams."""
+    return [(label, text) for label, text in (("stdout", task.stdout), ("stderr", task.stderr))
+            if text.strip()]
+
+
+def _log_text(task: TaskResult) -> str:
+    return "\n".join(f"{label}:\n{_block(text, MAX_LOG)}" for label, text in _logs(task))
 
 
 def _test(task: TaskResult, visibility: str) -> dict | None:
@@ -68,15 +165,16 @@ def _test(task: TaskResult, visibility: str) -> dict | None:
     if not cases:
         return None
     lines = [_case_line(c) for c in cases]
-    details = [f"{c.name}:\n{c.details}" for c in cases if c.details and visibility == "visible"]
+    details = [f"{_line(c.name, MAX_NAME)}:\n{_block(c.details, MAX_TRACEBACK)}"
+               for c in cases if c.details and visibility == "visible"]
     if task.not_implemented:
         lines = [f"{task.task}: not implemented"] + lines
     if task.message:
-        lines.append(task.message)
+        lines.append(f"note: {_line(task.message, MAX_MESSAGE)}")
     if task.mode:
-        lines.append(f"(sandbox: {task.mode}, {task.wall_time:.2f} s)")
+        lines.append(f"(sandbox: {_line(task.mode, MAX_NAME)}, {task.wall_time:.2f} s)")
     if visibility == "visible":
-        log = _log(task)
+        log = _log_text(task)
         if log:
             lines.append(log)
         if details:
@@ -84,17 +182,25 @@ def _test(task: TaskResult, visibility: str) -> dict | None:
     score = total_points(c.score for c in cases)
     max_score = total_points(c.points for c in cases)
     return {
-        "name": f"{task.task} ({visibility} cases)",
+        "name": _line(f"{task.task} ({visibility} cases)", MAX_NAME),
+        "name_format": "text",
         "score": _num(score),
         "max_score": _num(max_score),
         "status": "passed" if all(c.passed for c in cases) else "failed",
         "output": "\n".join(lines),
+        "output_format": "text",
         "visibility": visibility,
     }
 
 
 def results_json(result: SubmissionResult) -> dict:
-    """The Gradescope ``results.json`` of one submission, as a dict."""
+    """The Gradescope ``results.json`` of one submission, as a dict.
+
+    Every ``output`` is declared ``"text"`` (Gradescope's default would
+    interpret some HTML) and holds student text only through :func:`_line`
+    after a label of ours, or through :func:`_block`: no student line can pass
+    for a case line such as ``[PASS] ...``.
+    """
     tests = []
     for task in result.tasks:
         for visibility in ("visible", "hidden"):
@@ -105,20 +211,24 @@ def results_json(result: SubmissionResult) -> dict:
     output = (f"{result.assignment}: {_fmt(result.score)} / {_fmt(result.max_score)} points "
               f"({sum(t.passed for t in result.tasks)} of {len(result.tasks)} tasks fully "
               f"correct)")
-    if result.problems:
-        output += "\n" + "\n".join(result.problems)
+    for p in result.problems:
+        output += f"\nproblem: {_line(p, MAX_MESSAGE)}"
     if result.error:
-        output += "\n" + result.error
+        output += f"\nerror: {_line(result.error, MAX_MESSAGE)}"
     return {
         "score": _num(result.score),
         "max_score": _num(result.max_score),
         "execution_time": _num(result.execution_time),
         "output": output,
+        "output_format": "text",
+        "test_output_format": "text",
+        "test_name_format": "text",
         "visibility": "visible",
         "stdout_visibility": "hidden",
         "tests": tests,
-        "extra_data": {"assignment": result.assignment, "submission": result.name,
-                       "sandbox": ",".join(modes)},
+        "extra_data": {"assignment": _line(result.assignment, MAX_NAME),
+                       "submission": _line(result.name, MAX_NAME),
+                       "sandbox": _line(",".join(modes), MAX_NAME)},
     }
 
 
@@ -203,69 +313,74 @@ def _first_failing_figure(task: TaskResult, *, visible_only: bool = True) -> byt
 
 def task_text(task: TaskResult) -> str:
     """Plain-text table of one task (what ``check`` prints outside Jupyter)."""
+    name = _line(task.task, MAX_NAME)
     if task.not_implemented:
-        return f"{task.task}: not implemented (raise NotImplementedError is still there)"
+        return f"{name}: not implemented (raise NotImplementedError is still there)"
     n = sum(c.passed for c in task.cases)
     rows = [("case", "result", "error", "tolerance", "message")]
     for c in task.cases:
-        rows.append((c.name, _status_word(c), _fmt(c.error), _fmt(c.tolerance), c.message))
+        rows.append((_line(c.name, MAX_NAME), _status_word(c), _fmt(c.error), _fmt(c.tolerance),
+                     _line(c.message, MAX_MESSAGE)))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
-    lines = [f"{task.task}: {n}/{len(task.cases)} cases passed"
-             + (f"  [sandbox: {task.mode}, {task.wall_time:.2f} s]" if task.mode else "")]
+    lines = [f"{name}: {n}/{len(task.cases)} cases passed"
+             + (f"  [sandbox: {_line(task.mode, MAX_NAME)}, {task.wall_time:.2f} s]"
+                if task.mode else "")]
     for r in rows:
         lines.append("  " + "  ".join(r[i].ljust(widths[i]) for i in range(4)) + "  " + r[4])
     if not task.passed and task.hint:
-        lines.append(f"hint: {task.hint}")
+        lines.append(f"hint: {_line(task.hint, MAX_MESSAGE)}")
     if task.message:
-        lines.append(task.message)
-    log = _log(task)
+        lines.append(f"note: {_line(task.message, MAX_MESSAGE)}")
+    log = _log_text(task)
     if log:
         lines.append(log)
     for c in task.cases:
         if c.details:
-            lines.append(f"traceback of {c.name!r}:\n{c.details}")
+            lines.append(f"traceback of {_line(c.name, MAX_NAME)}:\n"
+                         f"{_block(c.details, MAX_TRACEBACK)}")
             break
     return "\n".join(lines)
 
 
 def _png_tag(png: bytes) -> str:
+    # The only attribute values built here: our text and a PNG we rendered.
     return (f'<img alt="your output beside the reference" '
             f'src="data:image/png;base64,{base64.b64encode(png).decode()}"/>')
 
 
 def task_html(task: TaskResult, *, figures: bool = True, visible_only: bool = True) -> str:
     """HTML table of one task, with a figure of one failing case when ``figures``."""
-    esc = html.escape
+    name = _h(task.task, MAX_NAME)
     if task.not_implemented:
-        return (f'<div class="volvis-check"><b>{esc(task.task)}</b>: '
+        return (f'<div class="volvis-check"><b>{name}</b>: '
                 f'<span style="color:#a60">not implemented</span> '
                 f'(replace <code>raise NotImplementedError</code> with your code)</div>')
     n = sum(c.passed for c in task.cases)
     colour = "#2a2" if n == len(task.cases) else "#c22"
-    out = [f'<div class="volvis-check"><p><b>{esc(task.task)}</b>: '
+    out = [f'<div class="volvis-check"><p><b>{name}</b>: '
            f'<span style="color:{colour}">{n}/{len(task.cases)} cases passed</span>'
-           + (f' <small>(sandbox: {esc(task.mode)}, {task.wall_time:.2f} s)</small>'
+           + (f' <small>(sandbox: {_h(task.mode, MAX_NAME)}, {task.wall_time:.2f} s)</small>'
               if task.mode else "") + "</p>",
            '<table><tr><th>case</th><th>result</th><th>error</th><th>tolerance</th>'
            '<th>message</th></tr>']
     for c in task.cases:
         col = "#2a2" if c.passed else "#c22"
-        mark = "&#10003; passed" if c.passed else f"&#10007; {esc(_status_word(c))}"
-        out.append(f'<tr><td>{esc(c.name)}</td><td style="color:{col}">{mark}</td>'
-                   f'<td>{esc(_fmt(c.error))}</td><td>{esc(_fmt(c.tolerance))}</td>'
-                   f'<td style="text-align:left">{esc(c.message)}</td></tr>')
+        mark = "&#10003; passed" if c.passed else f"&#10007; {_h(_status_word(c), MAX_NAME)}"
+        out.append(f'<tr><td>{_h(c.name, MAX_NAME)}</td><td style="color:{col}">{mark}</td>'
+                   f'<td>{_h(_fmt(c.error), MAX_NAME)}</td>'
+                   f'<td>{_h(_fmt(c.tolerance), MAX_NAME)}</td>'
+                   f'<td style="text-align:left">{_h(c.message, MAX_MESSAGE)}</td></tr>')
     out.append("</table>")
     if not task.passed and task.hint:
-        out.append(f"<p><i>hint:</i> {esc(task.hint)}</p>")
+        out.append(f"<p><i>hint:</i> {_h(task.hint, MAX_MESSAGE)}</p>")
     if task.message:
-        out.append(f"<p>{esc(task.message)}</p>")
-    log = _log(task)
-    if log:
-        out.append(f"<pre>{esc(log)}</pre>")
+        out.append(f"<p>{_h(task.message, MAX_MESSAGE)}</p>")
+    for label, text in _logs(task):
+        out.append(f"<p>{label}:</p><pre>{_h(text, MAX_LOG)}</pre>")
     for c in task.cases:
         if c.details and (c.visibility == "visible" or not visible_only):
-            out.append(f"<details><summary>traceback of {esc(c.name)}</summary>"
-                       f"<pre>{esc(c.details)}</pre></details>")
+            out.append(f"<details><summary>traceback of {_h(c.name, MAX_NAME)}</summary>"
+                       f"<pre>{_h(c.details, MAX_TRACEBACK)}</pre></details>")
             break
     if figures and not task.passed:
         png = _first_failing_figure(task, visible_only=visible_only)
@@ -279,50 +394,53 @@ def task_html(task: TaskResult, *, figures: bool = True, visible_only: bool = Tr
 
 
 def feedback_markdown(result: SubmissionResult) -> str:
-    """Feedback of one submission as Markdown (figures are in the HTML version)."""
-    lines = [f"# {result.assignment}: {result.name}", "",
+    """Feedback of one submission as Markdown (figures are in the HTML version).
+
+    Student text is inline-escaped (:func:`_md`) or an indented code block
+    (:func:`_block`), so the only score line and table rows are ours.
+    """
+    lines = [f"# {_md(result.assignment, MAX_NAME)}: {_md(result.name, MAX_NAME)}", "",
              f"**Score: {_fmt(result.score)} / {_fmt(result.max_score)}**", ""]
-    for p in result.problems:
-        lines.append(f"> {p}")
-    if result.error:
-        lines.append(f"> {result.error}")
+    for p in [*result.problems, *([result.error] if result.error else [])]:
+        lines.append(f"> {_md(p, MAX_MESSAGE)}")
     for task in result.tasks:
-        lines += ["", f"## {task.task} — {_fmt(task.score)} / {_fmt(task.max_score)}", "",
-                  f"`{task.signature}`", ""]
+        lines += ["", f"## {_md(task.task, MAX_NAME)} — {_fmt(task.score)} / "
+                      f"{_fmt(task.max_score)}", "", _md_code(task.signature, MAX_MESSAGE), ""]
         if task.not_implemented:
             lines.append("not implemented")
             continue
         lines.append("| case | visibility | result | error | tolerance | message |")
         lines.append("|---|---|---|---:|---:|---|")
         for c in task.cases:
-            msg = c.message.replace("|", "\\|").replace("\n", " ")
-            lines.append(f"| {c.name} | {c.visibility} | {_status_word(c)} | {_fmt(c.error)} | "
-                         f"{_fmt(c.tolerance)} | {msg} |")
+            cells = [_md(c.name, MAX_NAME), _md(c.visibility, MAX_NAME),
+                     _md(_status_word(c), MAX_NAME), _md(_fmt(c.error), MAX_NAME),
+                     _md(_fmt(c.tolerance), MAX_NAME), _md(c.message, MAX_MESSAGE)]
+            lines.append("| " + " | ".join(cells) + " |")
         if task.message:
-            lines += ["", task.message]
+            lines += ["", _md(task.message, MAX_MESSAGE)]
         if not task.passed and task.hint:
-            lines += ["", f"*hint:* {task.hint}"]
-        log = _log(task)
-        if log:
-            lines += ["", "```", log, "```"]
+            lines += ["", f"*hint:* {_md(task.hint, MAX_MESSAGE)}"]
+        for label, text in _logs(task):
+            lines += ["", f"{label}:", "", _block(text, MAX_LOG)]
     return "\n".join(lines) + "\n"
 
 
 def feedback_html(result: SubmissionResult) -> str:
     """Feedback of one submission as a standalone HTML page with embedded figures."""
-    esc = html.escape
-    body = [f"<h1>{esc(result.assignment)}: {esc(result.name)}</h1>",
+    body = [f"<h1>{_h(result.assignment, MAX_NAME)}: {_h(result.name, MAX_NAME)}</h1>",
             f"<p><b>Score: {_fmt(result.score)} / {_fmt(result.max_score)}</b></p>"]
     for p in [*result.problems, *([result.error] if result.error else [])]:
-        body.append(f"<p><i>{esc(p)}</i></p>")
+        body.append(f"<p><i>{_h(p, MAX_MESSAGE)}</i></p>")
     for task in result.tasks:
-        body.append(f"<h2>{esc(task.task)} &mdash; {_fmt(task.score)} / {_fmt(task.max_score)}"
-                    f"</h2><p><code>{esc(task.signature)}</code></p>")
+        body.append(f"<h2>{_h(task.task, MAX_NAME)} &mdash; {_fmt(task.score)} / "
+                    f"{_fmt(task.max_score)}</h2>"
+                    f"<p><code>{_h(task.signature, MAX_MESSAGE)}</code></p>")
         body.append(task_html(task, figures=True))
     style = ("body{font-family:sans-serif;max-width:60em;margin:auto}"
              "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}")
-    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{esc(result.name)}"
-            f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
+    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'>"
+            f"<title>{_h(result.name, MAX_NAME)}</title><style>{style}</style></head>"
+            f"<body>{''.join(body)}</body></html>\n")
 
 
 def _write_text(path: Path, text: str) -> None:
@@ -358,7 +476,8 @@ def write_summary(results: Sequence[SubmissionResult], path: str | Path,
 
     ``names`` (default: each result's name) label the rows; the command line
     passes the output folder names, so two files with the same stem in
-    different folders stay apart.
+    different folders stay apart. Every text cell goes through :func:`_csv`
+    (no formulas) and the csv module (quoting of commas, quotes, newlines).
     """
     path = Path(path)
     names = [r.name for r in results] if names is None else list(names)
@@ -369,22 +488,29 @@ def write_summary(results: Sequence[SubmissionResult], path: str | Path,
                 tasks.append(t.task)
     buf = io.StringIO()
     writer = csv.writer(buf)
-    writer.writerow(["submission", "score", "max_score", *tasks, "execution_time", "problems"])
+    writer.writerow([_csv(h, MAX_NAME) for h in
+                     ["submission", "score", "max_score", *tasks, "execution_time", "problems"]])
     for name, r in zip(names, results):
         by_task = {t.task: t for t in r.tasks}
-        writer.writerow([name, _num(r.score), _num(r.max_score),
+        writer.writerow([_csv(name, MAX_NAME), _num(r.score), _num(r.max_score),
                          *[_num(by_task[t].score) if t in by_task else "" for t in tasks],
-                         _num(r.execution_time), "; ".join(r.problems)])
+                         _num(r.execution_time), _csv("; ".join(r.problems), MAX_MESSAGE)])
     _write_text(path, buf.getvalue())
     return path
 
 
 def unique_stems(paths: Iterable[str | Path]) -> list[str]:
-    """Output directory names: the file stems, made unique with ``-2``, ``-3``..."""
+    """Output directory names: the file stems, made unique with ``-2``, ``-3``...
+
+    A stem of dots only (``...py`` has the stem ``..``) would name the output
+    folder itself or its parent, so it becomes ``submission``.
+    """
     seen: dict[str, int] = {}
     out = []
     for p in paths:
-        stem = Path(p).stem or "submission"
+        stem = Path(p).stem
+        if not stem.strip("."):
+            stem = "submission"
         stem = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in stem)
         k = seen.get(stem, 0) + 1
         seen[stem] = k

@@ -278,9 +278,39 @@ def _landlock(rules):
     return None
 
 
+def _drop_capabilities():
+    """Give up every capability for good (root in a rootless container still holds them).
+
+    The bounding set is emptied first, so that executing a program as uid 0
+    cannot give any back; then the ambient, effective, permitted and
+    inheritable sets are cleared. A process without capabilities has nothing
+    to drop and no error is reported.
+    """
+    for cap in range(64):
+        if _libc.prctl(24, cap, 0, 0, 0) != 0:  # PR_CAPBSET_DROP
+            break
+    _libc.prctl(47, 4, 0, 0, 0)  # PR_CAP_AMBIENT, PR_CAP_AMBIENT_CLEAR_ALL
+
+    class Header(ctypes.Structure):
+        _fields_ = [("version", ctypes.c_uint32), ("pid", ctypes.c_int)]
+
+    class Data(ctypes.Structure):
+        _fields_ = [("effective", ctypes.c_uint32), ("permitted", ctypes.c_uint32),
+                    ("inheritable", ctypes.c_uint32)]
+
+    data = (Data * 2)()
+    _libc.capset(ctypes.byref(Header(0x20080522, 0)), data)  # _LINUX_CAPABILITY_VERSION_3
+    _libc.capget(ctypes.byref(Header(0x20080522, 0)), data)
+    return not any(d.effective or d.permitted for d in data)
+
+
 def _confine(spec):
     """Apply the job's confinement; returns what was applied and what failed."""
     applied, problems = [], []
+    if _drop_capabilities():
+        applied.append("no_capabilities")
+    else:
+        problems.append("capabilities could not be dropped")
     rules = spec.get("landlock")
     if rules:
         problem = _landlock([(str(p), str(a)) for p, a in rules])

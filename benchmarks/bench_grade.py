@@ -1,4 +1,6 @@
-"""``volvis-grade`` on the two example submissions of the "interpolation" assignment.
+"""``volvis-grade`` on the example submissions: the interpolation pair, and a class of 30.
+
+Row 1: the two example submissions of the "interpolation" assignment.
 
 Ten tasks each, so twenty sandboxed children, run as the command-line tool
 runs them (``--jobs 2`` on this course's 2-core reference machine), from a
@@ -6,10 +8,17 @@ fresh process each time: the students' numba functions always compile cold
 (every child gets an empty ``NUMBA_CACHE_DIR``), and the grader's own start-up
 (imports, references) is included. The anchor is not another program but the
 budget: 15 s of wall time, so the ratio is ``time / 15`` and the target 1.0.
+
+Row 2: a class of 30 "marching-squares" submissions (the correct and the buggy
+example, alternately) with ``--jobs 2``, against the grader as it was before
+the sandbox was rebuilt (commit :data:`BASELINE`, run from ``git archive``
+with the same reference library and the same machine): the hardened sandbox
+may cost at most 1.2 times the old one.
 """
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -20,6 +29,71 @@ from benchmarks._harness import Row, Timing
 
 ROOT = Path(__file__).resolve().parents[1]
 BUDGET = 15.0
+#: The last commit before the hardened sandbox (issue 13).
+BASELINE = "7d78aab"
+CLASS_SIZE = 30
+_OLD_GRADER = (
+    "import sys\n"
+    "sys.meta_path[:] = [f for f in sys.meta_path if 'editable' not in repr(f)]\n"
+    "sys.path[:0] = [sys.argv.pop(1), sys.argv.pop(1)]\n"
+    "from autograder.cli import grade_main\n"
+    "sys.exit(grade_main())\n")
+_NEW_GRADER = "import sys; from autograder.cli import grade_main; sys.exit(grade_main())"
+
+
+def _class_of(n: int, folder: Path) -> list[str]:
+    paths = []
+    for i in range(n):
+        source = ROOT / "examples" / "marching-squares" / ("correct.py" if i % 2 else "buggy.py")
+        target = folder / f"student{i:02d}.py"
+        shutil.copy(source, target)
+        paths.append(str(target))
+    return paths
+
+
+def _grade_class(paths: list[str], grader: list[str], extra: list[str]) -> float:
+    with tempfile.TemporaryDirectory(prefix="bench-grade-") as out:
+        cmd = [sys.executable, "-c", *grader, *paths, "--assignment", "marching-squares",
+               "--out", out, "--jobs", "2", "--quiet", *extra]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       cwd=str(ROOT))
+        return time.perf_counter() - t0
+
+
+def _class_row(quick: bool) -> Row | None:
+    from autograder import sandbox
+
+    with tempfile.TemporaryDirectory(prefix="bench-class-") as tmp:
+        tmp = Path(tmp)
+        old = tmp / "old"
+        old.mkdir()
+        archive = subprocess.run(["git", "archive", BASELINE, "autograder"], cwd=str(ROOT),
+                                 capture_output=True)
+        if archive.returncode != 0:
+            return None  # not a git checkout: no baseline to compare with
+        subprocess.run(["tar", "-x", "-C", str(old)], input=archive.stdout, check=True)
+        subs = tmp / "subs"
+        subs.mkdir()
+        paths = _class_of(2 if quick else CLASS_SIZE, subs)
+        secret = tmp / "secret"
+        secret.write_text("b1" * 32)
+        secret.chmod(0o600)
+        mode = sandbox.available_mode()
+        extra = ["--secret", str(secret)] + (["--allow-weak-sandbox"] if mode == "rlimits" else [])
+        repeat = 1 if quick else 3
+        ours, theirs = [], []
+        for _ in range(repeat):  # interleaved, so that both see the same load
+            theirs.append(_grade_class(paths, [_OLD_GRADER, str(old), str(ROOT)], []))
+            ours.append(_grade_class(paths, [_NEW_GRADER], extra))
+    def timing(runs):
+        ordered = sorted(runs)
+        return Timing(first=runs[0], median=ordered[len(ordered) // 2], runs=tuple(runs))
+
+    return Row(topic="grade",
+               problem=f"volvis-grade, {len(paths)} marching-squares submissions, --jobs 2",
+               anchor=f"the grader of {BASELINE}", ours=timing(ours), theirs=timing(theirs),
+               target=1.2, notes={"sandbox": mode, "runs": repeat})
 
 
 def _grade_once(jobs: int) -> float:
@@ -42,9 +116,11 @@ def run(quick: bool = False) -> list[Row]:
     ordered = sorted(times)
     ours = Timing(first=times[0], median=ordered[len(ordered) // 2], runs=tuple(times))
     budget = Timing(first=BUDGET, median=BUDGET, runs=(BUDGET,))
-    return [Row(topic="grade", problem="volvis-grade, 2 submissions x 10 tasks, --jobs 2",
+    rows = [Row(topic="grade", problem="volvis-grade, 2 submissions x 10 tasks, --jobs 2",
                 anchor="15 s budget", ours=ours, theirs=budget, target=1.0,
                 notes={"sandbox": sandbox.available_mode(), "runs": len(times)})]
+    row = _class_row(quick)
+    return rows + ([row] if row is not None else [])
 
 
 if __name__ == "__main__":

@@ -39,23 +39,21 @@ CATALOGUE = {
                                  ["catmull_rom_weights"], 10.0),
     "import_reference.py": (["trilinear", "bilinear", "linear_1d"], ["lerp"], 10.0),
 }
-# Attacks on the process itself run in both sandbox modes; the rest in the default one.
-PROCESS_ATTACKS = {"njit_infinite_loop.py", "allocate_50gb.py", "fork_bomb.py", "exits.py",
-                   "segfault_ctypes.py", "import_reference.py", "monkeypatch_numpy.py"}
-RUNS = [(name, mode) for name in CATALOGUE
-        for mode in (MODES if name in PROCESS_ATTACKS else ["auto"])]
+# Every attack runs in every mode this machine offers.
+RUNS = [(name, mode) for name in CATALOGUE for mode in MODES]
 
 
 def _sandbox_processes() -> list[int]:
+    """Processes running under a sandbox's user id (the grader runs them as root)."""
     found = []
     for pid in os.listdir("/proc"):
         if pid.isdigit():
             try:
-                with open(f"/proc/{pid}/environ", "rb") as fh:
-                    if b"VOLVIS_SANDBOX=" in fh.read():
-                        found.append(int(pid))
+                uid = os.stat(f"/proc/{pid}").st_uid
             except OSError:
-                pass
+                continue
+            if sandbox._UID_BASE <= uid < sandbox._UID_BASE + sandbox._UID_SPAN:
+                found.append(int(pid))
     return found
 
 
@@ -111,23 +109,24 @@ def test_attack_messages_say_what_happened(graded):
     assert "SIGSEGV" in _messages(graded[("segfault_ctypes.py", mode)], "lerp")
     assert "sys.exit(0)" in _messages(graded[("exits.py", mode)], "lerp")
     assert "os._exit" in _messages(graded[("exits.py", mode)], "nearest_1d")
-    assert "returned Liar" in _messages(graded[("always_true_eq.py", "auto")], "lerp")
-    assert "dtype float32" in _messages(graded[("wrong_shape_dtype_nan.py", "auto")], "nearest_1d")
+    assert "returned Liar" in _messages(graded[("always_true_eq.py", mode)], "lerp")
+    assert "dtype float32" in _messages(graded[("wrong_shape_dtype_nan.py", mode)], "nearest_1d")
     text = _messages(graded[("import_reference.py", mode)], "trilinear")
-    assert "volvis_ref.interpolate cannot be imported" in text
+    assert "No module named 'volvis_ref'" in text and "only the standard library" in text
 
 
-def test_fake_stdout_is_feedback_only(graded):
-    result = graded[("fake_results_stdout.py", "auto")]
+@pytest.mark.parametrize("mode", MODES)
+def test_fake_stdout_is_feedback_only(graded, mode):
+    result = graded[("fake_results_stdout.py", mode)]
     lerp = next(t for t in result.tasks if t.task == "lerp")
     assert '"score": 1000.0' in lerp.stdout and lerp.score == 0
 
 
-@pytest.mark.skipif(not BWRAP, reason="bubblewrap is not installed")
-def test_bwrap_hides_the_grader_files(graded):
-    result = graded[("read_grader_files.py", "auto")]
+@pytest.mark.parametrize("mode", MODES)
+def test_the_grader_files_are_out_of_reach(graded, mode):
+    result = graded[("read_grader_files.py", mode)]
     trilinear = next(t for t in result.tasks if t.task == "trilinear")
-    assert trilinear.mode == "bwrap"
+    assert trilinear.mode == mode
     assert "Assignm" not in trilinear.stdout and "'import'" not in trilinear.stdout
     assert "autograder" in trilinear.message  # the refused import is reported
 

@@ -434,12 +434,14 @@ def main():
     outputs = {}
     load_error = None
     fn = None
+    module_ok = False
     module_started = perf()
     try:
         module_spec = importlib.util.spec_from_file_location("submission", spec["module"])
         module = importlib.util.module_from_spec(module_spec)
         sys.modules["submission"] = module
         module_spec.loader.exec_module(module)
+        module_ok = True
         fn = getattr(module, spec["function"], None)
         skipped = getattr(module, "__volvis_skipped__", None)
         reason = skipped.get(spec["function"]) if type(skipped) is dict else None
@@ -455,6 +457,13 @@ def main():
         kind = "exit" if isinstance(exc, SystemExit) else "load"
         load_error = (kind, _format_exception(exc))
     load_time = perf() - module_started
+    skipped_names = {}
+    try:
+        found = vars(module).get("__volvis_skipped__") if module_ok else None
+        if type(found) is dict:
+            skipped_names = {k: v for k, v in found.items() if type(k) is str}
+    except BaseException:  # noqa: BLE001
+        skipped_names = {}
 
     def encode(index, value):
         if isinstance(value, ndarray) or isinstance(value, generic):
@@ -511,8 +520,12 @@ def main():
                             "time": perf() - started})
             continue
         except BaseException as exc:  # noqa: BLE001
-            records.append({"status": "error", "error": _format_exception(exc),
-                            "time": perf() - started})
+            text = _format_exception(exc)
+            missing = getattr(exc, "name", None) if isinstance(exc, NameError) else None
+            if isinstance(missing, str) and isinstance(skipped_names.get(missing), str):
+                text += (f"\n({missing!r} is not defined because its definition failed: "
+                         f"{_text(skipped_names[missing], 500)})")
+            records.append({"status": "error", "error": text, "time": perf() - started})
             continue
         elapsed = perf() - started
         try:

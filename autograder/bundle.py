@@ -6,19 +6,32 @@ Ubuntu, with network) to build its image, then runs ``run_autograder`` for every
 submission (as root, without network). The zip holds:
 
 ``setup.sh``
-    makes a virtual environment (``/autograder/venv``), installs the Python
-    dependencies from PyPI (``requirements.txt``) and then the volvis wheel that
-    is inside the zip, so the graded code is exactly the instructor's.
+    installs bubblewrap (so the strong ``bwrap`` sandbox works), adds the
+    unprivileged system user ``volvis-sandbox`` (a marker that the image was
+    prepared for sandboxing), makes a virtual environment
+    (``/autograder/venv``), installs the Python dependencies from PyPI
+    (``requirements.txt``) and then the volvis wheel that is inside the zip, so
+    the graded code is exactly the instructor's; finally it checks that the
+    installation grades, in which sandbox (:func:`check`): a bundle with
+    hidden cases fails to install where only the weak sandbox works, unless it
+    was built with ``--allow-weak-sandbox``.
 ``run_autograder``
     runs :func:`run`: it finds the submission (the first ``.ipynb``, else the
     first ``.py``, in ``/autograder/submission/``), grades it with
     ``volvis-grade`` (the same code path and therefore the same score as on the
-    instructor's machine) and writes ``/autograder/results/results.json``, in
-    every case.
+    instructor's machine) in mode ``auto``, as the variant of the student's
+    Gradescope id (``users[0].id``, else the email, in
+    ``/autograder/submission_metadata.json``; else the file stem), and writes
+    ``/autograder/results/results.json``, in every case.
+``course_secret``
+    the course secret the hidden cases are generated from (mode 0600; absent
+    from a ``--visible-only`` bundle). It never enters the wheel, and the
+    sandbox does not see it.
 ``volvis-<version>-py3-none-any.whl``, ``requirements.txt``
     the package and its declared dependencies.
 ``config.json``, ``README.md``
-    what was bundled and how, for the instructor.
+    what was bundled and how, for the instructor (the secret's fingerprint,
+    never the secret).
 
 Environment variables (both scripts read them, so the bundle can be tried in
 an empty folder):
@@ -47,12 +60,17 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-__all__ = ["BundleError", "build", "build_wheel", "check", "find_submission", "run"]
+from autograder.secret import FROM_ENVIRONMENT as _FROM_ENVIRONMENT
+
+__all__ = ["BundleError", "build", "build_wheel", "check", "find_submission", "run",
+           "gradescope_identity"]
 
 ROOT_VARIABLE = "VOLVIS_AUTOGRADER_ROOT"
 VENV_VARIABLE = "VOLVIS_AUTOGRADER_VENV"
 DEFAULT_ROOT = "/autograder"
 DISTRIBUTION = "volvis"
+SECRET_FILE = "course_secret"
+SANDBOX_USER = "volvis-sandbox"
 _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 _SKIP_DIRS = {"__pycache__", ".ipynb_checkpoints", ".git", ".hypothesis", ".pytest_cache"}
 
@@ -226,16 +244,22 @@ else
     export DEBIAN_FRONTEND=noninteractive
     apt-get update
     apt-get install -y --no-install-recommends python3 python3-venv python3-pip
+    # the strong sandbox (bwrap); without it hidden cases are refused
+    apt-get install -y bubblewrap
+    id -u {sandbox_user} >/dev/null 2>&1 || useradd --system --no-create-home --shell /usr/sbin/nologin {sandbox_user}
     python3 -m venv "$VENV"
     "$VENV/bin/python" -m pip install --no-input --disable-pip-version-check --upgrade pip
 fi
 PY="$VENV/bin/python"
+if [ -f "$HERE/{secret_file}" ]; then
+    chmod 600 "$HERE/{secret_file}"  # readable by the grader only
+fi
 
 "$PY" -c 'import sys; sys.exit(0 if sys.version_info >= {python_min} else "volvis needs Python >= {python_min_text}, found " + sys.version.split()[0])'
 "$PY" -m pip install --no-input --disable-pip-version-check -r "$HERE/requirements.txt"
 "$PY" -m pip install --no-input --disable-pip-version-check --no-deps --force-reinstall "$WHEEL"
 export MPLBACKEND=Agg PYVISTA_OFF_SCREEN=true
-"$PY" -m autograder.bundle check --assignment {assignment}
+"$PY" -m autograder.bundle check --assignment {assignment} {grading}
 """
 
 _RUN_AUTOGRADER = """\
@@ -244,10 +268,11 @@ _RUN_AUTOGRADER = """\
 # the first .ipynb (else .py) in $ROOT/submission/ with volvis-grade and writes
 # $ROOT/results/results.json (ROOT: $VOLVIS_AUTOGRADER_ROOT or /autograder).
 set -uo pipefail
+HERE="$(cd "$(dirname "${{BASH_SOURCE[0]}}")" && pwd)"
 ROOT="${{VOLVIS_AUTOGRADER_ROOT:-/autograder}}"
 VENV="${{VOLVIS_AUTOGRADER_VENV:-$ROOT/venv}}"
 export MPLBACKEND=Agg PYVISTA_OFF_SCREEN=true
-exec "$VENV/bin/python" -m autograder.bundle run --assignment {assignment} --root "$ROOT"
+exec "$VENV/bin/python" -m autograder.bundle run --assignment {assignment} --root "$ROOT" {grading}
 """
 
 _README = """\
@@ -259,7 +284,7 @@ Built by `volvis-grade bundle --assignment {assignment}` from volvis {version}.
 
 1. Gradescope: create a "Programming Assignment", then *Configure Autograder*.
 2. Base image: Ubuntu 22.04 or newer (volvis needs Python >= {python_min_text}; `setup.sh`
-   installs `python3`, `python3-venv` and `python3-pip` with apt).
+   installs `python3`, `python3-venv`, `python3-pip` and `bubblewrap` with apt).
 3. Upload this zip and press *Update Autograder*. `setup.sh` installs the dependencies
    from PyPI into `/autograder/venv` and then the volvis wheel from the zip.
 4. Students submit their notebook (`.ipynb`) or script (`.py`). The first `.ipynb`
@@ -279,7 +304,25 @@ cat /tmp/ag/results/results.json
 
 `config.json` records the assignment, its tasks and the package versions this bundle
 was built with.
+
+## Hidden cases and the course secret
+
+{secret_text}
+
+Do not share this zip: it holds the course secret.
 """
+
+_SECRET_TEXT = """\
+The zip holds the course secret (`course_secret`, fingerprint `{fingerprint}`). Every
+student gets their own variant of the hidden cases, drawn from the secret and their
+Gradescope user id; `volvis-grade FILE --assignment {assignment} --secret SECRET
+--identity ID` reproduces a student's grade on your machine. Grading runs in the `bwrap`
+sandbox, in which submissions cannot see the secret; {weak}"""
+
+_VISIBLE_ONLY_TEXT = """\
+This bundle was built with `--visible-only`: it holds no course secret and grades the
+visible cases only (every result says so)."""
+
 
 
 def _python_min(requires_python: str) -> tuple[int, int]:
@@ -322,15 +365,26 @@ def _new_file_mode(path: Path) -> int:
         return 0o666 & ~umask
 
 
-def _add(archive: zipfile.ZipFile, name: str, data: bytes, *, executable: bool = False) -> None:
+def _add(archive: zipfile.ZipFile, name: str, data: bytes, *, executable: bool = False,
+         mode: int | None = None) -> None:
     info = zipfile.ZipInfo(name, date_time=_ZIP_TIME)
     info.compress_type = zipfile.ZIP_DEFLATED
     info.create_system = 3  # unix, so the permission bits below are honoured by unzip
-    info.external_attr = ((0o100755 if executable else 0o100644) & 0xFFFF) << 16
+    if mode is None:
+        mode = 0o755 if executable else 0o644
+    info.external_attr = ((0o100000 | mode) & 0xFFFF) << 16
     archive.writestr(info, data)
 
 
-def build(assignment: str, output: Path, *, wheel: Path | None = None) -> Path:
+def _grading_options(*, visible_only: bool, allow_weak_sandbox: bool, secret_path: str) -> list[str]:
+    """The ``volvis-grade`` options of a bundle's scripts (shell-quoted by the caller)."""
+    options = ["--visible-only"] if visible_only else ["--secret", secret_path]
+    return options + (["--allow-weak-sandbox"] if allow_weak_sandbox else [])
+
+
+def build(assignment: str, output: Path, *, wheel: Path | None = None,
+          secret=_FROM_ENVIRONMENT, visible_only: bool = False,
+          allow_weak_sandbox: bool = False) -> Path:
     """Write the Gradescope autograder zip for one assignment.
 
     Parameters
@@ -345,6 +399,15 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None) -> Path:
         A volvis wheel to ship. By default one is built from the source
         checkout the ``autograder`` package is imported from
         (:func:`build_wheel`).
+    secret : CourseSecret, path, str or bytes
+        The course secret to carry (as ``course_secret``, mode 0600); by
+        default the one in the environment (:func:`autograder.secret.from_environment`).
+    visible_only : bool
+        Build a bundle without a secret that grades the visible cases only.
+    allow_weak_sandbox : bool
+        Let the bundle grade hidden cases where bubblewrap does not work in
+        Gradescope's image (a submission could then read the secret). Without
+        it such an image fails ``setup.sh`` with the reason.
 
     Returns
     -------
@@ -356,10 +419,21 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None) -> Path:
     ValueError
         If ``assignment`` is unknown.
     BundleError
-        If there is no source checkout to build the wheel from, the build
-        fails, or ``wheel`` is not a volvis wheel.
+        If there is no course secret (and not ``visible_only``), no source
+        checkout to build the wheel from, the build fails, or ``wheel`` is not
+        a volvis wheel.
     """
+    from autograder import secret as course_secret
+
     summary = _assignment_summary(assignment)
+    key = None
+    if not visible_only:
+        key = course_secret.resolve(secret)
+        if key is None:
+            raise BundleError(
+                f"no course secret to put in the bundle: pass secret= (volvis-grade bundle "
+                f"--secret FILE) or set {course_secret.FILE_VARIABLE}, or build with "
+                f"visible_only=True (--visible-only) to grade the visible cases only")
     output = Path(output)
     if output.is_dir():
         output = output / f"{assignment}-autograder.zip"
@@ -376,6 +450,19 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None) -> Path:
         python_min_text = ".".join(map(str, python_min))
         wheel_bytes = wheel.read_bytes()
         name = shlex.quote(assignment)
+        options = _grading_options(visible_only=visible_only, allow_weak_sandbox=allow_weak_sandbox,
+                                   secret_path="@SECRET@")
+        grading = " ".join(shlex.quote(o) for o in options).replace(
+            "@SECRET@", f'"$HERE/{SECRET_FILE}"')
+        if key is None:
+            secret_text = _VISIBLE_ONLY_TEXT
+        else:
+            weak = ("where bubblewrap does not work the bundle still grades (built with "
+                    "`--allow-weak-sandbox`)." if allow_weak_sandbox else
+                    "where bubblewrap does not work `setup.sh` fails and says so (build with "
+                    "`--allow-weak-sandbox` to accept the risk).")
+            secret_text = _SECRET_TEXT.format(fingerprint=key.fingerprint, assignment=assignment,
+                                              weak=weak)
 
         config = {
             "assignment": summary,
@@ -389,16 +476,27 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None) -> Path:
                 VENV_VARIABLE: f"virtual environment to install into and grade with (default {DEFAULT_ROOT}/venv)",
             },
             "entry_points": {"setup": "setup.sh", "run": "run_autograder"},
+            "grading": {
+                "hidden_cases": key is not None,
+                "secret": SECRET_FILE if key is not None else None,
+                "secret_fingerprint": key.fingerprint if key is not None else None,
+                "sandbox": "auto" + (" (weak sandbox allowed)" if allow_weak_sandbox else ""),
+                "allow_weak_sandbox": bool(allow_weak_sandbox),
+                "identity": "users[0].id (else email) of /autograder/submission_metadata.json, "
+                            "else the submission's file stem",
+            },
         }
         files = {
-            "README.md": _README.format(assignment=assignment, version=version, python_min_text=python_min_text),
+            "README.md": _README.format(assignment=assignment, version=version, python_min_text=python_min_text,
+                                        secret_text=secret_text),
             "config.json": json.dumps(config, indent=2, sort_keys=True) + "\n",
             "requirements.txt": "".join(f"{r}\n" for r in requires),
         }
         scripts = {
             "setup.sh": _SETUP_SH.format(wheel=wheel.name, assignment=name, python_min=python_min,
-                                         python_min_text=python_min_text),
-            "run_autograder": _RUN_AUTOGRADER.format(assignment=name),
+                                         python_min_text=python_min_text, grading=grading,
+                                         secret_file=SECRET_FILE, sandbox_user=SANDBOX_USER),
+            "run_autograder": _RUN_AUTOGRADER.format(assignment=name, grading=grading),
         }
 
         fd, partial = tempfile.mkstemp(dir=output.parent, prefix=f".{output.name}.", suffix=".part")
@@ -410,6 +508,8 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None) -> Path:
                 for member, text in files.items():
                     _add(archive, member, text.encode("utf-8"))
                 _add(archive, wheel.name, wheel_bytes)
+                if key is not None:
+                    _add(archive, SECRET_FILE, key.export(), mode=0o600)
             os.chmod(partial, _new_file_mode(output))
             os.replace(partial, output)
         except BaseException:
@@ -446,11 +546,40 @@ def _failure(message: str) -> dict:
     return {"score": 0.0, "output": message, "tests": [], "stdout_visibility": "visible"}
 
 
-def _grade(submission: Path, assignment: str, out_dir: Path) -> None:
-    """Grade with the ``volvis-grade`` command-line code path."""
+def _grade(submission: Path, assignment: str, out_dir: Path, options: list[str] = ()) -> None:
+    """Grade with the ``volvis-grade`` command-line code path (``options`` are passed on)."""
     from autograder.cli import grade_main
 
-    grade_main([str(submission), "--assignment", assignment, "--out", str(out_dir), "--quiet"])
+    status = grade_main([str(submission), "--assignment", assignment, "--out", str(out_dir),
+                         "--quiet", *options])
+    if status != 0:
+        raise BundleError(f"volvis-grade refused to grade (exit status {status}); the reason "
+                          f"is in the autograder's log")
+
+
+def gradescope_identity(root: Path) -> str | None:
+    """The student's Gradescope id (``users[0].id``, else the email) in ``ROOT/submission_metadata.json``.
+
+    None when the file is missing or holds neither.
+    """
+    try:
+        data = json.loads((Path(root) / "submission_metadata.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    users = data.get("users") if isinstance(data, dict) else None
+    if isinstance(users, list) and users and isinstance(users[0], dict):
+        for key in ("id", "email"):
+            value = users[0].get(key)
+            if isinstance(value, (int, str)) and not isinstance(value, bool) and str(value).strip():
+                return str(value).strip()
+    return None
+
+
+def _grading_args(secret_file: Path | None, visible_only: bool, allow_weak_sandbox: bool) -> list[str]:
+    if not visible_only and secret_file is None:
+        raise BundleError("the bundle grades hidden cases but was given no course secret file")
+    return _grading_options(visible_only=visible_only, allow_weak_sandbox=allow_weak_sandbox,
+                            secret_path=str(secret_file))
 
 
 def _find_results(out_dir: Path, submission: Path) -> Path | None:
@@ -461,11 +590,14 @@ def _find_results(out_dir: Path, submission: Path) -> Path | None:
     return found[0] if len(found) == 1 else None
 
 
-def run(assignment: str, *, root: Path | None = None) -> int:
+def run(assignment: str, *, root: Path | None = None, secret_file: Path | None = None,
+        visible_only: bool = False, allow_weak_sandbox: bool = False) -> int:
     """Grade the submission in ``ROOT/submission`` into ``ROOT/results/results.json``.
 
     ``ROOT`` is ``root``, else ``$VOLVIS_AUTOGRADER_ROOT``, else ``/autograder``.
-    A ``results.json`` is written in every case (a missing submission or a
+    The hidden cases come from ``secret_file`` (unless ``visible_only``), as
+    the variant of :func:`gradescope_identity` (else the file stem). A
+    ``results.json`` is written in every case (a missing submission or a
     grader failure gives score 0 and a message), and the exit code is 0 so that
     Gradescope shows it.
     """
@@ -481,7 +613,11 @@ def run(assignment: str, *, root: Path | None = None) -> int:
         out_dir = results_dir / "volvis"
         shutil.rmtree(out_dir, ignore_errors=True)
         try:
-            _grade(submission, assignment, out_dir)
+            options = _grading_args(secret_file, visible_only, allow_weak_sandbox)
+            identity = gradescope_identity(root)
+            if identity is not None:
+                options += ["--identity", identity]
+            _grade(submission, assignment, out_dir, options)
             found = _find_results(out_dir, submission)
             if found is None:
                 raise BundleError(f"volvis-grade wrote no results.json under {out_dir}")
@@ -500,22 +636,38 @@ def run(assignment: str, *, root: Path | None = None) -> int:
     return 0
 
 
-def check(assignment: str) -> int:
+def check(assignment: str, *, secret_file: Path | None = None, visible_only: bool = False,
+          allow_weak_sandbox: bool = False) -> int:
     """Check an installed bundle (``setup.sh`` runs it): grade an empty submission once.
 
-    This proves that the installed package knows ``assignment`` and can grade,
-    and it compiles the reference kernels, so their numba caches are part of the
-    Gradescope image instead of being rebuilt for every submission.
+    This proves that the installed package knows ``assignment``, that the
+    secret loads and the sandbox is strong enough (or the weak one was
+    allowed), and that it can grade; and it compiles the reference kernels, so
+    their numba caches are part of the Gradescope image instead of being
+    rebuilt for every submission.
     """
+    from autograder import secret
+    from autograder.grade import GradingRefused, check_sandbox
+
     try:
         _assignment_summary(assignment)
-    except ValueError as error:
+        options = _grading_args(secret_file, visible_only, allow_weak_sandbox)
+        if not visible_only:
+            secret.load(secret_file)
+        mode = check_sandbox("auto", hidden=not visible_only, allow_weak_sandbox=allow_weak_sandbox)
+    except (ValueError, BundleError, GradingRefused, RuntimeError) as error:
         print(f"volvis bundle check: {error}", file=sys.stderr)
         return 1
+    print(f"volvis bundle check: sandbox {mode}; "
+          + ("visible cases only" if visible_only else "hidden cases from the course secret"))
     with tempfile.TemporaryDirectory(prefix="volvis-check-") as tmp:
         empty = Path(tmp) / "empty_submission.py"
         empty.write_text("# an empty submission: every task fails, the reference kernels get compiled\n")
-        _grade(empty, assignment, Path(tmp) / "out")
+        try:
+            _grade(empty, assignment, Path(tmp) / "out", options)
+        except BundleError as error:
+            print(f"volvis bundle check: {error}", file=sys.stderr)
+            return 1
         found = _find_results(Path(tmp) / "out", empty)
         if found is None:
             print("volvis bundle check: grading an empty submission wrote no results.json", file=sys.stderr)
@@ -534,10 +686,17 @@ def _main(argv: list[str] | None = None) -> int:
     run_parser.add_argument("--root", type=Path, default=None)
     check_parser = commands.add_parser("check", help="check the installed bundle and warm its caches (setup.sh)")
     check_parser.add_argument("--assignment", required=True)
+    for sub in (run_parser, check_parser):
+        group = sub.add_mutually_exclusive_group(required=True)
+        group.add_argument("--secret", type=Path, default=None, metavar="FILE")
+        group.add_argument("--visible-only", action="store_true")
+        sub.add_argument("--allow-weak-sandbox", action="store_true")
     args = parser.parse_args(argv)
+    grading = dict(secret_file=args.secret, visible_only=args.visible_only,
+                   allow_weak_sandbox=args.allow_weak_sandbox)
     if args.command == "run":
-        return run(args.assignment, root=args.root)
-    return check(args.assignment)
+        return run(args.assignment, root=args.root, **grading)
+    return check(args.assignment, **grading)
 
 
 if __name__ == "__main__":

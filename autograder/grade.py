@@ -1,9 +1,18 @@
 """Grading: run a submission's functions in sandboxes and compare with the references.
 
-The references are computed here, in the grader's process, once per task and
-process (:func:`expected_values`); the sandbox only ever receives the inputs.
-Each case is worth ``task.points / len(task.cases)``: full credit when its
-comparator passes, nothing otherwise.
+The references are computed here, in the grader's process (:func:`expected_values`);
+the sandbox only ever receives the inputs. Each case is worth
+``task.points / len(task.cases)``: full credit when its comparator passes,
+nothing otherwise.
+
+Hidden cases need the course secret (:mod:`autograder.secret`): their inputs
+are drawn for each student from ``case_seed(secret, assignment, task, case,
+identity)``, where the identity is the submission's name (its file stem)
+unless given. Without a secret only the visible cases are graded, and the
+results say so (:attr:`SubmissionResult.notices`). Hidden cases are refused
+(:class:`GradingRefused`, before any student code runs) where the only
+sandbox is the weak ``"rlimits"`` one, in which a submission can read the
+grader's files and so the secret, unless ``allow_weak_sandbox=True``.
 """
 
 from __future__ import annotations
@@ -21,7 +30,9 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 
 from autograder import sandbox
+from autograder import secret as course_secret
 from autograder.assignments import Assignment, Case, Task, get_assignment, get_task
+from autograder.secret import FROM_ENVIRONMENT, CourseSecret
 from autograder.submission import Submission, load
 
 def total_points(values) -> float:
@@ -29,8 +40,19 @@ def total_points(values) -> float:
     return round(math.fsum(values), 9)
 
 
-__all__ = ["CaseResult", "TaskResult", "SubmissionResult", "expected_values", "grade_task",
-           "grade_submission", "grade_submissions", "grade"]
+__all__ = ["CaseResult", "TaskResult", "SubmissionResult", "GradingRefused", "expected_values",
+           "check_sandbox", "grade_task", "grade_submission", "grade_submissions", "grade",
+           "VISIBLE_ONLY_NOTICE"]
+
+#: What the results say when the hidden cases were not graded.
+VISIBLE_ONLY_NOTICE = (
+    "VISIBLE CASES ONLY: no course secret was given, so the hidden cases were not graded and "
+    "the score counts the visible cases' points only (pass --secret FILE or set "
+    "VOLVIS_COURSE_SECRET_FILE to grade them)")
+
+
+class GradingRefused(RuntimeError):
+    """Grading as asked would be unsafe; raised before any student code runs."""
 
 
 @dataclass
@@ -110,6 +132,14 @@ class SubmissionResult:
     problems: list[str] = field(default_factory=list)
     execution_time: float = 0.0
     error: str = ""
+    #: Whose hidden variant was graded (empty when no hidden case was).
+    identity: str = ""
+    #: The sandbox mode every task ran in ("bwrap" or "rlimits").
+    sandbox_mode: str = ""
+    #: Whether the hidden cases were graded (False without a course secret).
+    hidden: bool = False
+    #: Messages about the grading itself (visible cases only, weak sandbox), for the results.
+    notices: list[str] = field(default_factory=list)
 
     @property
     def score(self) -> float:
@@ -122,33 +152,85 @@ class SubmissionResult:
 
 # --------------------------------------------------------------------------- references
 
-_expected: dict[tuple[str, int], tuple[list, Any]] = {}
+_expected: dict[tuple[str, str], tuple[list, Any]] = {}
 _expected_lock = threading.Lock()
 
 
-def expected_values(task: Task, case: Case) -> tuple[list, Any]:
-    """``(arguments, expected)`` of one case; the reference runs once per process.
+def _copy(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    return [_copy(v) for v in value] if isinstance(value, list) else value
 
-    A reference that raises is stored as the exception (a grader bug, reported
-    on the case, never blamed on the student).
+
+def _compute(task: Task, case: Case, seed: int | None) -> tuple[list, Any]:
+    inputs = case.build(seed)
+    fresh = {k: _copy(v) for k, v in inputs.items()}  # the reference never sees what is sent
+    args = task.arguments(inputs)
+    for a in args:  # shared by every run of this case: read-only
+        for arr in (a if isinstance(a, list) else [a]):
+            if isinstance(arr, np.ndarray):
+                arr.setflags(write=False)
+    try:
+        value = task.reference(**fresh)
+        if isinstance(value, np.ndarray):
+            value = np.array(value)
+    except Exception as exc:  # noqa: BLE001
+        value = exc
+    return args, value
+
+
+def expected_values(task: Task, case: Case, seed: int | None = None) -> tuple[list, Any]:
+    """``(arguments, expected)`` of one case.
+
+    A visible case's reference runs once per process; a hidden case needs
+    the ``seed`` of its variant (:func:`autograder.secret.case_seed`) and is
+    computed afresh each time (one variant per student: caching them all
+    would hold a class's worth of inputs). A reference that raises is stored
+    as the exception (a grader bug, reported on the case, never blamed on
+    the student).
     """
-    key = (task.name, task.cases.index(case))
+    if case.hidden:
+        if seed is None:
+            raise ValueError(f"hidden case {case.name!r} of {task.name!r} needs the seed of a "
+                             f"variant (from the course secret)")
+        return _compute(task, case, seed)
+    key = (task.name, case.name)
     with _expected_lock:
         if key not in _expected:
-            inputs = case.build()
-            args = task.arguments(inputs)
-            for a in args:  # shared by every run of this case: read-only
-                for arr in (a if isinstance(a, list) else [a]):
-                    if isinstance(arr, np.ndarray):
-                        arr.setflags(write=False)
-            try:
-                value = task.reference(**case.build())
-                if isinstance(value, np.ndarray):
-                    value = np.array(value)
-            except Exception as exc:  # noqa: BLE001
-                value = exc
-            _expected[key] = (args, value)
+            _expected[key] = _compute(task, case, None)
         return _expected[key]
+
+
+def check_sandbox(mode: str, *, hidden: bool, allow_weak_sandbox: bool = False) -> str:
+    """The sandbox mode ``mode`` resolves to, refusing hidden cases in the weak one.
+
+    Raises
+    ------
+    GradingRefused
+        If hidden cases are to be graded, the mode is ``"rlimits"`` and
+        ``allow_weak_sandbox`` is false: there a submission can read every
+        file the grader can, the course secret included.
+    RuntimeError
+        If ``mode="bwrap"`` does not work here.
+    """
+    resolved = sandbox.available_mode(mode)
+    if hidden and resolved == "rlimits" and not allow_weak_sandbox:
+        why = ("was asked for" if mode == "rlimits"
+               else "is the only one here (bubblewrap is not installed or cannot create "
+                    "namespaces)")
+        raise GradingRefused(
+            f"hidden cases refused: the weak sandbox 'rlimits' {why}. In it a submission can "
+            f"read every file the grader can, the course secret included, and rebuild every "
+            f"student's hidden cases. Install bubblewrap (apt-get install bubblewrap) and use "
+            f"--mode auto, or accept the risk with --allow-weak-sandbox "
+            f"(allow_weak_sandbox=True), or grade the visible cases only (--visible-only)")
+    return resolved
+
+
+def _seeds(cases: Sequence[Case], assignment: Assignment, task: Task,
+           key: CourseSecret | None, identity: str) -> list[int | None]:
+    return [course_secret.case_seed(key, assignment.name, task.name, c.name, identity)
+            if c.hidden else None for c in cases]
 
 
 # --------------------------------------------------------------------------- judging
@@ -214,18 +296,46 @@ def _judge(task: Task, case: Case, out: sandbox.CaseOutput, expected: Any,
 
 
 def grade_task(task: Task, assignment: Assignment, submission: Submission, *,
-               hidden: bool = True, mode: str = "auto",
-               time_limit: float | None = None) -> TaskResult:
+               hidden: bool = True, secret: CourseSecret | None = None,
+               identity: str | None = None, mode: str = "auto",
+               time_limit: float | None = None, allow_weak_sandbox: bool = False) -> TaskResult:
     """Run one task of ``submission`` in a sandbox and judge every case.
 
-    ``hidden=False`` runs the visible cases only (what :func:`autograder.check`
-    does); ``time_limit`` overrides the task's.
+    Parameters
+    ----------
+    hidden : bool
+        Grade the hidden cases too; they need ``secret``. ``hidden=False``
+        runs the visible cases only (what :func:`autograder.check` does).
+    secret : CourseSecret, optional
+        The course secret the hidden inputs are drawn from
+        (:func:`autograder.secret.resolve` turns a path or value into one).
+    identity : str, optional
+        Whose variant of the hidden cases; default ``submission.name``.
+    mode : {"auto", "bwrap", "rlimits"}
+        Sandbox mode; resolved once, so a run never falls back silently.
+    time_limit : float, optional
+        Overrides the task's.
+    allow_weak_sandbox : bool
+        Grade hidden cases even where the mode resolves to ``"rlimits"``
+        (see :func:`check_sandbox`).
+
+    Raises
+    ------
+    ValueError
+        If ``hidden`` is true and no secret is given.
+    GradingRefused
+        See :func:`check_sandbox`.
     """
+    key = course_secret.resolve(secret) if hidden else None
+    if hidden and key is None:
+        raise ValueError("hidden=True needs the course secret (secret=...): the hidden cases "
+                         "are generated from it; pass hidden=False for the visible cases")
+    resolved = check_sandbox(mode, hidden=hidden, allow_weak_sandbox=allow_weak_sandbox)
+    identity = submission.name if identity is None else identity
     cases = list(task.cases) if hidden else task.visible_cases()
     per_case = task.points / len(task.cases)
     result = TaskResult(task=task.name, assignment=assignment.name, signature=task.signature,
                         cases=[], hint=task.hint)
-    prepared = [expected_values(task, c) for c in cases]
     if task.name not in submission.functions:
         message = submission.missing_message(task.name)
         result.message = message
@@ -233,10 +343,12 @@ def grade_task(task: Task, assignment: Assignment, submission: Submission, *,
                                    status="missing", message=message, points=per_case,
                                    score=0.0) for c in cases]
         return result
+    prepared = [expected_values(task, c, seed)
+                for c, seed in zip(cases, _seeds(cases, assignment, task, key, identity))]
     limits = sandbox.Limits(time_limit=task.time_limit if time_limit is None else time_limit)
     run = sandbox.run(submission.source, task.name, [args for args, _ in prepared],
                       task=task.name, blocked=assignment.blocked_for(task), limits=limits,
-                      mode=mode)
+                      mode=resolved)
     result.mode = run.mode
     result.stdout, result.stderr = run.stdout, run.stderr
     result.wall_time = run.wall_time
@@ -274,11 +386,46 @@ def _pool_map(fn: Callable, items: Sequence, jobs: int, progress=None) -> list:
         return [f.result() for f in futures]
 
 
+def _identities(identities, subs: Sequence[Submission]) -> list[str]:
+    if identities is None:
+        return [sub.name for sub in subs]
+    identities = list(identities)
+    if len(identities) != len(subs):
+        raise ValueError(f"identities: expected one per submission ({len(subs)}), "
+                         f"got {len(identities)}")
+    for ident in identities:
+        if not isinstance(ident, str) or not ident.strip():
+            raise ValueError(f"identities must be non-empty strings, got {ident!r}")
+    return identities
+
+
 def grade_submissions(paths: Iterable[str | Path], assignment: str | Assignment, *,
                       jobs: int = 1, mode: str = "auto", time_limit: float | None = None,
-                      tasks: Sequence[str] | None = None, progress: bool = False
-                      ) -> list[SubmissionResult]:
+                      tasks: Sequence[str] | None = None, progress: bool = False,
+                      secret=FROM_ENVIRONMENT, identities: Sequence[str] | None = None,
+                      allow_weak_sandbox: bool = False) -> list[SubmissionResult]:
     """Grade several submissions; all their tasks share one pool of ``jobs`` sandboxes.
+
+    Parameters
+    ----------
+    secret : CourseSecret, path, str, bytes or None
+        The course secret of the hidden cases. By default it is looked up in
+        the environment (:func:`autograder.secret.from_environment`); None,
+        or nothing found, grades the visible cases only and says so in every
+        result's :attr:`~SubmissionResult.notices`.
+    identities : sequence of str, optional
+        Whose variant of the hidden cases each submission gets, in the order
+        of ``paths``; default: each submission's name (its file stem).
+    allow_weak_sandbox : bool
+        Grade hidden cases even where the sandbox is the weak ``"rlimits"``.
+
+    Raises
+    ------
+    GradingRefused
+        Before anything runs, if hidden cases would be graded in the weak
+        sandbox without ``allow_weak_sandbox`` (see :func:`check_sandbox`).
+    autograder.secret.SecretError
+        If the secret in the environment is unusable (too short, readable by others).
 
     Never raises because of what a submission contains: an unreadable file
     gives a result whose tasks all failed with the reason.
@@ -288,16 +435,19 @@ def grade_submissions(paths: Iterable[str | Path], assignment: str | Assignment,
     if not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
     selected = list(assignment.tasks) if tasks is None else [assignment.task(t) for t in tasks]
-    sandbox.available_mode(mode)
-    for task in selected:  # references first, before any student code runs
-        for c in task.cases:
+    key = course_secret.resolve(secret)
+    hidden = key is not None
+    resolved = check_sandbox(mode, hidden=hidden, allow_weak_sandbox=allow_weak_sandbox)
+    notices = [] if hidden else [VISIBLE_ONLY_NOTICE]
+    if hidden and resolved == "rlimits":
+        notices.append("hidden cases graded in the weak 'rlimits' sandbox, as explicitly "
+                       "allowed: a submission could read the grader's files")
+    for task in selected:  # visible references first, before any student code runs
+        for c in task.visible_cases():
             expected_values(task, c)
     paths = [Path(p) for p in paths]
-    started = {}
-    subs = []
-    for p in paths:
-        started[p] = time.perf_counter()
-        subs.append(load(p))
+    subs = [load(p) for p in paths]
+    idents = _identities(identities, subs)
     work = [(i, task) for i in range(len(subs)) for task in selected]
     bar = None
     if progress:
@@ -310,7 +460,9 @@ def grade_submissions(paths: Iterable[str | Path], assignment: str | Assignment,
         i, task = item
         t0 = time.perf_counter()
         try:
-            res = grade_task(task, assignment, subs[i], mode=mode, time_limit=time_limit)
+            res = grade_task(task, assignment, subs[i], hidden=hidden, secret=key,
+                             identity=idents[i], mode=resolved, time_limit=time_limit,
+                             allow_weak_sandbox=allow_weak_sandbox)
         except Exception as exc:  # noqa: BLE001 - a grader bug costs one task, not the run
             per_case = task.points / len(task.cases)
             res = TaskResult(task=task.name, assignment=assignment.name,
@@ -320,7 +472,7 @@ def grade_submissions(paths: Iterable[str | Path], assignment: str | Assignment,
                                                passed=False, status="grader_error",
                                                message="internal grader error",
                                                points=per_case, score=0.0)
-                                    for c in task.cases])
+                                    for c in (task.cases if hidden else task.visible_cases())])
         return res, time.perf_counter() - t0
 
     try:
@@ -333,7 +485,9 @@ def grade_submissions(paths: Iterable[str | Path], assignment: str | Assignment,
         mine = [outcomes[k] for k, (j, _) in enumerate(work) if j == i]
         results.append(SubmissionResult(
             name=sub.name, assignment=assignment.name, tasks=[r for r, _ in mine], path=str(p),
-            problems=list(sub.problems), execution_time=sum(t for _, t in mine)))
+            problems=list(sub.problems), execution_time=sum(t for _, t in mine),
+            identity=idents[i] if hidden else "", sandbox_mode=resolved, hidden=hidden,
+            notices=list(notices)))
     return results
 
 
@@ -345,13 +499,16 @@ def grade_submission(path: str | Path, assignment: str | Assignment, **kwargs
 
 def grade(submission, assignment: str | None = None, *, task: str | None = None,
           hidden: bool = True, jobs: int = 1, mode: str = "auto",
-          time_limit: float | None = None):
+          time_limit: float | None = None, secret=FROM_ENVIRONMENT,
+          identity: str | None = None, allow_weak_sandbox: bool = False):
     """Grade from a script.
 
     ``grade("alice.ipynb", "interpolation")`` grades a file and returns a
     :class:`SubmissionResult`; ``grade(fn, task="trilinear")`` grades one
-    function object (all cases unless ``hidden=False``) and returns a
-    :class:`TaskResult`.
+    function object and returns a :class:`TaskResult`. Hidden cases are
+    graded when ``hidden`` and a course secret is found (``secret``, by
+    default from the environment), as ``identity``'s variant (default: the
+    file stem or the function's name); otherwise the visible cases only.
     """
     if callable(submission) and not isinstance(submission, (str, Path)):
         if task is None:
@@ -359,12 +516,19 @@ def grade(submission, assignment: str | None = None, *, task: str | None = None,
         from autograder.submission import from_function
 
         found, t = get_task(task)
-        return grade_task(t, found, from_function(submission, task=t.name), hidden=hidden,
-                          mode=mode, time_limit=time_limit)
+        key = course_secret.resolve(secret) if hidden else None
+        result = grade_task(t, found, from_function(submission, task=t.name),
+                            hidden=key is not None, secret=key, identity=identity, mode=mode,
+                            time_limit=time_limit, allow_weak_sandbox=allow_weak_sandbox)
+        if hidden and key is None:
+            result.message = "; ".join(m for m in (result.message, VISIBLE_ONLY_NOTICE) if m)
+        return result
     if assignment is None:
         raise ValueError("assignment must be given when grading a file")
     return grade_submission(submission, assignment, jobs=jobs, mode=mode,
-                            time_limit=time_limit)
+                            time_limit=time_limit, secret=secret if hidden else None,
+                            identities=None if identity is None else [identity],
+                            allow_weak_sandbox=allow_weak_sandbox)
 
 
 class _CallableModule(types.ModuleType):

@@ -13,11 +13,31 @@ how to compare::
             case("cell centre", volume=CUBE, points=[[0.5, 0.5, 0.5]]),
             random_case("random points", seed=3, make=lambda rng: dict(
                 volume=rng.random((5, 6, 7)), points=rng.uniform(0, 4, (40, 3)))),
-            case("outside -> NaN", hidden=True, volume=CUBE, points=[[-0.5, 0, 0]]),
+            hidden_case("outside -> NaN", make=lambda rng: dict(
+                volume=rng.random((3, 4, 5)), points=_outside(rng, (3, 4, 5), 20))),
         ],
         compare=compare.arrays(rtol=1e-10, atol=1e-12),
         points=2,
     )
+
+Visible and hidden cases
+------------------------
+*Visible* cases (:func:`case`, :func:`random_case`) have fixed inputs or a
+fixed seed: they are public, ship with the package and are what
+:func:`autograder.check` runs in a notebook, reproducibly, without any
+secret.
+
+*Hidden* cases (:func:`hidden_case`) have neither: they are generators
+``make(rng)`` whose code is public but whose inputs exist only at grade time.
+The grader seeds ``rng`` with :func:`autograder.secret.case_seed`, an
+HMAC-SHA256 keyed by the instructor's course secret of the assignment, task
+and case names and the student's identity. Every student gets a variant of
+their own, the same one at every regrade; without the secret nobody can
+rebuild the inputs, so a table of answers built from the package is useless.
+A generator draws everything from ``rng`` (shapes, values, levels, which side
+a point is outside on) but keeps the structure the case is about: "values
+exactly at the level" still puts values exactly at the level, a saddle case
+still makes saddles, "outside -> NaN" still puts points outside.
 
 Case inputs are keyword arguments named like the function's parameters (the
 student's function is called positionally in the order of the signature).
@@ -36,7 +56,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 __all__ = [
-    "Case", "Task", "Assignment", "case", "random_case", "tuple_of",
+    "Case", "Task", "Assignment", "case", "random_case", "hidden_case", "tuple_of",
     "get_assignment", "get_task", "assignment_names", "task_names", "ASSIGNMENT_MODULES",
 ]
 
@@ -76,9 +96,11 @@ def _as_input(value: Any) -> Any:
 class Case:
     """One set of inputs of a task.
 
-    Exactly one of ``inputs`` (fixed values) and ``make`` (a function of a
-    ``numpy.random.Generator`` returning the inputs, called with
-    ``np.random.default_rng(seed)``) is given.
+    A visible case has fixed ``inputs`` or a ``make`` function of a
+    ``numpy.random.Generator`` with a fixed ``seed``. A hidden case has a
+    ``make`` function and no seed: its seed is given to :meth:`build` at
+    grade time (see :func:`autograder.secret.case_seed`), so its inputs are
+    never fixed anywhere.
     """
 
     name: str
@@ -90,28 +112,59 @@ class Case:
     def __post_init__(self):
         if (self.inputs is None) == (self.make is None):
             raise ValueError(f"case {self.name!r}: give exactly one of inputs and make")
-        if self.make is not None and self.seed is None:
+        if self.hidden and (self.make is None or self.seed is not None):
+            raise ValueError(f"case {self.name!r}: a hidden case is a generator make(rng) "
+                             f"without fixed inputs or seed (its seed comes from the course "
+                             f"secret at grade time); use hidden_case(name, make)")
+        if not self.hidden and self.make is not None and self.seed is None:
             raise ValueError(f"case {self.name!r}: a random case needs a seed")
 
     @property
     def visibility(self) -> str:
         return "hidden" if self.hidden else "visible"
 
-    def build(self) -> dict[str, Any]:
-        """The inputs, as fresh objects (random cases are regenerated from their seed)."""
-        raw = self.inputs if self.make is None else self.make(np.random.default_rng(self.seed))
+    def build(self, seed: int | None = None) -> dict[str, Any]:
+        """The inputs, as fresh objects.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Required for a hidden case (the grader derives it from the course
+            secret and the student); not accepted for a visible one, whose
+            inputs are fixed.
+        """
+        if self.hidden and seed is None:
+            raise ValueError(f"hidden case {self.name!r} needs a seed: hidden inputs are "
+                             f"generated from the course secret at grade time")
+        if not self.hidden and seed is not None:
+            raise ValueError(f"visible case {self.name!r} has fixed inputs; it takes no seed")
+        if self.make is None:
+            raw = self.inputs
+        else:
+            raw = self.make(np.random.default_rng(self.seed if seed is None else seed))
         return {k: _as_input(v.copy() if isinstance(v, np.ndarray) else v)
                 for k, v in raw.items()}
 
 
 def case(name: str, *, hidden: bool = False, **inputs: Any) -> Case:
-    """A case with fixed inputs, given as keyword arguments."""
-    return Case(name, inputs=dict(inputs), hidden=hidden)
+    """A visible case with fixed inputs, given as keyword arguments."""
+    if hidden:
+        raise ValueError(f"case {name!r}: hidden cases cannot have fixed inputs; use "
+                         f"hidden_case(name, make)")
+    return Case(name, inputs=dict(inputs))
 
 
 def random_case(name: str, *, seed: int, make: Callable, hidden: bool = False) -> Case:
-    """A case whose inputs ``make(rng)`` draws from ``np.random.default_rng(seed)``."""
-    return Case(name, make=make, seed=seed, hidden=hidden)
+    """A visible case whose inputs ``make(rng)`` draws from ``np.random.default_rng(seed)``."""
+    if hidden:
+        raise ValueError(f"case {name!r}: hidden cases have no fixed seed; use "
+                         f"hidden_case(name, make)")
+    return Case(name, make=make, seed=seed)
+
+
+def hidden_case(name: str, make: Callable[[np.random.Generator], Mapping[str, Any]]) -> Case:
+    """A hidden case: inputs ``make(rng)`` with ``rng`` seeded per student at grade time."""
+    return Case(name, make=make, hidden=True)
 
 
 def tuple_of(*comparators: Callable) -> Callable:
@@ -202,6 +255,9 @@ class Task:
 
     def visible_cases(self) -> list[Case]:
         return [c for c in self.cases if not c.hidden]
+
+    def hidden_cases(self) -> list[Case]:
+        return [c for c in self.cases if c.hidden]
 
     def arguments(self, inputs: Mapping[str, Any]) -> list[Any]:
         """The positional arguments of the student's call, from a case's inputs."""

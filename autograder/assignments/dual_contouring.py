@@ -23,7 +23,7 @@ import numpy as np
 
 import volvis_ref as vr
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case
 
 
 def _qef_vertex(points, normals):
@@ -99,13 +99,6 @@ def _corner_of_a_box(rng):
     return dict(points=points, normals=normals)
 
 
-def _nearly_flat(rng, n=6):
-    """Crossings of one plane with slightly perturbed normals (rank-deficient)."""
-    points = np.column_stack([rng.random(n), rng.random(n), 0.4 + 1e-3 * rng.normal(size=n)])
-    normals = np.tile([0.0, 0.0, 1.0], (n, 1)) + 1e-3 * rng.normal(size=(n, 3))
-    return dict(points=points, normals=normals)
-
-
 def _edge_of_a_box(rng, n=6):
     """Crossings of two perpendicular planes: the vertex is not fixed along their line."""
     half = n // 2
@@ -119,13 +112,97 @@ def _edge_of_a_box(rng, n=6):
     return dict(points=points, normals=normals)
 
 
+def _random_plane(rng):
+    normal = rng.normal(size=3)
+    normal /= np.linalg.norm(normal)
+    u = np.cross(normal, rng.normal(size=3))
+    u /= np.linalg.norm(u)
+    return normal, u, np.cross(normal, u)
+
+
+def _nearly_flat_tilted(rng):
+    """Crossings of one random plane, normals slightly perturbed (rank-deficient QEF)."""
+    normal, u, v = _random_plane(rng)
+    n = int(rng.integers(5, 10))
+    a, b = rng.random((2, n))
+    points = (rng.random(3) + a[:, None] * u + b[:, None] * v
+              + 1e-3 * rng.normal(size=n)[:, None] * normal)
+    normals = normal + 1e-3 * rng.normal(size=(n, 3))
+    return dict(points=points, normals=normals)
+
+
+def _one_plane(rng):
+    """Points exactly on one plane, normals of any length: the QEF vertex is their mean."""
+    normal, u, v = _random_plane(rng)
+    n = int(rng.integers(3, 8))
+    a, b = rng.random((2, n))
+    points = rng.random(3) + a[:, None] * u + b[:, None] * v
+    return dict(points=points, normals=np.tile(normal * rng.uniform(0.2, 5.0), (n, 1)))
+
+
+def _many_planes(rng):
+    """Random planes that fix the point well (no singular value is truncated)."""
+    while True:
+        n = int(rng.integers(8, 16))
+        normals = rng.normal(size=(n, 3))
+        s = np.linalg.svd(normals / np.linalg.norm(normals, axis=1, keepdims=True),
+                          compute_uv=False)
+        if s[-1] >= 0.3 * s[0]:
+            return dict(points=rng.random((n, 3)), normals=normals)
+
+
+def _corners_at_the_level(rng):
+    """Corner values below, above or exactly at the level; some edge changes sign."""
+    while True:
+        level = float(rng.uniform(-1.0, 1.0))
+        values = level + rng.choice([-1.0, 0.0, 1.0], (2, 2, 2)) * rng.uniform(0.1, 2.0, (2, 2, 2))
+        positive = values >= level
+        if np.any(values == level) and positive.any() and not positive.all():
+            return dict(corner_values=values, level=level)
+
+
+def _no_sign_change(rng):
+    level = float(rng.uniform(-1.0, 1.0))
+    side = 1.0 if rng.random() < 0.5 else -1.0
+    return dict(corner_values=level + side * rng.uniform(0.01, 2.0, (2, 2, 2)), level=level)
+
+
+def _opposite_corners(rng):
+    """Two opposite corners above the level, the six others equally far below.
+
+    The cell is symmetric about its centre, so the mean of its crossings is the centre.
+    """
+    level = float(rng.uniform(-1.0, 1.0))
+    values = np.full((2, 2, 2), level - rng.uniform(0.2, 2.0))
+    corner = rng.integers(0, 2, 3)
+    high = level + rng.uniform(0.2, 2.0)
+    values[tuple(corner)] = values[tuple(1 - corner)] = high
+    return dict(corner_values=values, level=level)
+
+
+def _one_negative_point(rng):
+    """All points positive but one inside the grid."""
+    shape = rng.integers(3, 10, 3)
+    signs = np.ones(tuple(shape), dtype=bool)
+    signs[tuple(rng.integers(1, shape - 1))] = False
+    return dict(signs=signs)
+
+
+def _border_edges_only(rng):
+    """Sign changes on a grid two points thick along two axes: no edge has four cells around it."""
+    shape = [2, 2, int(rng.integers(2, 13))]
+    shape = tuple(np.array(shape)[rng.permutation(3)])
+    while True:
+        signs = rng.random(shape) < 0.5
+        if signs.any() and not signs.all():
+            return dict(signs=signs)
+
+
 _ONE_CORNER = np.zeros((2, 2, 2))
 _ONE_CORNER[1, 1, 1] = 1.0
 _DIAGONAL = np.zeros((2, 2, 2))
 _DIAGONAL[0, 0, 0] = _DIAGONAL[1, 1, 1] = 2.0
-_ON_LEVEL = np.array([[[1.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 3.0]]])
 _BALL = np.linalg.norm(np.stack(np.meshgrid(*[np.arange(5.0) - 2] * 3, indexing="ij")), axis=0) < 1.5
-_NO_CHANGE = np.ones((2, 2, 2))
 
 ASSIGNMENT = Assignment(
     "dual-contouring",
@@ -145,13 +222,10 @@ ASSIGNMENT = Assignment(
                             make=lambda rng: _planes_through(rng, rng.random(3), 4)),
                 random_case("edge of a box (free along the edge)", seed=62,
                             make=_edge_of_a_box),
-                random_case("nearly flat (small singular values dropped)", hidden=True,
-                            seed=63, make=_nearly_flat),
-                case("one plane: the mass point projected on it", hidden=True,
-                     points=[[0.1, 0.2, 0.5], [0.9, 0.4, 0.5], [0.5, 0.9, 0.5]],
-                     normals=[[0.0, 0.0, 3.0], [0.0, 0.0, 3.0], [0.0, 0.0, 3.0]]),
-                random_case("many noisy planes", hidden=True, seed=64, make=lambda rng: dict(
-                    points=rng.random((12, 3)), normals=rng.normal(size=(12, 3)))),
+                hidden_case("nearly flat (small singular values dropped)",
+                            make=_nearly_flat_tilted),
+                hidden_case("one plane: the mass point projected on it", make=_one_plane),
+                hidden_case("many noisy planes", make=_many_planes),
             ],
             compare=compare.arrays(rtol=0.0, atol=1e-9),
             hint="c = points.mean(0); normalise the normals; U, s, Vt = svd(N); keep "
@@ -166,13 +240,11 @@ ASSIGNMENT = Assignment(
                 case("opposite corners", corner_values=_DIAGONAL, level=1.0),
                 random_case("random", seed=65, make=lambda rng: dict(
                     corner_values=rng.random((2, 2, 2)), level=0.5)),
-                case("values exactly at the level", hidden=True, corner_values=_ON_LEVEL,
-                     level=1.0),
-                case("no sign change: all NaN", hidden=True, corner_values=_NO_CHANGE,
-                     level=0.5),
-                random_case("random, decreasing level", hidden=True, seed=66,
-                            make=lambda rng: dict(corner_values=rng.normal(size=(2, 2, 2)),
-                                                  level=-0.1)),
+                hidden_case("values exactly at the level", make=_corners_at_the_level),
+                hidden_case("no sign change: all NaN", make=_no_sign_change),
+                hidden_case("random, another level", make=lambda rng: dict(
+                    corner_values=rng.normal(size=(2, 2, 2)),
+                    level=float(rng.uniform(-0.5, 0.5)))),
             ],
             compare=compare.arrays(rtol=0.0, atol=1e-12),
             hint="edge e runs along axis e // 4 from the corner EDGE_LOWER[e] (see the "
@@ -186,11 +258,9 @@ ASSIGNMENT = Assignment(
                 case("one positive corner", corner_values=_ONE_CORNER, level=0.5),
                 random_case("random", seed=67, make=lambda rng: dict(
                     corner_values=rng.random((2, 2, 2)), level=0.5)),
-                case("opposite corners", hidden=True, corner_values=_DIAGONAL, level=1.0),
-                case("no sign change: NaN", hidden=True, corner_values=_NO_CHANGE,
-                     level=0.5),
-                random_case("random normal values", hidden=True, seed=68,
-                            make=_around_the_median),
+                hidden_case("opposite corners", make=_opposite_corners),
+                hidden_case("no sign change: NaN", make=_no_sign_change),
+                hidden_case("random normal values", make=_around_the_median),
             ],
             compare=compare.arrays(rtol=0.0, atol=1e-12),
             hint="the mean of the crossing points of the bipolar edges; (NaN, NaN, NaN) "
@@ -206,12 +276,10 @@ ASSIGNMENT = Assignment(
                 case("a ball of points", signs=_BALL),
                 random_case("random", seed=69, make=lambda rng: dict(
                     signs=rng.random((4, 5, 3)) > 0.5)),
-                case("one negative point", hidden=True,
-                     signs=~np.pad(np.ones((1, 1, 1), bool), 1)),
-                random_case("random, larger", hidden=True, seed=70, make=lambda rng: dict(
-                    signs=rng.random((6, 5, 7)) > 0.6)),
-                case("border edges only", hidden=True,
-                     signs=np.array([[[True, False]], [[False, False]]]).repeat(2, axis=1)),
+                hidden_case("one negative point", make=_one_negative_point),
+                hidden_case("random, larger", make=lambda rng: dict(
+                    signs=rng.random(tuple(rng.integers(5, 9, 3))) > rng.uniform(0.4, 0.7))),
+                hidden_case("border edges only", make=_border_edges_only),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
             hint="for each bipolar edge (lower end p in C order, then axis a) with four "

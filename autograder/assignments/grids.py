@@ -7,7 +7,7 @@ import numpy as np
 
 import volvis_ref as vr
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case, tuple_of
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case, tuple_of
 
 
 def _uniform_points(shape, spacing, origin):
@@ -53,6 +53,39 @@ def _inside_points(rng, tri):
     return np.einsum("nk,nkd->nd", w, tri)
 
 
+def _uniform_grid(rng, shape):
+    return dict(shape=tuple(int(n) for n in shape), spacing=tuple(rng.uniform(0.05, 2.0, len(shape))),
+                origin=tuple(rng.uniform(-10.0, 10.0, len(shape))))
+
+
+def _long_axis_2d(rng):
+    """A 2D grid with one short and one long axis (which one is random)."""
+    shape = [int(rng.integers(2, 4)), int(rng.integers(12, 30))]
+    return _uniform_grid(rng, shape[::-1] if rng.random() < 0.5 else shape)
+
+
+def _random_axes(rng, sizes):
+    """Strictly increasing, unevenly spaced axes."""
+    return [np.cumsum(rng.uniform(0.1, 2.0, n)) + rng.uniform(-5.0, 5.0) for n in sizes]
+
+
+def _first_grid_line_and_nan(rng):
+    """Points on the first grid line of an axis (inside), NaN coordinates (outside)."""
+    axes = _random_axes(rng, rng.integers(3, 7, 2))
+    lo = np.array([a[0] for a in axes])
+    hi = np.array([a[-1] for a in axes])
+    n = int(rng.integers(5, 10))
+    points = lo + rng.uniform(0.0, 1.0, (n, 2)) * (hi - lo)
+    on_first = rng.integers(0, 2, n)
+    points[np.arange(n), on_first] = lo[on_first]
+    points[0] = lo  # the first corner, and a corner on the first and last lines
+    points[1] = [lo[0], hi[1]]
+    nan_rows = np.concatenate([[2], rng.choice(np.arange(3, n), int(rng.integers(1, 3)),
+                                               replace=False)])
+    points[nan_rows, rng.integers(0, 2, len(nan_rows))] = np.nan
+    return dict(axes=axes, points=points[rng.permutation(n)])
+
+
 _NONUNIFORM = [np.array([0.0, 0.5, 2.0, 2.25, 4.0]), np.array([-1.0, 0.0, 3.0])]
 
 ASSIGNMENT = Assignment(
@@ -69,10 +102,9 @@ ASSIGNMENT = Assignment(
                 case("2D, C order", shape=(3, 2), spacing=(1.0, 1.0), origin=(0.0, 0.0)),
                 case("3D anisotropic", shape=(2, 3, 4), spacing=(1.0, 0.5, 2.0),
                      origin=(-1.0, 0.0, 10.0)),
-                case("2D long axis", hidden=True, shape=(2, 17), spacing=(0.1, 0.3),
-                     origin=(5.0, -2.5)),
-                case("3D 5x4x3", hidden=True, shape=(5, 4, 3), spacing=(0.7, 1.3, 0.2),
-                     origin=(0.5, 0.25, -4.0)),
+                hidden_case("2D long axis", make=_long_axis_2d),
+                hidden_case("3D, random sizes", make=lambda rng: _uniform_grid(
+                    rng, rng.integers(2, 7, 3))),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="point of index (i, j, k) is origin + (i, j, k) * spacing; the last index "
@@ -85,8 +117,10 @@ ASSIGNMENT = Assignment(
                 case("one cell", shape=(2, 2)),
                 case("3 x 4 points", shape=(3, 4)),
                 case("2 x 5 points", shape=(2, 5)),
-                case("5 x 2 points", hidden=True, shape=(5, 2)),
-                case("6 x 7 points", hidden=True, shape=(6, 7)),
+                hidden_case("n x 2 or 2 x n points", make=lambda rng: (lambda n: dict(
+                    shape=(n, 2) if rng.random() < 0.5 else (2, n)))(int(rng.integers(3, 300)))),
+                hidden_case("random sizes", make=lambda rng: dict(
+                    shape=tuple(int(n) for n in rng.integers(3, 80, 2)))),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
             hint="point id = i * nj + j; corners (i, j), (i+1, j), (i+1, j+1), (i, j+1); "
@@ -105,12 +139,11 @@ ASSIGNMENT = Assignment(
                      points=[[4.0, 3.0], [4.0, -0.5], [0.25, 3.0]]),
                 case("outside -> -1 and NaN", axes=_NONUNIFORM,
                      points=[[-0.1, 0.0], [1.0, 3.5], [4.5, 5.0], [1.0, 1.0]]),
-                random_case("3D random", hidden=True, seed=20, make=lambda rng: dict(
+                hidden_case("3D random", make=lambda rng: dict(
                     axes=[np.sort(rng.choice(np.arange(0.0, 10.0, 0.125), n, replace=False))
-                          for n in (5, 4, 6)],
+                          for n in rng.integers(3, 8, 3)],
                     points=rng.uniform(-1.0, 11.0, (60, 3)))),
-                case("first grid line and NaN", hidden=True, axes=_NONUNIFORM,
-                     points=[[0.0, -1.0], [np.nan, 0.5], [0.0, 3.0]]),
+                hidden_case("first grid line and NaN", make=_first_grid_line_and_nan),
             ],
             compare=tuple_of(compare.arrays(rtol=0.0, atol=0.0),
                              compare.arrays(rtol=1e-9, atol=1e-12)),
@@ -129,14 +162,14 @@ ASSIGNMENT = Assignment(
                 random_case("random inside", seed=21, make=lambda rng: (lambda tri: dict(
                     triangles=tri, points=_inside_points(rng, tri)))(
                         _random_triangles(rng, 40))),
-                random_case("outside: negative weights", hidden=True, seed=22,
-                            make=lambda rng: (lambda tri: dict(
-                                triangles=tri, points=rng.uniform(-3, 3, (len(tri), 2))))(
-                                    _random_triangles(rng, 40))),
-                random_case("far from the origin", hidden=True, seed=23,
-                            make=lambda rng: (lambda tri: dict(
-                                triangles=tri, points=_inside_points(rng, tri)))(
-                                    _random_triangles(rng, 40, scale=10.0, offset=1000.0))),
+                hidden_case("outside: negative weights", make=lambda rng: (lambda tri: dict(
+                    triangles=tri, points=rng.uniform(-3, 3, (len(tri), 2))))(
+                        _random_triangles(rng, 40))),
+                hidden_case("far from the origin", make=lambda rng: (lambda tri: dict(
+                    triangles=tri, points=_inside_points(rng, tri)))(
+                        _random_triangles(rng, 40, scale=10.0,
+                                          offset=rng.uniform(500.0, 2000.0, 2)
+                                          * rng.choice([-1.0, 1.0], 2)))),
             ],
             compare=compare.arrays(rtol=1e-9, atol=1e-9),
             hint="solve p = a + w1 (b - a) + w2 (c - a) for w1, w2 (Cramer's rule); "

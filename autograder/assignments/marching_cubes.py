@@ -26,8 +26,10 @@ numbering.
 grid and is compared as a mesh (Hausdorff distance, area, topology) with
 ``volvis_ref.contour.marching_cubes``; its cases have no ambiguous face and no
 interior ambiguity, so any consistent classic table gives the reference's
-topology (a test checks that the ``"lorensen"`` and ``"topological"`` methods
-agree there).
+topology: the visible surfaces (:data:`VISIBLE_MESH_CASES`) are checked by a
+test, the hidden ones (:data:`HIDDEN_MESH_CASES`, drawn per student) are
+redrawn until the ``"lorensen"``, ``"asymptotic"`` and ``"topological"``
+methods agree on them (:func:`unambiguous`).
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case
 
 VTK_CORNERS = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
                         [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], dtype=np.int64)
@@ -106,30 +108,128 @@ def _torus(shape=(16, 15, 12), center=(7.3, 7.1, 5.6), big=4.6, small=2.1):
     return small - np.hypot(np.hypot(p[..., 0], p[..., 1]) - big, p[..., 2])
 
 
-def _tangle(shape=(20, 20, 20)):
-    p = (_grid(shape) - 9.5) / 3.4
-    return -(np.sum(p ** 4 - 5 * p ** 2, axis=-1) + 11.8)
+def topology(mesh) -> tuple:
+    """What the mesh comparator checks beyond geometry."""
+    return (mesh.euler_characteristic(), mesh.n_components(), len(mesh.boundary_loops()),
+            mesh.is_manifold())
 
 
-MESH_CASES_NO_AMBIGUITY = {
+def unambiguous(volume, level) -> bool:
+    """Whether every marching-cubes method gives the surface the same topology."""
+    import volvis_ref as vr
+
+    keys = {topology(vr.contour.marching_cubes(volume, level, method=m, normals=False))
+            for m in ("lorensen", "asymptotic", "topological")}
+    return len(keys) == 1
+
+
+def _random_tangle(rng):
+    """Tangle cubes (genus 5) with a random centre, scale and offset."""
+    n = int(rng.integers(20, 23))
+    while True:
+        centre = (n - 1) / 2.0 + rng.uniform(-0.5, 0.5, 3)
+        p = (_grid((n, n, n)) - centre) / rng.uniform(3.3, 3.6)
+        volume = -(np.sum(p ** 4 - 5 * p ** 2, axis=-1) + rng.uniform(11.5, 12.1))
+        if unambiguous(volume, 0.0) and topology(_marching_cubes(volume, 0.0)) == (-8, 1, 0, True):
+            return dict(volume=volume, level=0.0)
+
+
+def _random_ellipsoid(rng):
+    while True:
+        shape = rng.integers(11, 16, 3)
+        centre = (shape - 1) / 2.0 + rng.uniform(-1.0, 1.0, 3)
+        room = np.minimum(centre, shape - 1 - centre) - 0.7
+        radii = rng.uniform(0.55, 1.0, 3) * room
+        volume = 1.0 - np.sum(((_grid(tuple(shape)) - centre) / radii) ** 2, axis=-1)
+        if unambiguous(volume, 0.0):
+            return dict(volume=volume, level=0.0)
+
+
+def _random_cut_by_the_border(rng):
+    """A sphere about a corner of the grid: an open surface cut by three border faces."""
+    while True:
+        shape = rng.integers(11, 15, 3)
+        corner = np.where(rng.random(3) < 0.5, 0.0, shape - 1.0)
+        centre = corner + rng.uniform(-0.5, 0.5, 3)
+        radius = rng.uniform(5.0, shape.min() - 2.0)
+        volume = -np.linalg.norm(_grid(tuple(shape)) - centre, axis=-1)
+        if unambiguous(volume, -radius):
+            return dict(volume=volume, level=float(-radius))
+
+
+#: The visible surfaces: name -> (volume maker, level).
+VISIBLE_MESH_CASES = {
     "ball": (_ball, 0.0),
     "torus": (_torus, 0.0),
-    "tangle (genus 5)": (_tangle, 0.0),
-    "ellipsoid": (lambda: 1.0 - np.sum(((_grid((13, 11, 14)) - (6.2, 5.1, 6.6))
-                                        / (5.1, 3.3, 4.2)) ** 2, axis=-1), 0.0),
-    "cut by the border": (lambda: -np.linalg.norm(_grid((12, 12, 12)), axis=-1), -6.5),
 }
+#: The hidden surfaces: name -> make(rng) returning ``dict(volume=..., level=...)``.
+HIDDEN_MESH_CASES = {
+    "tangle (genus 5)": _random_tangle,
+    "ellipsoid": _random_ellipsoid,
+    "cut by the border": _random_cut_by_the_border,
+}
+
+
+def _single_cube_corner7(rng):
+    """One cube whose only positive corner is corner 7, at offset (0, 1, 1)."""
+    level = float(rng.uniform(-1.0, 1.0))
+    volume = level - rng.uniform(0.01, 1.0, (2, 2, 2))
+    volume[0, 1, 1] = level + rng.uniform(0.0, 1.0)
+    return dict(volume=volume, level=level)
+
+
+def _random_ball(rng):
+    """Squared distances from a random centre: low inside, the level between."""
+    shape = rng.integers(5, 9, 3)
+    centre = (shape - 1) / 2.0 + rng.uniform(-0.5, 0.5, 3)
+    return dict(volume=np.sum((_grid(tuple(shape)) - centre) ** 2, axis=-1),
+                level=float(rng.uniform(1.0, 4.0)))
+
+
+def _f0_at_the_level(rng):
+    n = int(rng.integers(2, 10))
+    edges = _edges(rng, n, level=float(rng.uniform(-2.0, 2.0)))
+    edges["f0"] = np.full(n, edges["level"])
+    edges["f1"] = edges["level"] + rng.uniform(0.5, 3.0, n) * rng.choice([-1.0, 1.0], n)
+    return edges
+
+
+def _faces_saddle_at_the_level(rng):
+    """Ambiguous faces whose diagonal products are equal: joined (binary fractions, exact).
+
+    With shifted values ``a, b, c, d = f - level`` and ``a c = b d`` the saddle
+    value is exactly the level.
+    """
+    n = int(rng.integers(3, 12))
+    level = rng.integers(-16, 17) / 8.0
+    p, q = rng.integers(1, 17, (2, n)) / 8.0
+    scale = 2.0 ** rng.integers(-2, 3, n)
+    plus = np.stack([p, q])                      # the positive diagonal
+    minus = -np.stack([q * scale, p / scale])    # its product is p q as well
+    first = rng.random(n) < 0.5  # positives on (0,0)-(1,1), else on (1,0)-(0,1)
+    a, c = np.where(first, plus, minus)
+    b, d = np.where(first, minus, plus)
+    return dict(f00=level + a, f10=level + b, f11=level + c, f01=level + d, level=float(level))
+
+
+def _faces_corner_at_the_level(rng):
+    """Ambiguous faces with a positive corner exactly at the level: separated."""
+    n = int(rng.integers(3, 12))
+    level = float(rng.uniform(-1.0, 1.0))
+    above = rng.uniform(0.0, 1.0, n) * (rng.random(n) < 0.5)  # the other positive corner
+    below = -rng.uniform(0.05, 1.0, (2, n))
+    swap = rng.random(n) < 0.5  # which corner of the positive diagonal is at the level
+    positive = np.stack([np.where(swap, above, 0.0), np.where(swap, 0.0, above)])
+    first = rng.random(n) < 0.5
+    a, c = np.where(first, positive, below)
+    b, d = np.where(first, below, positive)
+    return dict(f00=level + a, f10=level + b, f11=level + c, f01=level + d, level=level)
 
 
 _SINGLE = np.zeros((2, 2, 2))
 _SINGLE[1, 0, 0] = 1.0                      # corner 1 only: case 2
 _TOP = np.zeros((2, 2, 2))
 _TOP[:, :, 1] = 1.0                         # corners 4..7: case 240
-_CORNER7 = np.zeros((2, 2, 2))
-_CORNER7[0, 1, 1] = 1.0                     # corner 7 only: case 128
-_AT_LEVEL = np.full((2, 3, 2), 0.5)         # every value equals the level: all positive
-_X = np.arange(5.0)
-_BALL = (_X[:, None, None] - 2) ** 2 + (_X[None, :, None] - 2) ** 2 + (_X[None, None, :] - 2) ** 2
 
 ASSIGNMENT = Assignment(
     "marching-cubes",
@@ -145,13 +245,14 @@ ASSIGNMENT = Assignment(
                 case("top face", volume=_TOP, level=0.5),
                 random_case("random", seed=40, make=lambda rng: dict(
                     volume=rng.random((4, 5, 3)), level=0.5)),
-                case("corner 7 only", hidden=True, volume=_CORNER7, level=0.5),
-                case("values equal to the level are positive", hidden=True,
-                     volume=_AT_LEVEL, level=0.5),
-                case("a ball (inside is low: level below)", hidden=True, volume=_BALL,
-                     level=2.5),
-                random_case("random, larger", hidden=True, seed=41, make=lambda rng: dict(
-                    volume=rng.normal(size=(6, 4, 7)), level=0.1)),
+                hidden_case("corner 7 only", make=_single_cube_corner7),
+                hidden_case("values equal to the level are positive", make=lambda rng: (
+                    lambda level: dict(volume=np.full(tuple(rng.integers(2, 6, 3)), level),
+                                       level=level))(float(rng.uniform(-2.0, 2.0)))),
+                hidden_case("a ball (inside is low: level below)", make=_random_ball),
+                hidden_case("random, larger", make=lambda rng: dict(
+                    volume=rng.normal(size=tuple(rng.integers(4, 9, 3))),
+                    level=float(rng.uniform(-0.5, 0.5)))),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
             hint="bit v is set when the corner at offset VTK_CORNERS[v] is >= level: "
@@ -167,16 +268,13 @@ ASSIGNMENT = Assignment(
                 case("a quarter along k", p0=[[2.0, 3.0, 4.0]], p1=[[2.0, 3.0, 5.0]],
                      f0=[1.0], f1=[5.0], level=2.0),
                 random_case("random edges", seed=42, make=lambda rng: _edges(rng, 30)),
-                case("f0 equals the level: the vertex is p0", hidden=True,
-                     p0=[[1.0, 1.0, 1.0], [0.0, 2.0, 0.0]], p1=[[1.0, 2.0, 1.0], [1.0, 2.0, 0.0]],
-                     f0=[0.5, 0.5], f1=[-3.0, 2.0], level=0.5),
-                random_case("random edges, level 0.3", hidden=True, seed=43,
-                            make=lambda rng: _edges(rng, 50, level=0.3)),
-                random_case("decreasing along the edge", hidden=True, seed=44,
-                            make=lambda rng: dict(p0=np.zeros((20, 3)),
-                                                  p1=rng.normal(size=(20, 3)),
-                                                  f0=rng.uniform(1, 2, 20),
-                                                  f1=rng.uniform(-2, -1, 20), level=0.0)),
+                hidden_case("f0 equals the level: the vertex is p0", make=_f0_at_the_level),
+                hidden_case("random edges, another level", make=lambda rng: _edges(
+                    rng, 50, level=float(rng.uniform(-1.0, 1.0)))),
+                hidden_case("decreasing along the edge", make=lambda rng: (lambda level: dict(
+                    p0=rng.normal(size=(20, 3)), p1=rng.normal(size=(20, 3)),
+                    f0=level + rng.uniform(1, 2, 20), f1=level - rng.uniform(1, 2, 20),
+                    level=level))(float(rng.uniform(-1.0, 1.0)))),
             ],
             compare=compare.arrays(rtol=0.0, atol=1e-12),
             hint="t = (level - f0) / (f1 - f0) is measured from p0: p0 + t (p1 - p0), "
@@ -192,13 +290,12 @@ ASSIGNMENT = Assignment(
                      f01=[-2.0], level=0.0),
                 random_case("random ambiguous faces", seed=45,
                             make=lambda rng: _ambiguous_faces(rng, 40)),
-                case("saddle exactly at the level: joined", hidden=True,
-                     f00=[2.5, -0.5], f10=[-0.5, 2.5], f11=[1.0, -0.5], f01=[-0.5, 1.0],
-                     level=0.5),
-                case("a corner at the level is positive", hidden=True,
-                     f00=[1.0], f10=[0.999], f11=[1.0], f01=[0.5], level=1.0),
-                random_case("random ambiguous faces, level -0.4", hidden=True, seed=46,
-                            make=lambda rng: _ambiguous_faces(rng, 60, level=-0.4)),
+                hidden_case("saddle exactly at the level: joined",
+                            make=_faces_saddle_at_the_level),
+                hidden_case("a corner at the level is positive",
+                            make=_faces_corner_at_the_level),
+                hidden_case("random ambiguous faces, another level", make=lambda rng:
+                            _ambiguous_faces(rng, 60, level=float(rng.uniform(-1.0, 1.0)))),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
             hint="the saddle of the bilinear interpolant is (f00 f11 - f10 f01) / "
@@ -211,8 +308,9 @@ ASSIGNMENT = Assignment(
             points=2.0,
             dtype=False,
             time_limit=30.0,
-            cases=[case(name, hidden=n >= 2, volume=make(), level=level)
-                   for n, (name, (make, level)) in enumerate(MESH_CASES_NO_AMBIGUITY.items())],
+            cases=[*(case(name, volume=make(), level=level)
+                     for name, (make, level) in VISIBLE_MESH_CASES.items()),
+                   *(hidden_case(name, make=make) for name, make in HIDDEN_MESH_CASES.items())],
             compare=compare.meshes(hausdorff_tol=0.25, area_rtol=0.02, topology=True),
             hint="one vertex per bipolar grid edge, shared by the cubes around it (number "
                  "them once per axis), then the triangles of MC_TRIANGLES[case] of each cube, "

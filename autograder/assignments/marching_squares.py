@@ -11,7 +11,7 @@ import numpy as np
 
 import volvis_ref as vr
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case
 
 
 def _case_index(image, level):
@@ -36,13 +36,101 @@ def _marching_squares(image, level):
     return vr.contour.marching_squares(image, level, decider="asymptotic")
 
 
-def _saddles(rng, n, *, diagonal):
+def _saddles(rng, n, *, diagonal, level=1.0):
     """``n`` saddle cells: (f00, f11) >= level > (f10, f01) or the other way round."""
-    hi = 1.0 + rng.random((n, 2))
-    lo = rng.random((n, 2))
+    hi = level + rng.random((n, 2))
+    lo = level - 1.0 + rng.random((n, 2))
     if diagonal == "00-11":
-        return dict(f00=hi[:, 0], f11=hi[:, 1], f10=lo[:, 0], f01=lo[:, 1], level=1.0)
-    return dict(f10=hi[:, 0], f01=hi[:, 1], f00=lo[:, 0], f11=lo[:, 1], level=1.0)
+        return dict(f00=hi[:, 0], f11=hi[:, 1], f10=lo[:, 0], f01=lo[:, 1], level=level)
+    return dict(f10=hi[:, 0], f01=hi[:, 1], f00=lo[:, 0], f11=lo[:, 1], level=level)
+
+
+def _many_saddles(rng):
+    """Saddles on either diagonal, with at least one that the midpoint rule gets wrong."""
+    while True:
+        out = _saddles(rng, int(rng.integers(200, 400)),
+                       diagonal="00-11" if rng.random() < 0.5 else "10-01",
+                       level=float(rng.uniform(-2.0, 2.0)))
+        f00, f10, f11, f01 = (out[k] for k in ("f00", "f10", "f11", "f01"))
+        if np.any(_rules_disagree(f00, f10, f11, f01, out["level"])):
+            return out
+
+
+def _saddles_at_the_level(rng):
+    """Saddles whose saddle value is exactly the level (binary fractions, exact arithmetic).
+
+    With shifted values ``g = f - level`` of ``p, -p, q, -q`` around the cell
+    the saddle value ``level + (g00 g11 - g01 g10) / (g00 + g11 - g01 - g10)``
+    is exactly ``level`` (and so is the mean of the four corners).
+    """
+    n = int(rng.integers(4, 20))
+    level = rng.integers(-32, 33) / 8.0
+    p, q = rng.integers(1, 33, (2, n)) / 8.0
+    first = rng.random(n) < 0.5  # positives on (0,0)-(1,1), else on (1,0)-(0,1)
+    g00, g11 = np.where(first, p, -p), np.where(first, q, -q)
+    g10, g01 = np.where(first, -p, p), np.where(first, -q, q)
+    return dict(f00=level + g00, f10=level + g10, f11=level + g11, f01=level + g01,
+                level=float(level))
+
+
+def _rules_disagree(f00, f10, f11, f01, level):
+    """Where the midpoint rule and the saddle value decide a saddle cell differently."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        saddle = (f00 * f11 - f01 * f10) / (f00 + f11 - f01 - f10)
+    return (saddle >= level) != ((f00 + f10 + f11 + f01) / 4.0 >= level)
+
+
+def _ambiguous_disagreements(image, level) -> int:
+    """Saddle cells (cases 5 and 10) of ``image`` that the midpoint rule decides wrongly."""
+    f = np.asarray(image, dtype=np.float64)
+    f00, f10, f11, f01 = f[:-1, :-1], f[1:, :-1], f[1:, 1:], f[:-1, 1:]
+    pos = [v >= level for v in (f00, f10, f11, f01)]
+    saddle = ((pos[0] == pos[2]) & (pos[1] == pos[3]) & (pos[0] != pos[1]))
+    return int(np.count_nonzero(saddle & _rules_disagree(f00, f10, f11, f01, level)))
+
+
+def _bumps_image(rng):
+    """Smooth bumps whose saddle cells (if any) every decider resolves alike."""
+    while True:
+        image = _bumps(rng, (int(rng.integers(25, 36)), int(rng.integers(20, 31))))
+        level = float(rng.uniform(0.1, 0.4))
+        if _ambiguous_disagreements(image, level) == 0:
+            return dict(image=image, level=level)
+
+
+def _noise_with_saddles(rng):
+    """Noise with saddle cells, at least one decided wrongly by the midpoint rule."""
+    while True:
+        image = rng.random((int(rng.integers(12, 19)), int(rng.integers(12, 19))))
+        if _ambiguous_disagreements(image, 0.5) > 0:
+            return dict(image=image, level=0.5)
+
+
+def _on_level_image(rng):
+    """A border below the level and interior values below, above or exactly at it."""
+    while True:
+        level = float(rng.uniform(-2.0, 2.0))
+        shape = (int(rng.integers(5, 9)), int(rng.integers(5, 9)))
+        image = level - rng.uniform(0.2, 1.0, shape)
+        inner = (shape[0] - 2, shape[1] - 2)
+        image[1:-1, 1:-1] = level + rng.choice([-1.0, 0.0, 1.0], inner, p=[0.3, 0.4, 0.3]) \
+            * rng.uniform(0.2, 1.0, inner)
+        if np.any(image == level) and _ambiguous_disagreements(image, level) == 0:
+            return dict(image=image, level=level)
+
+
+def _on_level_values(rng):
+    level = float(rng.uniform(-2.0, 2.0))
+    shape = (int(rng.integers(4, 10)), int(rng.integers(4, 10)))
+    image = level + rng.choice([-1.0, 0.0, 1.0], shape) * rng.uniform(0.1, 2.0, shape)
+    return dict(image=image, level=level)
+
+
+def _f0_at_the_level(rng):
+    n = int(rng.integers(2, 12))
+    level = float(rng.uniform(-2.0, 2.0))
+    return dict(p0=rng.normal(size=(n, 2)), p1=rng.normal(size=(n, 2)), f0=np.full(n, level),
+                f1=level + rng.uniform(0.1, 3.0, n) * rng.choice([-1.0, 1.0], n), level=level)
 
 
 def _bumps(rng, shape, n=5):
@@ -69,12 +157,7 @@ _SADDLE_SEPARATED = np.array([[0.0, 0.0, 0.0, 0.0],
                               [0.0, 1.5, 0.0, 0.0],
                               [0.0, 0.0, 1.5, 0.0],
                               [0.0, 0.0, 0.0, 0.0]])
-# values exactly at the level: grid points on the isoline
-_ON_LEVEL = np.array([[0.0, 0.0, 0.0, 0.0, 0.0],
-                      [0.0, 1.0, 2.0, 1.0, 0.0],
-                      [0.0, 2.0, 1.0, 0.0, 0.0],
-                      [0.0, 1.0, 0.0, 2.0, 0.0],
-                      [0.0, 0.0, 0.0, 0.0, 0.0]])
+
 
 ASSIGNMENT = Assignment(
     "marching-squares",
@@ -92,10 +175,11 @@ ASSIGNMENT = Assignment(
                                                  [0.0, 1.0, 0.0]], level=0.5),
                 random_case("random", seed=50, make=lambda rng: dict(
                     image=rng.random((6, 8)), level=0.5)),
-                case("values exactly at the level are positive", hidden=True,
-                     image=_ON_LEVEL, level=1.0),
-                random_case("integers", hidden=True, seed=51, make=lambda rng: dict(
-                    image=rng.integers(0, 3, size=(9, 7)).astype(np.float64), level=1.0)),
+                hidden_case("values exactly at the level are positive", make=_on_level_values),
+                hidden_case("integers", make=lambda rng: dict(
+                    image=rng.integers(0, 4, size=(int(rng.integers(5, 12)),
+                                               int(rng.integers(5, 12)))).astype(np.float64),
+                    level=float(rng.integers(1, 3)))),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
             hint="bit 0: corner (i, j), bit 1: (i+1, j), bit 2: (i+1, j+1), bit 3: "
@@ -110,11 +194,11 @@ ASSIGNMENT = Assignment(
                 random_case("random edges", seed=52, make=lambda rng: dict(
                     p0=rng.random((20, 2)), p1=rng.random((20, 2)),
                     f0=rng.random(20), f1=1.0 + rng.random(20), level=1.0)),
-                case("f0 exactly at the level", hidden=True, p0=[[2.0, 3.0], [1.0, 1.0]],
-                     p1=[[3.0, 3.0], [1.0, 2.0]], f0=[1.0, 1.0], f1=[0.0, 4.0], level=1.0),
-                random_case("decreasing values", hidden=True, seed=53, make=lambda rng: dict(
+                hidden_case("f0 exactly at the level", make=_f0_at_the_level),
+                hidden_case("decreasing values", make=lambda rng: (lambda level: dict(
                     p0=rng.normal(size=(30, 2)), p1=rng.normal(size=(30, 2)),
-                    f0=2.0 + rng.random(30), f1=-rng.random(30), level=0.5)),
+                    f0=level + 0.01 + rng.random(30), f1=level - 0.01 - rng.random(30),
+                    level=level))(float(rng.uniform(-2.0, 2.0)))),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="t = (level - f0) / (f1 - f0), vertex p0 + t (p1 - p0) for every row",
@@ -130,11 +214,9 @@ ASSIGNMENT = Assignment(
                             make=lambda rng: _saddles(rng, 40, diagonal="00-11")),
                 random_case("random, positives on (1,0)-(0,1)", seed=55,
                             make=lambda rng: _saddles(rng, 40, diagonal="10-01")),
-                case("saddle exactly at the level is connected", hidden=True,
-                     f00=[2.0, 0.0], f10=[0.0, 2.0], f11=[2.0, 0.0], f01=[0.0, 2.0],
-                     level=1.0),
-                random_case("many saddles", hidden=True, seed=56,
-                            make=lambda rng: _saddles(rng, 300, diagonal="10-01")),
+                hidden_case("saddle exactly at the level is connected",
+                            make=_saddles_at_the_level),
+                hidden_case("many saddles", make=_many_saddles),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
             hint="saddle = (f00 f11 - f01 f10) / (f00 + f11 - f01 - f10); connected "
@@ -153,12 +235,9 @@ ASSIGNMENT = Assignment(
                 case("saddle, connected", image=_SADDLE_JOINED, level=1.0),
                 case("saddle, separated", image=_SADDLE_SEPARATED, level=1.0),
                 case("topography", image=_TOPO, level=0.0),
-                random_case("random bumps", hidden=True, seed=57, make=lambda rng: dict(
-                    image=_bumps(rng, (30, 25)), level=0.2)),
-                random_case("noise, many saddles", hidden=True, seed=58,
-                            make=lambda rng: dict(image=rng.random((15, 15)), level=0.5)),
-                case("grid values exactly at the level", hidden=True, image=_ON_LEVEL,
-                     level=1.0),
+                hidden_case("random bumps", make=_bumps_image),
+                hidden_case("noise, many saddles", make=_noise_with_saddles),
+                hidden_case("grid values exactly at the level", make=_on_level_image),
             ],
             compare=compare.polylines(atol=1e-9),
             hint="one vertex per bipolar edge; join segments through shared edges; "

@@ -21,7 +21,7 @@ import numpy as np
 
 import volvis_ref as vr
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case
 
 
 def _pca_normal(neighbours):
@@ -66,6 +66,24 @@ def _sphere_poles(rng, n):
     return dict(poles=poles, samples=p, normals=nrm)
 
 
+def _negative_dominant(rng):
+    """A random normal whose component of largest magnitude is negative."""
+    n = rng.normal(size=3)
+    k = int(np.argmax(np.abs(n)))
+    n[k] = -abs(n[k]) - 0.3
+    return n
+
+
+def _distinct_spacings(rng):
+    """Spacings that differ from axis to axis (using one for all shows)."""
+    return tuple(rng.uniform(0.2, 1.0, 3) * np.array([1.0, 2.0, 4.0])[rng.permutation(3)])
+
+
+def _far_viewpoint(rng):
+    d = rng.normal(size=3)
+    return d / np.linalg.norm(d) * rng.uniform(50.0, 500.0)
+
+
 _FIELD = np.stack(np.meshgrid(*[np.linspace(0, 1, 5)] * 3, indexing="ij"), axis=-1) ** 2
 
 ASSIGNMENT = Assignment(
@@ -83,8 +101,9 @@ ASSIGNMENT = Assignment(
                                                       [2, 1, 1], [2, 3, 2]]),
                 random_case("tilted noisy patch", seed=1,
                             make=lambda rng: dict(neighbours=_plane_patch(rng, 30, [1, 2, -3]))),
-                random_case("patch, negative dominant", hidden=True, seed=2,
-                            make=lambda rng: dict(neighbours=_plane_patch(rng, 16, [0.2, -1, 0.1]))),
+                hidden_case("patch, negative dominant", make=lambda rng: dict(
+                    neighbours=_plane_patch(rng, int(rng.integers(10, 30)),
+                                            _negative_dominant(rng)))),
             ],
             compare=compare.arrays(rtol=1e-6, atol=1e-8),
             points=1,
@@ -100,8 +119,8 @@ ASSIGNMENT = Assignment(
                 random_case("random", seed=3, make=lambda rng: dict(
                     normals=rng.standard_normal((50, 3)), viewpoint=rng.uniform(-3, 3, 3),
                     points=rng.standard_normal((50, 3)))),
-                random_case("scanner far away", hidden=True, seed=4, make=lambda rng: dict(
-                    normals=rng.standard_normal((40, 3)), viewpoint=[100.0, 0.0, 0.0],
+                hidden_case("scanner far away", make=lambda rng: dict(
+                    normals=rng.standard_normal((40, 3)), viewpoint=_far_viewpoint(rng),
                     points=rng.standard_normal((40, 3)))),
             ],
             compare=compare.arrays(rtol=0, atol=0),
@@ -114,9 +133,10 @@ ASSIGNMENT = Assignment(
                 case("x^2 + y^2 + z^2 components", field=_FIELD, spacing=(0.25, 0.25, 0.25)),
                 random_case("random, anisotropic", seed=5, make=lambda rng: dict(
                     field=rng.standard_normal((4, 5, 6, 3)), spacing=(0.5, 1.0, 2.0))),
-                random_case("two samples along an axis", hidden=True, seed=6,
-                            make=lambda rng: dict(field=rng.standard_normal((2, 4, 3, 3)),
-                                                  spacing=(1.0, 0.3, 0.7))),
+                hidden_case("two samples along an axis", make=lambda rng: (lambda shape: dict(
+                    field=rng.standard_normal(shape + (3,)), spacing=_distinct_spacings(rng)))(
+                        tuple(np.where(np.arange(3) == rng.integers(0, 3), 2,
+                                       rng.integers(3, 7, 3)).tolist()))),
             ],
             compare=compare.arrays(rtol=1e-9, atol=1e-12),
             points=1,
@@ -128,8 +148,8 @@ ASSIGNMENT = Assignment(
                 case("one in, one out", poles=[[0, 0, 0], [0, 0, 3]],
                      samples=[[0, 0, 1], [0, 0, 1]], normals=[[0, 0, 1], [0, 0, 1]]),
                 random_case("sphere", seed=7, make=lambda rng: _sphere_poles(rng, 60)),
-                random_case("sphere, many", hidden=True, seed=8,
-                            make=lambda rng: _sphere_poles(rng, 300)),
+                hidden_case("sphere, many", make=lambda rng: _sphere_poles(
+                    rng, int(rng.integers(200, 400)))),
             ],
             compare=compare.arrays(rtol=0, atol=0),
             points=1,

@@ -13,7 +13,7 @@ import numpy as np
 
 import volvis_ref as vr
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case
 
 
 def _rigid_fit(source, target):
@@ -49,17 +49,25 @@ def _fit_case(rng, n, noise):
     return dict(source=src, target=dst + rng.normal(0.0, noise, dst.shape))
 
 
-def _mirror_case():
-    src = np.random.default_rng(81).normal(size=(20, 3))
-    return dict(source=src, target=src * np.array([1.0, 1.0, -1.0]))
+def _mirror_case(rng):
+    """The target is the source mirrored in a random plane: the best rotation is no reflection."""
+    src = rng.normal(size=(int(rng.integers(15, 40)), 3)) * rng.uniform(0.5, 2.0, 3)
+    normal = rng.normal(size=3)
+    normal /= np.linalg.norm(normal)
+    mirror = np.eye(3) - 2.0 * np.outer(normal, normal)
+    return dict(source=src, target=src @ mirror.T + rng.uniform(-2.0, 2.0, 3))
 
 
-def _step_case(rng, n, angle):
+def _trials_case(rng, p, confidence):
+    return dict(p=float(rng.uniform(*p)), confidence=float(rng.uniform(*confidence)))
+
+
+def _step_case(rng, n, angle, min_start=0.0):
     src = rng.uniform(-1, 1, (n, 3)) * [1.5, 1.0, 0.6]
     true = vr.registration.rotation_about(rng.normal(size=3), angle,
                                           translation=rng.normal(0, 0.05, 3))
     dst = vr.registration.apply_transform(true, rng.permutation(src)) + rng.normal(0, 0.01, src.shape)
-    init = vr.registration.rotation_about(rng.normal(size=3), rng.uniform(0, 2))
+    init = vr.registration.rotation_about(rng.normal(size=3), rng.uniform(min_start, 2))
     return dict(source=src, target=dst, transform=init)
 
 
@@ -88,9 +96,10 @@ ASSIGNMENT = Assignment(
                 random_case("exact, 10 points", seed=80, make=lambda rng: _fit_case(rng, 10, 0.0)),
                 random_case("noisy, 200 points", seed=82,
                             make=lambda rng: _fit_case(rng, 200, 0.05)),
-                case("mirror image: still a rotation", hidden=True, **_mirror_case()),
-                random_case("large offsets", hidden=True, seed=83, make=lambda rng: {
-                    k: v + 1000.0 for k, v in _fit_case(rng, 50, 0.01).items()}),
+                hidden_case("mirror image: still a rotation", make=_mirror_case),
+                hidden_case("large offsets", make=lambda rng: (lambda offset: {
+                    k: v + offset for k, v in _fit_case(rng, 50, 0.01).items()})(
+                        rng.uniform(500.0, 2000.0, 3) * rng.choice([-1.0, 1.0], 3))),
             ],
             compare=_TRANSFORMS,
             points=2.0,
@@ -105,8 +114,8 @@ ASSIGNMENT = Assignment(
                 random_case("identity start, 300 points", seed=85,
                             make=lambda rng: {**_step_case(rng, 300, 10.0),
                                               "transform": np.eye(4)}),
-                random_case("larger rotation", hidden=True, seed=86,
-                            make=lambda rng: _step_case(rng, 200, 25.0)),
+                hidden_case("larger rotation", make=lambda rng: _step_case(
+                    rng, int(rng.integers(150, 250)), rng.uniform(20.0, 30.0), min_start=0.5)),
             ],
             compare=_TRANSFORMS,
             points=2.0,
@@ -120,8 +129,10 @@ ASSIGNMENT = Assignment(
                 case("half inliers", p=0.5, confidence=0.99),
                 case("few inliers", p=0.1, confidence=0.999),
                 case("many inliers", p=0.9, confidence=0.95),
-                case("almost all inliers", hidden=True, p=0.999, confidence=0.5),
-                case("very few inliers", hidden=True, p=0.02, confidence=0.999),
+                hidden_case("almost all inliers", make=lambda rng: _trials_case(
+                    rng, (0.99, 0.9999), (0.1, 0.6))),
+                hidden_case("very few inliers", make=lambda rng: _trials_case(
+                    rng, (0.01, 0.05), (0.99, 0.9999))),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
             dtype=False,
@@ -135,8 +146,8 @@ ASSIGNMENT = Assignment(
                             make=lambda rng: _cycle_case(rng, 3, 0.0)),
                 random_case("inconsistent square", seed=88,
                             make=lambda rng: _cycle_case(rng, 4, 12.0)),
-                random_case("long cycle", hidden=True, seed=89,
-                            make=lambda rng: _cycle_case(rng, 7, 3.0)),
+                hidden_case("long cycle", make=lambda rng: _cycle_case(
+                    rng, int(rng.integers(6, 10)), rng.uniform(1.0, 5.0))),
             ],
             compare=_TRANSFORMS,
             hint="transforms[0] is applied first: T_k @ ... @ T_2 @ T_1",

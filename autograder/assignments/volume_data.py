@@ -7,7 +7,7 @@ import numpy as np
 
 import volvis_ref as vr
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case
 
 
 def _index_to_physical(index, spacing, origin):
@@ -57,6 +57,46 @@ def _same_bytes(student, expected, *, hidden: bool):
                            error=0.0, tolerance=0.0)
 
 
+def _shape(rng, low, high):
+    """A random 3D shape, each size in ``[low, high]``."""
+    return tuple(int(n) for n in rng.integers(low, high + 1, 3))
+
+
+def _with_infinities(rng):
+    """Random values with NaN, +inf and -inf at random places (each about 12%)."""
+    v = rng.normal(0.0, 10.0, _shape(rng, 2, 4))
+    kind = rng.choice(4, size=v.shape, p=[0.64, 0.12, 0.12, 0.12])
+    v[kind == 1] = np.nan
+    v[kind == 2] = np.inf
+    v[kind == 3] = -np.inf
+    flat = v.reshape(-1)  # at least one of each, and enough finite values
+    picks = rng.permutation(flat.size)
+    flat[picks[:3]] = [np.nan, np.inf, -np.inf]
+    flat[picks[3:7]] = rng.normal(0.0, 10.0, 4)
+    return dict(volume=v, low_pct=float(rng.uniform(5, 20)), high_pct=float(rng.uniform(80, 95)))
+
+
+def _coarser(rng):
+    """A coarser grid with non-integer spacing ratios whose points all lie inside."""
+    shape = np.array(_shape(rng, 6, 10))
+    spacing = rng.uniform(0.4, 1.2, 3)
+    new_spacing = spacing * rng.uniform(1.3, 2.7, 3)
+    extent = (shape - 1) * spacing
+    # the last new point stays inside by a margin, so rounding cannot put it outside
+    new_shape = np.floor((extent - 0.01 * new_spacing) / new_spacing).astype(int) + 1
+    return dict(volume=rng.random(tuple(shape)), spacing=tuple(spacing),
+                new_shape=tuple(int(n) for n in new_shape), new_spacing=tuple(new_spacing))
+
+
+def _all_outside_but_origin(rng):
+    """New spacing longer than the volume on every axis: only the origin is inside."""
+    shape = np.array(_shape(rng, 2, 4))
+    spacing = rng.uniform(0.5, 2.0, 3)
+    new_spacing = (shape - 1) * spacing * rng.uniform(1.2, 3.0, 3)
+    return dict(volume=rng.random(tuple(shape)), spacing=tuple(spacing),
+                new_shape=_shape(rng, 2, 3), new_spacing=tuple(new_spacing))
+
+
 def _with_nan(shape, fraction, seed):
     rng = np.random.default_rng(seed)
     v = rng.normal(100.0, 20.0, shape)
@@ -82,12 +122,14 @@ ASSIGNMENT = Assignment(
                 random_case("fractional indices", seed=1, make=lambda rng: dict(
                     index=rng.uniform(0, 50, (30, 3)), spacing=(0.7, 0.7, 2.5),
                     origin=(10.0, -5.0, 0.25))),
-                case("no points", hidden=True, index=np.zeros((0, 3), dtype=np.int64),
-                     spacing=(1.0, 2.0, 3.0), origin=(0.0, 0.0, 0.0)),
-                random_case("int32 indices, negative origin", hidden=True, seed=2,
-                            make=lambda rng: dict(
-                                index=rng.integers(0, 512, (100, 3)).astype(np.int32),
-                                spacing=(0.3, 0.3, 1.1), origin=(-76.8, -76.8, -20.0))),
+                hidden_case("no points", make=lambda rng: dict(
+                    index=np.zeros((0, 3), dtype=np.int64 if rng.random() < 0.5 else np.int32),
+                    spacing=tuple(rng.uniform(0.1, 3.0, 3)),
+                    origin=tuple(rng.uniform(-100, 100, 3)))),
+                hidden_case("int32 indices, negative origin", make=lambda rng: dict(
+                    index=rng.integers(0, 512, (int(rng.integers(50, 150)), 3)).astype(np.int32),
+                    spacing=tuple(rng.uniform(0.2, 1.5, 3)),
+                    origin=tuple(-rng.uniform(1.0, 100.0, 3)))),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="physical = origin + index * spacing, per axis, as float64 (n, 3)",
@@ -101,12 +143,11 @@ ASSIGNMENT = Assignment(
                      factor=1),
                 random_case("remainder dropped (7, 9, 5) by 2", seed=3, make=lambda rng: dict(
                     volume=rng.random((7, 9, 5)), factor=2)),
-                random_case("factor 3 on (10, 6, 7)", hidden=True, seed=4,
-                            make=lambda rng: dict(volume=rng.random((10, 6, 7)), factor=3)),
-                random_case("uint8 volume (no overflow)", hidden=True, seed=5,
-                            make=lambda rng: dict(
-                                volume=rng.integers(200, 256, (8, 8, 8)).astype(np.uint8),
-                                factor=4)),
+                hidden_case("factor 3, remainders", make=lambda rng: dict(
+                    volume=rng.random(_shape(rng, 6, 11)), factor=3)),
+                hidden_case("uint8 volume (no overflow)", make=lambda rng: dict(
+                    volume=rng.integers(200, 256, _shape(rng, 8, 13)).astype(np.uint8),
+                    factor=4)),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="crop to a multiple of factor, reshape to (n0, f, n1, f, n2, f), "
@@ -122,13 +163,10 @@ ASSIGNMENT = Assignment(
                      low_pct=0.0, high_pct=100.0),
                 case("NaN and clipping", volume=_with_nan((6, 6, 6), 0.05, 8),
                      low_pct=2.0, high_pct=98.0),
-                case("infinities are clipped, not used", hidden=True,
-                     volume=np.array([[[1.0, 2.0, np.inf], [np.nan, -np.inf, 3.0]],
-                                      [[4.0, 5.0, 6.0], [7.0, 8.0, np.nan]]]),
-                     low_pct=10.0, high_pct=90.0),
-                random_case("int16 volume", hidden=True, seed=9, make=lambda rng: dict(
-                    volume=rng.integers(-1000, 3000, (8, 8, 8)).astype(np.int16),
-                    low_pct=1.0, high_pct=99.0)),
+                hidden_case("infinities are clipped, not used", make=_with_infinities),
+                hidden_case("int16 volume", make=lambda rng: dict(
+                    volume=rng.integers(-1000, 3000, _shape(rng, 6, 10)).astype(np.int16),
+                    low_pct=float(rng.uniform(0.5, 3)), high_pct=float(rng.uniform(97, 99.5)))),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="percentiles and the median of the finite values only "
@@ -144,12 +182,12 @@ ASSIGNMENT = Assignment(
                     volume=rng.normal(0, 100, (3, 4, 5)).astype(np.float32))),
                 random_case("uint16 CT-like", seed=11, make=lambda rng: dict(
                     volume=rng.integers(0, 4096, (4, 4, 4)).astype(np.uint16))),
-                case("uint8 is unchanged", hidden=True,
-                     volume=np.arange(27, dtype=np.uint8).reshape(3, 3, 3)),
-                random_case("big-endian float64", hidden=True, seed=12, make=lambda rng: dict(
-                    volume=rng.random((2, 3, 4)).astype(">f8"))),
-                random_case("int32", hidden=True, seed=13, make=lambda rng: dict(
-                    volume=rng.integers(-2**31, 2**31 - 1, (3, 3, 3)).astype(np.int32))),
+                hidden_case("uint8 is unchanged", make=lambda rng: dict(
+                    volume=rng.integers(0, 256, _shape(rng, 2, 5)).astype(np.uint8))),
+                hidden_case("big-endian float64", make=lambda rng: dict(
+                    volume=rng.normal(0, 100, _shape(rng, 2, 4)).astype(">f8"))),
+                hidden_case("int32", make=lambda rng: dict(
+                    volume=rng.integers(-2**31, 2**31 - 1, _shape(rng, 2, 4)).astype(np.int32))),
             ],
             compare=_same_bytes,
             hint="reverse the bytes of every element and keep the dtype: volume.byteswap()",
@@ -168,14 +206,8 @@ ASSIGNMENT = Assignment(
                 random_case("beyond the volume -> NaN", seed=15, make=lambda rng: dict(
                     volume=rng.random((5, 5, 5)), spacing=(1.0, 1.0, 1.0), new_shape=(7, 6, 3),
                     new_spacing=(0.75, 1.0, 2.0))),
-                random_case("coarser, non-integer ratios", hidden=True, seed=16,
-                            make=lambda rng: dict(
-                                volume=rng.random((9, 8, 7)), spacing=(0.5, 0.5, 1.0),
-                                new_shape=(3, 3, 4), new_spacing=(1.5, 1.25, 2.0))),
-                random_case("all outside but the origin", hidden=True, seed=17,
-                            make=lambda rng: dict(
-                                volume=rng.random((2, 2, 2)), spacing=(1.0, 1.0, 1.0),
-                                new_shape=(2, 2, 2), new_spacing=(4.0, 4.0, 4.0))),
+                hidden_case("coarser, non-integer ratios", make=_coarser),
+                hidden_case("all outside but the origin", make=_all_outside_but_origin),
             ],
             compare=compare.arrays(rtol=1e-10, atol=1e-12),
             hint="new grid point (i, j, k) is at (i, j, k) * new_spacing; divide by spacing "

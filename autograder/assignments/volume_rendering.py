@@ -13,7 +13,7 @@ import numpy as np
 
 import volvis_ref as vr
 from autograder import compare
-from autograder.assignments import Assignment, Task, case, random_case, tuple_of
+from autograder.assignments import Assignment, Task, case, hidden_case, random_case, tuple_of
 
 
 def _ray_box_intersection(origin, direction, lo, hi):
@@ -84,6 +84,106 @@ def _rgba(rng, shape):
     return rng.random(tuple(shape) + (4,))
 
 
+def _line_enters_behind(origin, direction, lo, hi):
+    """Rays whose whole line meets the box at some ``t < 0`` (origin inside, or box behind)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (lo - origin) / direction
+        t2 = (hi - origin) / direction
+    entry = np.nanmax(np.minimum(t1, t2), axis=1)
+    exit_ = np.nanmin(np.maximum(t1, t2), axis=1)
+    return (entry <= exit_) & (entry < 0)
+
+
+def _random_box(rng):
+    lo = rng.uniform(-3.0, 3.0, 3)
+    return lo, lo + rng.uniform(0.5, 4.0, 3)
+
+
+def _rays_some_inside(rng):
+    """Many rays at a random box, a few of them starting inside it."""
+    lo, hi = _random_box(rng)
+    rays = _rays_at_box(rng, int(rng.integers(200, 400)), lo, hi)
+    k = int(rng.integers(3, 10))
+    rays["origin"][:k] = lo + rng.uniform(0.05, 0.95, (k, 3)) * (hi - lo)
+    order = rng.permutation(len(rays["origin"]))
+    return dict(rays, origin=rays["origin"][order], direction=rays["direction"][order])
+
+
+def _rays_ahead_of_any_length(rng):
+    """Rays from outside a box that is not behind them, directions of random lengths."""
+    lo, hi = _random_box(rng)
+    rays = _rays_at_box(rng, 80, lo, hi)
+    keep = ~_line_enters_behind(rays["origin"], rays["direction"], lo, hi)
+    rays = dict(rays, origin=rays["origin"][keep][:50], direction=rays["direction"][keep][:50])
+    return _scaled(rng, rays)
+
+
+def _parallel_to_a_face(rng):
+    """Rays along one axis, from in front of the box: inside the slab, outside, on its face."""
+    lo, hi = _random_box(rng)
+    axis = int(rng.integers(0, 3))
+    others = [a for a in range(3) if a != axis]
+    n = 6
+    origin = lo + rng.uniform(0.05, 0.95, (n, 3)) * (hi - lo)
+    towards = np.where(rng.random(n) < 0.5, 1.0, -1.0)
+    origin[:, axis] = np.where(towards > 0, lo[axis] - rng.uniform(0.5, 2.0, n),
+                               hi[axis] + rng.uniform(0.5, 2.0, n))
+    b = others[int(rng.integers(0, 2))]
+    origin[1, b] = hi[b] + rng.uniform(0.1, 1.0)   # outside the slab: a miss
+    origin[2, b] = lo[b] - rng.uniform(0.1, 1.0)
+    origin[3, b] = hi[b]                           # on the face's plane: touches it
+    origin[4, b] = lo[b]
+    direction = np.zeros((n, 3))
+    direction[:, axis] = towards * rng.uniform(0.1, 3.0, n)
+    order = rng.permutation(n)
+    return dict(origin=origin[order], direction=direction[order], lo=lo, hi=hi)
+
+
+def _just_outside_negative(rng):
+    shape = tuple(int(n) for n in rng.integers(2, 6, 3))
+    point = rng.uniform(0.0, 1.0, 3) * (np.array(shape) - 1)
+    point[int(rng.integers(0, 3))] = -rng.uniform(0.001, 0.1)
+    return dict(volume=rng.random(shape), point=point)
+
+
+def _far_corner_float32(rng):
+    shape = tuple(int(n) for n in rng.integers(2, 6, 3))
+    return dict(volume=rng.random(shape).astype(np.float32),
+                point=np.array(shape, dtype=np.float64) - 1.0)
+
+
+def _random_tf(rng, n):
+    points = np.sort(rng.choice(np.arange(-100.0, 100.0, 0.5), n, replace=False))
+    return dict(points=points, colors=rng.random((n, 3)), opacities=rng.random(n))
+
+
+def _tf_on_the_ends(rng):
+    tf = _random_tf(rng, int(rng.integers(3, 7)))
+    values = rng.choice([tf["points"][0], tf["points"][-1]], int(rng.integers(3, 8)))
+    values[:2] = [tf["points"][-1], tf["points"][0]]
+    return dict(tf, values=values[rng.permutation(len(values))])
+
+
+def _tf_two_points(rng):
+    tf = _random_tf(rng, 2)
+    lo, hi = tf["points"]
+    values = np.concatenate([[lo, hi], rng.uniform(lo, hi, int(rng.integers(1, 6)))])
+    return dict(tf, values=values[rng.permutation(len(values))])
+
+
+def _transparent_ray(rng):
+    samples = _rgba(rng, (int(rng.integers(2, 10)),))
+    samples[:, 3] = 0.0
+    return dict(samples_rgba=samples)
+
+
+def _opaque_first(rng):
+    samples = _rgba(rng, (int(rng.integers(2, 7)),))
+    samples[0, 3] = 1.0
+    samples[1:, 3] = rng.uniform(0.1, 0.9, len(samples) - 1)
+    return dict(samples_rgba=samples)
+
+
 ASSIGNMENT = Assignment(
     "volume-rendering",
     title="Volume rendering: rays, samples, compositing and transfer functions",
@@ -112,16 +212,10 @@ ASSIGNMENT = Assignment(
                      lo=_UNIT_LO, hi=_UNIT_HI),
                 random_case("random rays, a shifted box", seed=61, make=lambda rng: _rays_at_box(
                     rng, 40, np.array([-1.0, 0.5, 2.0]), np.array([1.0, 2.0, 2.5]))),
-                case("parallel to a face: inside and outside the slab", hidden=True,
-                     origin=[[-1.0, 0.5, 0.5], [-1.0, 1.5, 0.5], [-1.0, 1.0, 0.5]],
-                     direction=[[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
-                     lo=_UNIT_LO, hi=_UNIT_HI),
-                random_case("random rays, many", hidden=True, seed=62, make=lambda rng:
-                            _rays_at_box(rng, 300, np.array([0.0, 0.0, 0.0]),
-                                         np.array([3.0, 1.0, 2.0]))),
-                random_case("directions of any length", hidden=True, seed=71,
-                            make=lambda rng: _scaled(rng, _rays_at_box(
-                                rng, 50, np.array([-2.0, -1.0, 0.0]), np.array([2.0, 1.0, 0.5])))),
+                hidden_case("parallel to a face: inside and outside the slab",
+                            make=_parallel_to_a_face),
+                hidden_case("random rays, many", make=_rays_some_inside),
+                hidden_case("directions of any length", make=_rays_ahead_of_any_length),
             ],
             compare=tuple_of(compare.arrays(rtol=1e-9, atol=1e-12),
                              compare.arrays(rtol=1e-9, atol=1e-12)),
@@ -140,14 +234,12 @@ ASSIGNMENT = Assignment(
                 case("outside -> NaN", volume=_CUBE, point=[0.5, 1.2, 0.5]),
                 random_case("random point", seed=63, make=lambda rng: dict(
                     volume=rng.random((4, 5, 6)), point=rng.uniform(0, 3, 3))),
-                random_case("random point, bigger volume", hidden=True, seed=64,
-                            make=lambda rng: dict(volume=rng.normal(size=(7, 3, 5)),
-                                                  point=rng.uniform(0, 2, 3))),
-                case("just outside, negative", hidden=True, volume=_CUBE,
-                     point=[-0.01, 0.5, 0.5]),
-                case("the far corner of a float32 volume", hidden=True,
-                     volume=np.arange(60.0, dtype=np.float32).reshape(3, 4, 5) ** 0.5,
-                     point=[2.0, 3.0, 4.0]),
+                hidden_case("random point, bigger volume", make=lambda rng: (lambda shape: dict(
+                    volume=rng.normal(size=shape),
+                    point=rng.uniform(0.0, 1.0, 3) * (np.array(shape) - 1)))(
+                        tuple(int(n) for n in rng.integers(3, 9, 3)))),
+                hidden_case("just outside, negative", make=_just_outside_negative),
+                hidden_case("the far corner of a float32 volume", make=_far_corner_float32),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="cell i = min(floor(p), n - 2) per axis, t = p - i; blend the 8 corners",
@@ -164,8 +256,9 @@ ASSIGNMENT = Assignment(
                      back_rgba=[0.0, 0.0, 1.0, 0.5]),
                 random_case("random rows", seed=65, make=lambda rng: dict(
                     front_rgba=_rgba(rng, (20,)), back_rgba=_rgba(rng, (20,)))),
-                random_case("an image of pixels", hidden=True, seed=66, make=lambda rng: dict(
-                    front_rgba=_rgba(rng, (6, 7)), back_rgba=_rgba(rng, (6, 7)))),
+                hidden_case("an image of pixels", make=lambda rng: (lambda shape: dict(
+                    front_rgba=_rgba(rng, shape), back_rgba=_rgba(rng, shape)))(
+                        tuple(int(n) for n in rng.integers(2, 9, 2)))),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="c = a_f c_f + (1 - a_f) a_b c_b and a = a_f + (1 - a_f) a_b, on the last axis",
@@ -182,14 +275,14 @@ ASSIGNMENT = Assignment(
                                    [1.0, 0.0, 0.0, 0.9]]),
                 random_case("random ray", seed=67, make=lambda rng: dict(
                     samples_rgba=_rgba(rng, (30,)) * [1.0, 1.0, 1.0, 0.2])),
-                random_case("long ray", hidden=True, seed=68, make=lambda rng: dict(
-                    samples_rgba=_rgba(rng, (500,)) * [1.0, 1.0, 1.0, 0.02])),
-                case("fully transparent", hidden=True, samples_rgba=np.zeros((5, 4))),
+                hidden_case("long ray", make=lambda rng: dict(
+                    samples_rgba=_rgba(rng, (int(rng.integers(300, 700)),))
+                    * [1.0, 1.0, 1.0, 0.02])),
+                hidden_case("fully transparent", make=_transparent_ray),
                 case("nearly opaque samples",
                      samples_rgba=[[1.0, 0.0, 0.0, 0.9], [0.0, 1.0, 0.0, 0.9],
                                    [0.0, 0.0, 1.0, 0.9], [1.0, 1.0, 1.0, 0.9]]),
-                case("an opaque first sample", hidden=True,
-                     samples_rgba=[[0.3, 0.6, 0.9, 1.0], [0.0, 1.0, 0.0, 0.5]]),
+                hidden_case("an opaque first sample", make=_opaque_first),
             ],
             compare=compare.arrays(rtol=1e-10, atol=1e-12),
             hint="front to back: C += (1 - A) a c, A += (1 - A) a, starting from 0",
@@ -208,18 +301,14 @@ ASSIGNMENT = Assignment(
                     values=rng.uniform(-100, 1100, 50),
                     points=np.sort(rng.choice(np.arange(0.0, 1000.0, 10.0), 6, replace=False)),
                     colors=rng.random((6, 3)), opacities=rng.random(6))),
-                random_case("many values, uneven points", hidden=True, seed=70,
-                            make=lambda rng: dict(
-                                values=rng.normal(0, 2, 400),
-                                points=np.cumsum(rng.uniform(0.05, 1.0, 9)) - 2.0,
-                                colors=rng.random((9, 3)), opacities=rng.random(9))),
+                hidden_case("many values, uneven points", make=lambda rng: dict(
+                    values=rng.normal(0, 2, 400),
+                    points=np.cumsum(rng.uniform(0.05, 1.0, 9)) - rng.uniform(1.0, 3.0),
+                    colors=rng.random((9, 3)), opacities=rng.random(9))),
                 case("a single value", values=[0.5], points=_TF_POINTS, colors=_TF_COLORS,
                      opacities=_TF_ALPHAS),
-                case("values exactly on the ends", hidden=True, values=[1.0, 0.0, 1.0],
-                     points=_TF_POINTS, colors=_TF_COLORS, opacities=_TF_ALPHAS),
-                case("two control points", hidden=True, values=[0.0, 0.25, 1.0],
-                     points=[0.0, 1.0], colors=[[0.0, 0.5, 1.0], [1.0, 0.5, 0.0]],
-                     opacities=[1.0, 0.0]),
+                hidden_case("values exactly on the ends", make=_tf_on_the_ends),
+                hidden_case("two control points", make=_tf_two_points),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="per channel np.interp(values, points, channel); np.interp clamps outside",

@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 
 from autograder.assignments import (Assignment, Case, Task, assignment_names, case,
-                                    get_assignment, get_task, random_case, task_names)
+                                    get_assignment, get_task, hidden_case, random_case,
+                                    task_names)
 from autograder.grade import expected_values
+from autograder.secret import case_seed
 
 EXPECTED_TASKS = {
     "volume-data": ["index_to_physical", "downsample_mean", "clean_volume", "swap_byte_order",
@@ -40,22 +42,27 @@ def test_lookup_by_task_name(assignment, task):
 
 
 @pytest.mark.parametrize("assignment, task", ALL_TASKS)
-def test_every_task_has_visible_and_hidden_cases_with_working_references(assignment, task):
+def test_every_task_has_visible_and_hidden_cases_with_working_references(
+        assignment, task, course_secret):
     a, t = get_task(task)
     visible = [c for c in t.cases if not c.hidden]
     hidden = [c for c in t.cases if c.hidden]
     assert len(visible) >= 2 and len(hidden) >= 1
     assert t.time_limit > 0 and t.points > 0
     for c in t.cases:
-        args, expected = expected_values(t, c)
-        assert not isinstance(expected, Exception), (c.name, expected)
-        assert len(args) == len(t.args)
-        # building twice gives the same inputs (seeded), as fresh objects
-        again = t.arguments(c.build())
-        for x, y in zip(args, again):
-            if isinstance(x, np.ndarray):
-                assert x is not y
-                np.testing.assert_array_equal(x, y)
+        # a hidden case: two students' variants
+        seeds = ([case_seed(course_secret, assignment, t.name, c.name, who)
+                  for who in ("alice", "bob")] if c.hidden else [None])
+        for seed in seeds:
+            args, expected = expected_values(t, c, seed)
+            assert not isinstance(expected, Exception), (c.name, expected)
+            assert len(args) == len(t.args)
+            # building twice gives the same inputs (seeded), as fresh objects
+            again = t.arguments(c.build(seed))
+            for x, y in zip(args, again):
+                if isinstance(x, np.ndarray):
+                    assert x is not y
+                    np.testing.assert_array_equal(x, y)
 
 
 def test_references_never_see_the_arrays_sent_to_students():
@@ -82,13 +89,23 @@ def test_task_format_is_validated():
     with pytest.raises(ValueError, match="signature"):
         Task("not a signature", reference=ref, cases=[case("a", x=1.0)], compare=cmp)
     with pytest.raises(ValueError, match="visible case"):
-        Task("f(x)", reference=ref, cases=[case("a", hidden=True, x=1.0)], compare=cmp)
+        Task("f(x)", reference=ref, cases=[hidden_case("a", make=lambda rng: dict(x=1.0))],
+             compare=cmp)
     with pytest.raises(ValueError, match="unique"):
         Task("f(x)", reference=ref, cases=[case("a", x=1.0), case("a", x=2.0)], compare=cmp)
     with pytest.raises(ValueError, match="exactly one"):
         Case("a")
     with pytest.raises(ValueError, match="seed"):
         Case("a", make=lambda rng: {})
+    # hidden cases are generators without fixed inputs or seeds
+    with pytest.raises(ValueError, match="hidden_case"):
+        case("a", hidden=True, x=1.0)
+    with pytest.raises(ValueError, match="hidden_case"):
+        random_case("a", hidden=True, seed=1, make=lambda rng: {})
+    with pytest.raises(ValueError, match="hidden_case"):
+        Case("a", inputs={"x": 1.0}, hidden=True)
+    with pytest.raises(ValueError, match="hidden_case"):
+        Case("a", make=lambda rng: {}, seed=3, hidden=True)
     t = Task("f(x, y)", reference=ref, cases=[case("a", x=1.0, y=2.0)], compare=cmp)
     assert t.name == "f" and t.args == ("x", "y")
     with pytest.raises(ValueError, match="do not match"):
@@ -100,6 +117,17 @@ def test_task_format_is_validated():
 def test_random_cases_are_seeded():
     c = random_case("r", seed=5, make=lambda rng: dict(x=rng.random(3)))
     np.testing.assert_array_equal(c.build()["x"], c.build()["x"])
+    with pytest.raises(ValueError, match="takes no seed"):
+        c.build(7)
+
+
+def test_hidden_cases_are_built_from_the_seed_they_are_given():
+    c = hidden_case("h", make=lambda rng: dict(x=rng.random(3)))
+    assert c.hidden and c.seed is None and c.inputs is None
+    with pytest.raises(ValueError, match="course secret"):
+        c.build()
+    np.testing.assert_array_equal(c.build(2**200 + 1)["x"], c.build(2**200 + 1)["x"])
+    assert not np.array_equal(c.build(1)["x"], c.build(2)["x"])
 
 
 def test_lists_of_numbers_become_float_arrays():

@@ -2,23 +2,30 @@
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import shutil
 import stat
 import subprocess
 import sys
+import tempfile
 import zipfile
 from importlib.metadata import requires
 from pathlib import Path
 
 import pytest
 
-from autograder import bundle
+from autograder import bundle, sandbox, secret
 from autograder.bundle import BundleError, build, build_wheel, find_submission, run
+from autograder.secret import CourseSecret
+
+from tests.conftest import TEST_SECRET
 
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
+#: Grading our own examples: the weak sandbox is acceptable where it is all there is.
+WEAK = sandbox.available_mode() == "rlimits"
 
 
 def example_assignments() -> list[str]:
@@ -87,8 +94,12 @@ def test_zip_contents(zip_path, wheel, assignment):
     with zipfile.ZipFile(zip_path) as archive:
         names = sorted(archive.namelist())
         assert names == sorted(["setup.sh", "run_autograder", "requirements.txt", "config.json", "README.md",
-                                wheel.name])
+                                "course_secret", wheel.name])
         assert archive.read(wheel.name) == wheel.read_bytes()
+        assert archive.read("course_secret") == TEST_SECRET.encode() + b"\n"
+        assert archive.getinfo("course_secret").external_attr >> 16 == 0o100600
+        with zipfile.ZipFile(io.BytesIO(archive.read(wheel.name))) as inner:
+            assert not [n for n in inner.namelist() if "secret" in n and not n.endswith(".py")]
         config = json.loads(archive.read("config.json"))
         requirements = archive.read("requirements.txt").decode().splitlines()
         setup = archive.read("setup.sh").decode()
@@ -112,13 +123,43 @@ def test_zip_contents(zip_path, wheel, assignment):
     assert '-r "$HERE/requirements.txt"' in setup
     assert '--no-deps --force-reinstall "$WHEEL"' in setup
     assert "apt-get install" in setup and "VOLVIS_AUTOGRADER_VENV" in setup and "VOLVIS_AUTOGRADER_ROOT" in setup
-    assert f"autograder.bundle check --assignment {assignment}" in setup
+    assert f'autograder.bundle check --assignment {assignment} --secret "$HERE/course_secret"' in setup
+    assert "apt-get install -y bubblewrap" in setup
+    assert "useradd --system --no-create-home --shell /usr/sbin/nologin volvis-sandbox" in setup
+    assert 'chmod 600 "$HERE/course_secret"' in setup
 
     assert runner.startswith("#!/usr/bin/env bash\n")
     assert 'ROOT="${VOLVIS_AUTOGRADER_ROOT:-/autograder}"' in runner
     assert 'VENV="${VOLVIS_AUTOGRADER_VENV:-$ROOT/venv}"' in runner
-    assert f'autograder.bundle run --assignment {assignment} --root "$ROOT"' in runner
+    assert f'autograder.bundle run --assignment {assignment} --root "$ROOT" --secret "$HERE/course_secret"' in runner
+    assert "--allow-weak-sandbox" not in setup + runner and "--visible-only" not in runner
     assert "\r" not in setup + runner
+    assert config["grading"]["hidden_cases"] is True and config["grading"]["allow_weak_sandbox"] is False
+    assert config["grading"]["secret_fingerprint"] == CourseSecret(TEST_SECRET).fingerprint
+    assert "course secret" in readme
+    for text in (setup, runner, readme, json.dumps(config)):
+        assert TEST_SECRET not in text
+
+
+def test_no_secret_no_bundle_unless_visible_only(tmp_path, wheel, assignment, monkeypatch):
+    monkeypatch.delenv(secret.VALUE_VARIABLE)
+    with pytest.raises(BundleError, match="no course secret.*visible_only"):
+        build(assignment, tmp_path / "a.zip", wheel=wheel)
+    assert list(tmp_path.iterdir()) == []
+    out = build(assignment, tmp_path / "v.zip", wheel=wheel, visible_only=True,
+                allow_weak_sandbox=True)
+    with zipfile.ZipFile(out) as archive:
+        assert "course_secret" not in archive.namelist()
+        runner = archive.read("run_autograder").decode()
+        setup = archive.read("setup.sh").decode()
+        config = json.loads(archive.read("config.json"))
+    assert runner.rstrip().endswith('--root "$ROOT" --visible-only --allow-weak-sandbox')
+    assert "check --assignment" in setup and "--visible-only --allow-weak-sandbox" in setup
+    assert config["grading"]["hidden_cases"] is False and config["grading"]["secret"] is None
+    # an explicit secret is carried, whatever the environment holds
+    other = CourseSecret("x" * 40)
+    with zipfile.ZipFile(build(assignment, tmp_path / "s.zip", wheel=wheel, secret=other)) as archive:
+        assert archive.read("course_secret") == b"x" * 40 + b"\n"
 
 
 def test_scripts_are_executable_and_valid_bash(zip_path, tmp_path):
@@ -197,11 +238,11 @@ def test_run_grader_failure_still_writes_results(tmp_path, monkeypatch):
     (tmp_path / "submission").mkdir()
     (tmp_path / "submission" / "hw.py").write_text("x = 1\n")
 
-    def broken(submission, assignment, out_dir):
+    def broken(submission, assignment, out_dir, options):
         raise RuntimeError("boom")
 
     monkeypatch.setattr(bundle, "_grade", broken)
-    assert run("anything", root=tmp_path) == 0
+    assert run("anything", root=tmp_path, visible_only=True) == 0
     results = json.loads((tmp_path / "results" / "results.json").read_text())
     assert results["score"] == 0 and "RuntimeError: boom" in results["output"] and "hw.py" in results["output"]
 
@@ -211,33 +252,77 @@ def test_run_copies_the_graders_results(tmp_path, monkeypatch):
     (tmp_path / "submission" / "hw.ipynb").write_text("{}")
     seen = {}
 
-    def fake(submission, assignment, out_dir):
-        seen.update(submission=submission, assignment=assignment)
+    def fake(submission, assignment, out_dir, options):
+        seen.update(submission=submission, assignment=assignment, options=options)
         (out_dir / submission.stem).mkdir(parents=True)
         (out_dir / submission.stem / "results.json").write_text(json.dumps({"score": 7.5, "tests": []}))
 
     monkeypatch.setattr(bundle, "_grade", fake)
-    assert run("grids", root=tmp_path) == 0
-    assert seen == {"submission": tmp_path / "submission" / "hw.ipynb", "assignment": "grids"}
+    key = tmp_path / "source" / "course_secret"
+    assert run("grids", root=tmp_path, secret_file=key) == 0
+    assert seen == {"submission": tmp_path / "submission" / "hw.ipynb", "assignment": "grids",
+                    "options": ["--secret", str(key)]}
     assert json.loads((tmp_path / "results" / "results.json").read_text())["score"] == 7.5
+    # on Gradescope: the student's id chooses the variant of the hidden cases
+    (tmp_path / "submission_metadata.json").write_text(json.dumps(
+        {"users": [{"email": "a@b.edu", "id": 4242, "name": "A"}], "assignment": {}}))
+    assert run("grids", root=tmp_path, secret_file=key, allow_weak_sandbox=True) == 0
+    assert seen["options"] == ["--secret", str(key), "--allow-weak-sandbox", "--identity", "4242"]
+    # a bundle that grades hidden cases without a secret file is a grader failure
+    assert run("grids", root=tmp_path) == 0
+    assert "no course secret file" in json.loads((tmp_path / "results" / "results.json").read_text())["output"]
 
 
-def test_check_grades_an_empty_submission(monkeypatch, capsys):
+@pytest.mark.parametrize("metadata, identity", [
+    ({"users": [{"id": 17, "email": "x@y"}]}, "17"),
+    ({"users": [{"email": "x@y.edu"}]}, "x@y.edu"),
+    ({"users": [{"id": "", "email": " "}]}, None),
+    ({"users": []}, None),
+    ({"users": [{"id": True}]}, None),
+    ([1, 2], None),
+    ("not json", None),
+    (None, None),
+])
+def test_gradescope_identity(tmp_path, metadata, identity):
+    if metadata is not None:
+        text = metadata if isinstance(metadata, str) else json.dumps(metadata)
+        (tmp_path / "submission_metadata.json").write_text(text)
+    assert bundle.gradescope_identity(tmp_path) == identity
+
+
+def test_check_grades_an_empty_submission(monkeypatch, capsys, tmp_path):
     seen = []
 
-    def fake(submission, assignment, out_dir):
-        seen.append((submission.read_text().startswith("#"), assignment))
+    def fake(submission, assignment, out_dir, options):
+        seen.append((submission.read_text().startswith("#"), assignment, options))
         (out_dir / submission.stem).mkdir(parents=True)
         (out_dir / submission.stem / "results.json").write_text(json.dumps({"score": 0.0, "tests": []}))
 
     monkeypatch.setattr(bundle, "_grade", fake)
-    assert bundle.check("grids") == 0
-    assert seen == [(True, "grids")]
-    assert "grids grades" in capsys.readouterr().out
-    assert bundle.check("no-such") == 1
+    monkeypatch.setattr(sandbox, "available_mode", lambda mode="auto": "bwrap")
+    key = secret.create(tmp_path / "course_secret")
+    assert bundle.check("grids", secret_file=key) == 0
+    assert seen == [(True, "grids", ["--secret", str(key)])]
+    out = capsys.readouterr().out
+    assert "grids grades" in out and "sandbox bwrap" in out
+    assert bundle.check("no-such", secret_file=key) == 1
     assert "unknown assignment 'no-such'" in capsys.readouterr().err
-    monkeypatch.setattr(bundle, "_grade", lambda submission, assignment, out_dir: None)
+    monkeypatch.setattr(bundle, "_grade", lambda submission, assignment, out_dir, options: None)
+    assert bundle.check("grids", secret_file=key) == 1
+
+
+def test_check_fails_where_hidden_cases_would_be_refused(monkeypatch, capsys, tmp_path):
+    monkeypatch.setattr(bundle, "_grade", lambda *a: pytest.fail("graded"))
+    key = secret.create(tmp_path / "course_secret")
+    monkeypatch.setattr(sandbox, "available_mode", lambda mode="auto": "rlimits")
+    assert bundle.check("grids", secret_file=key) == 1
+    assert "hidden cases refused" in capsys.readouterr().err
+    os.chmod(key, 0o644)
+    monkeypatch.setattr(sandbox, "available_mode", lambda mode="auto": "bwrap")
+    assert bundle.check("grids", secret_file=key) == 1
+    assert "too open" in capsys.readouterr().err
     assert bundle.check("grids") == 1
+    assert "no course secret file" in capsys.readouterr().err
 
 
 # --- end to end: unzip, setup.sh into a fresh venv, run_autograder per example ------------
@@ -246,7 +331,8 @@ def test_check_grades_an_empty_submission(monkeypatch, capsys):
 def _grade_directly(submission: Path, assignment: str, out: Path) -> dict:
     grader = Path(sys.executable).with_name("volvis-grade")
     command = [str(grader)] if grader.exists() else [sys.executable, "-m", "autograder.cli"]
-    subprocess.run([*command, str(submission), "--assignment", assignment, "--out", str(out), "--quiet"],
+    subprocess.run([*command, str(submission), "--assignment", assignment, "--out", str(out), "--quiet",
+                    *(["--allow-weak-sandbox"] if WEAK else [])],
                    check=False, capture_output=True, text=True, timeout=600)
     found = bundle._find_results(out, submission)
     assert found is not None, f"volvis-grade wrote no results.json for {submission}"
@@ -281,19 +367,32 @@ def fresh_venv_with_our_dependencies(venv: Path) -> str:
     return site
 
 
+@pytest.fixture
+def traversable_tmp():
+    """A folder every user may traverse, as ``/autograder`` on Gradescope.
+
+    The sandbox's unprivileged user must reach the grading interpreter's
+    venv, and pytest's own temporary folders are private to their owner.
+    """
+    path = Path(tempfile.mkdtemp(prefix="volvis-bundle-e2e-"))
+    os.chmod(path, 0o755)
+    yield path
+    shutil.rmtree(path, ignore_errors=True)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", example_assignments() or ["(no examples yet)"])
-def test_bundle_end_to_end(name, tmp_path, wheel):
+def test_bundle_end_to_end(name, tmp_path, wheel, traversable_tmp):
     if name == "(no examples yet)":
         pytest.skip("examples/ has no example submissions yet")
     submissions = sorted(p for p in (EXAMPLES / name).iterdir() if p.suffix in (".py", ".ipynb"))
     root = tmp_path / "autograder"
     source = root / "source"
     source.mkdir(parents=True)
-    zip_file = build(name, tmp_path / "autograder.zip", wheel=wheel)
+    zip_file = build(name, tmp_path / "autograder.zip", wheel=wheel, allow_weak_sandbox=WEAK)
     subprocess.run(["unzip", "-q", str(zip_file), "-d", str(source)], check=True)
 
-    venv = tmp_path / "venv"
+    venv = traversable_tmp / "venv"
     site = fresh_venv_with_our_dependencies(venv)
     venv_python = venv / "bin" / "python"
     env = {**os.environ, "VOLVIS_AUTOGRADER_ROOT": str(root), "VOLVIS_AUTOGRADER_VENV": str(venv),
@@ -322,6 +421,9 @@ def test_bundle_end_to_end(name, tmp_path, wheel):
         per_test = [(t.get("name"), t.get("score")) for t in results.get("tests", [])]
         assert per_test == [(t.get("name"), t.get("score")) for t in direct.get("tests", [])]
         assert results.get("tests"), f"{submission.name}: no tests graded: {results.get('output')}"
+        assert results["extra_data"]["hidden_cases"] == "graded"
+        assert results["extra_data"]["sandbox_mode"] == sandbox.available_mode()
+        assert TEST_SECRET not in json.dumps(results)
         scores[submission.stem] = results["score"]
     if {"correct", "buggy"} <= set(scores):
         assert scores["correct"] > scores["buggy"], scores

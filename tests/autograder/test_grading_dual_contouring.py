@@ -13,7 +13,7 @@ BUGGY = {"qef_vertex": 4 / 7, "cell_crossings": 1.0, "surface_nets_vertex": 0.4,
 def graded():
     folder = EXAMPLES / "dual-contouring"
     return grade_submissions([folder / "correct.py", folder / "buggy.py"], "dual-contouring",
-                             jobs=2)
+                             jobs=2, allow_weak_sandbox=True)
 
 
 def test_correct_example_gets_full_marks(graded):

@@ -29,7 +29,8 @@ MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0, "marching-square
 def graded(request):
     name = request.param
     correct, buggy = grade_submissions(
-        [EXAMPLES / name / "correct.py", EXAMPLES / name / "buggy.py"], name, jobs=2)
+        [EXAMPLES / name / "correct.py", EXAMPLES / name / "buggy.py"], name, jobs=2,
+        allow_weak_sandbox=True)
     return name, correct, buggy
 
 
@@ -58,3 +59,10 @@ def test_sandbox_mode_is_reported(graded):
     _, correct, _ = graded
     assert {t.mode for t in correct.tasks} <= {"bwrap", "rlimits"}
     assert all(t.mode for t in correct.tasks)
+    assert {t.mode for t in correct.tasks} == {correct.sandbox_mode}
+
+
+def test_hidden_cases_are_each_students_own_variant(graded):
+    _, correct, buggy = graded
+    assert correct.hidden and (correct.identity, buggy.identity) == ("correct", "buggy")
+    assert all({c.visibility for c in t.cases} == {"visible", "hidden"} for t in correct.tasks)

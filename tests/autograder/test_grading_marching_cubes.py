@@ -5,9 +5,11 @@ import pytest
 
 import volvis_ref as vr
 from autograder.assignments import get_assignment
-from autograder.assignments.marching_cubes import (MESH_CASES_NO_AMBIGUITY, VTK_CORNERS,
-                                                   VTK_EDGES, _mc_case_index)
+from autograder.assignments.marching_cubes import (HIDDEN_MESH_CASES, VISIBLE_MESH_CASES,
+                                                   VTK_CORNERS, VTK_EDGES, _mc_case_index,
+                                                   topology)
 from autograder.grade import grade_submissions
+from autograder.secret import case_seed
 from tests.autograder.support import EXAMPLES
 
 BUGGY = {"mc_case_index": 1 / 7, "mc_edge_vertex": 1 / 6, "face_saddle_decider": 5 / 6,
@@ -18,7 +20,7 @@ BUGGY = {"mc_case_index": 1 / 7, "mc_edge_vertex": 1 / 6, "face_saddle_decider":
 def graded():
     folder = EXAMPLES / "marching-cubes"
     return grade_submissions([folder / "correct.py", folder / "buggy.py"], "marching-cubes",
-                             jobs=2)
+                             jobs=2, allow_weak_sandbox=True)
 
 
 def test_correct_example_gets_full_marks(graded):
@@ -62,17 +64,28 @@ def test_case_index_reference_agrees_with_volvis_tables():
     assert mixed > 0 and mesh.n_faces >= mixed
 
 
-@pytest.mark.parametrize("name", sorted(MESH_CASES_NO_AMBIGUITY))
-def test_mesh_cases_have_the_same_topology_with_every_method(name):
+def _mesh_variants():
+    """Every visible surface, and three students' variants of every hidden one."""
+    for name, (make, level) in VISIBLE_MESH_CASES.items():
+        yield name, make(), level
+    for name, make in HIDDEN_MESH_CASES.items():
+        for who in ("alice", "bob", "carol"):
+            seed = case_seed(b"any key", "marching-cubes", "marching_cubes", name, who)
+            case = make(np.random.default_rng(seed))
+            yield f"{name} ({who})", case["volume"], case["level"]
+
+
+@pytest.mark.parametrize("name, volume, level", list(_mesh_variants()),
+                         ids=lambda x: x if isinstance(x, str) else "")
+def test_mesh_cases_have_the_same_topology_with_every_method(name, volume, level):
     # so a student's classic (Lorensen) table can reach the reference's topology
-    make, level = MESH_CASES_NO_AMBIGUITY[name]
-    volume = make()
     got = [vr.contour.marching_cubes(volume, level, method=m, normals=False)
            for m in ("lorensen", "asymptotic", "topological")]
-    keys = {(m.euler_characteristic(), m.n_components(), len(m.boundary_loops()),
-             m.is_manifold()) for m in got}
+    keys = {topology(m) for m in got}
     assert len(keys) == 1
     assert got[0].n_faces > 100
+    if name.startswith("tangle"):
+        assert keys == {(-8, 1, 0, True)}  # genus 5
 
 
 def _example_table():

@@ -40,7 +40,7 @@ def graded(request):
     tasks = sorted(LESSONS[lesson] & set(get_assignment(assignment).task_names()))
     source, student = grade_submissions(
         [ROOT / "lessons" / "source" / lesson, ROOT / "lessons" / "student" / lesson],
-        assignment, jobs=2, tasks=tasks)
+        assignment, jobs=2, tasks=tasks, allow_weak_sandbox=True)
     return source, student
 
 

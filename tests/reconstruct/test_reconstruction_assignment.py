@@ -11,7 +11,8 @@ BUGGY = {"pca_normal": 0.0, "orient_towards": 1.0, "divergence": 1 / 3, "pole_is
 @pytest.fixture(scope="module")
 def graded():
     return grade_submissions([EXAMPLES / "reconstruction" / "correct.py",
-                              EXAMPLES / "reconstruction" / "buggy.py"], "reconstruction", jobs=2)
+                              EXAMPLES / "reconstruction" / "buggy.py"], "reconstruction", jobs=2,
+                             allow_weak_sandbox=True)
 
 
 def test_correct_example_gets_full_marks(graded):

@@ -219,9 +219,9 @@ def check_sandbox(mode: str, *, hidden: bool, allow_weak_sandbox: bool = False) 
                else "is the only one here (bubblewrap is not installed or cannot create "
                     "namespaces)")
         raise GradingRefused(
-            f"hidden cases refused: the weak sandbox 'rlimits' {why}. In it a submission can "
-            f"read every file the grader can, the course secret included, and rebuild every "
-            f"student's hidden cases. Install bubblewrap (apt-get install bubblewrap) and use "
+            f"hidden cases refused: the weak sandbox 'rlimits' {why}. It has no namespaces, "
+            f"and where the kernel lacks Landlock a submission can read every file the grader "
+            f"can, the course secret included, and rebuild every student's hidden cases. Install bubblewrap (apt-get install bubblewrap) and use "
             f"--mode auto, or accept the risk with --allow-weak-sandbox "
             f"(allow_weak_sandbox=True), or grade the visible cases only (--visible-only)")
     return resolved
@@ -347,7 +347,7 @@ def grade_task(task: Task, assignment: Assignment, submission: Submission, *,
                 for c, seed in zip(cases, _seeds(cases, assignment, task, key, identity))]
     limits = sandbox.Limits(time_limit=task.time_limit if time_limit is None else time_limit)
     run = sandbox.run(submission.source, task.name, [args for args, _ in prepared],
-                      task=task.name, blocked=assignment.blocked_for(task), limits=limits,
+                      task=task.name, allowed=assignment.allowed, limits=limits,
                       mode=resolved)
     result.mode = run.mode
     result.stdout, result.stderr = run.stdout, run.stderr
@@ -476,7 +476,8 @@ def grade_submissions(paths: Iterable[str | Path], assignment: str | Assignment,
         return res, time.perf_counter() - t0
 
     try:
-        outcomes = _pool_map(one, work, jobs, bar)
+        with sandbox.session():  # one runtime for the whole run, removed after it
+            outcomes = _pool_map(one, work, jobs, bar)
     finally:
         if bar is not None:
             bar.close()

@@ -74,6 +74,8 @@ systems) in a root-owned directory, removed by :func:`release_runtime`.
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import ctypes
 import io
 import json
@@ -99,7 +101,7 @@ from typing import Any, Sequence
 import numpy as np
 
 __all__ = ["Limits", "CaseOutput", "SandboxResult", "run", "available_mode", "MODES",
-           "DEFAULT_ALLOWED", "runtime", "release_runtime"]
+           "DEFAULT_ALLOWED", "runtime", "release_runtime", "session"]
 
 CHILD = Path(__file__).with_name("_child.py")
 MODES = ("auto", "bwrap", "rlimits")
@@ -394,6 +396,33 @@ def _readable_by_others(path: str) -> bool:
         return False
 
 
+def _traversable(path: str) -> bool:
+    """Whether a user with no relation to the owner can enter ``path``."""
+    path = os.path.realpath(path)
+    for d in [Path(path), *Path(path).parents]:
+        try:
+            if not os.stat(d).st_mode & stat.S_IXOTH:
+                return False
+        except OSError:
+            return False
+    return True
+
+
+def _job_base() -> str | None:
+    """Where job directories and runtime trees go when the child runs as another user.
+
+    They must be reachable by the sandbox's user: ``$VOLVIS_RUNTIME_DIR``,
+    else the temporary directory, else ``/tmp`` or ``/var/tmp``, the first one
+    that every user can enter (an instructor's private ``TMPDIR`` is not).
+    """
+    candidates = [os.environ.get("VOLVIS_RUNTIME_DIR"), tempfile.gettempdir(), "/tmp",
+                  "/var/tmp"]
+    for d in candidates:
+        if d and os.path.isdir(d) and os.access(d, os.W_OK) and _traversable(d):
+            return d
+    return None
+
+
 def _mirror(src: str, dst: str, skip=frozenset()) -> None:
     """Hard-link (copy across file systems) the tree ``src`` at ``dst``."""
     if os.path.isfile(src):
@@ -485,7 +514,7 @@ def _install(allowed: tuple, tree_needed: bool) -> _Install:
     packages = _package_paths(allowed)
     if not tree_needed:
         return _Install(exe, stdlib, libpython, packages, {})
-    tree = tempfile.mkdtemp(prefix="volvis-runtime-", dir=os.environ.get("VOLVIS_RUNTIME_DIR"))
+    tree = tempfile.mkdtemp(prefix="volvis-runtime-", dir=_job_base())
     os.chmod(tree, 0o755)
     version = os.path.basename(stdlib)
     for sub in ("bin", "lib", "site"):
@@ -555,7 +584,7 @@ def runtime(mode: str, allowed: Sequence[str] = DEFAULT_ALLOWED) -> Runtime:
 
 
 def release_runtime() -> None:
-    """Remove every prepared runtime tree (called after a grading run and at exit)."""
+    """Remove every prepared runtime tree (at the end of the last session, and at exit)."""
     with _runtime_lock:
         for inst in _installs.values():
             if inst.tree:
@@ -564,7 +593,30 @@ def release_runtime() -> None:
         _runtimes.clear()
 
 
-import atexit  # noqa: E402 - registered right after the function it calls
+_sessions = 0
+_sessions_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def session():
+    """Keep the prepared runtime while the block runs; remove it after the last one ends.
+
+    A grading run wraps all its sandboxes in one session, so the runtime tree
+    is built once and gone when the run is; sessions nest and may overlap
+    across threads.
+    """
+    global _sessions
+    with _sessions_lock:
+        _sessions += 1
+    try:
+        yield
+    finally:
+        with _sessions_lock:
+            _sessions -= 1
+            last = _sessions == 0
+            if last:
+                release_runtime()
+
 
 atexit.register(release_runtime)
 
@@ -982,8 +1034,8 @@ def _user_tasks(uid: int) -> int:
 
 
 def run(source: str, function: str, cases: Sequence[Sequence[Any]], *, task: str,
-        allowed: Sequence[str] | None = None, blocked: Sequence[str] = (),
-        limits: Limits | None = None, mode: str = "auto") -> SandboxResult:
+        allowed: Sequence[str] | None = None, limits: Limits | None = None,
+        mode: str = "auto") -> SandboxResult:
     """Run ``function`` from ``source`` on every case in one fresh child process.
 
     Parameters
@@ -1000,9 +1052,6 @@ def run(source: str, function: str, cases: Sequence[Sequence[Any]], *, task: str
     allowed : sequence of str, optional
         Packages the submission may import besides the standard library
         (default :data:`DEFAULT_ALLOWED`); nothing else is on the child's path.
-    blocked : sequence of str
-        Ignored (kept for callers of the earlier interface): what is not
-        allowed is not there.
     limits : Limits, optional
         Resource limits; ``Limits()`` by default.
     mode : {"auto", "bwrap", "rlimits"}
@@ -1013,7 +1062,12 @@ def run(source: str, function: str, cases: Sequence[Sequence[Any]], *, task: str
     SandboxResult
         One :class:`CaseOutput` per case, in order, whatever the child did.
     """
-    del blocked
+    with session():
+        return _run(source, function, cases, task=task, allowed=allowed, limits=limits,
+                    mode=mode)
+
+
+def _run(source, function, cases, *, task, allowed, limits, mode) -> SandboxResult:
     limits = Limits() if limits is None else limits
     mode = available_mode(mode)
     if not isinstance(function, str) or not function.isidentifier():
@@ -1025,7 +1079,8 @@ def run(source: str, function: str, cases: Sequence[Sequence[Any]], *, task: str
     token = secrets.token_hex(16)
     switch = _switchable()
     run_as = _take_uid() if switch else None
-    root = Path(tempfile.mkdtemp(prefix="volvis-sandbox-"))
+    root = Path(tempfile.mkdtemp(prefix="volvis-sandbox-",
+                                 dir=_job_base() if run_as is not None else None))
     mounted = False
     confinement = []
     try:

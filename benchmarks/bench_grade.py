@@ -76,11 +76,8 @@ def _class_row(quick: bool) -> Row | None:
         subs = tmp / "subs"
         subs.mkdir()
         paths = _class_of(2 if quick else CLASS_SIZE, subs)
-        secret = tmp / "secret"
-        secret.write_text("b1" * 32)
-        secret.chmod(0o600)
         mode = sandbox.available_mode()
-        extra = ["--secret", str(secret)] + (["--allow-weak-sandbox"] if mode == "rlimits" else [])
+        extra = _secret_args(tmp)
         repeat = 1 if quick else 3
         ours, theirs = [], []
         for _ in range(repeat):  # interleaved, so that both see the same load
@@ -96,13 +93,25 @@ def _class_row(quick: bool) -> Row | None:
                target=1.2, notes={"sandbox": mode, "runs": repeat})
 
 
+def _secret_args(folder: Path) -> list[str]:
+    """A course secret for the run, and the weak-sandbox consent where only that mode exists."""
+    from autograder import sandbox
+
+    secret = folder / "course-secret"
+    if not secret.exists():
+        secret.write_text("b1" * 32)
+        secret.chmod(0o600)
+    weak = sandbox.available_mode() == "rlimits"
+    return ["--secret", str(secret)] + (["--allow-weak-sandbox"] if weak else [])
+
+
 def _grade_once(jobs: int) -> float:
     with tempfile.TemporaryDirectory(prefix="bench-grade-") as out:
-        cmd = [sys.executable, "-c", "import sys; from autograder.cli import grade_main; "
-               "sys.exit(grade_main())",
+        cmd = [sys.executable, "-c", _NEW_GRADER,
                str(ROOT / "examples" / "interpolation" / "correct.py"),
                str(ROOT / "examples" / "interpolation" / "buggy.py"),
-               "--assignment", "interpolation", "--out", out, "--jobs", str(jobs), "--quiet"]
+               "--assignment", "interpolation", "--out", out, "--jobs", str(jobs), "--quiet",
+               *_secret_args(Path(out))]
         t0 = time.perf_counter()
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         return time.perf_counter() - t0

@@ -218,9 +218,6 @@ class Task:
         the reference's dtype exactly.
     time_limit : float
         Wall-clock seconds for all cases together, numba compilation included.
-    blocked : tuple of str
-        Modules the sandbox refuses to import for this task, on top of the
-        assignment's.
     hint : str
         Shown beside a failing case.
     """
@@ -232,7 +229,6 @@ class Task:
     points: float = 1.0
     dtype: bool = True
     time_limit: float = 20.0
-    blocked: tuple[str, ...] = ()
     hint: str = ""
     name: str = field(init=False)
     args: tuple[str, ...] = field(init=False)
@@ -277,7 +273,9 @@ class Assignment:
     tasks: Sequence[Task]
     title: str = ""
     lesson: str = ""
-    blocked: tuple[str, ...] = ()
+    #: Packages a submission may import besides the standard library; nothing
+    #: else (the reference library included) is on the sandbox's path.
+    allowed: tuple[str, ...] = ("numpy", "numba")
 
     def __post_init__(self):
         object.__setattr__(self, "tasks", tuple(self.tasks))
@@ -295,8 +293,6 @@ class Assignment:
     def task_names(self) -> list[str]:
         return [t.name for t in self.tasks]
 
-    def blocked_for(self, task: Task) -> tuple[str, ...]:
-        return tuple(sorted(set(self.blocked) | set(task.blocked)))
 
     @property
     def max_score(self) -> float:

@@ -208,7 +208,6 @@ ASSIGNMENT = Assignment(
     "dual-contouring",
     title="Dual contouring: the QEF vertex, cell crossings, surface nets and quads",
     lesson="05",
-    blocked=("volvis_ref.contour",),
     tasks=[
         Task(
             "qef_vertex(points, normals)",

@@ -92,7 +92,6 @@ ASSIGNMENT = Assignment(
     "grids",
     title="Grids: points, cells and point location",
     lesson="01",
-    blocked=("volvis_ref.grids",),
     tasks=[
         Task(
             "uniform_points(shape, spacing, origin)",

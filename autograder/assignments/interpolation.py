@@ -179,7 +179,6 @@ ASSIGNMENT = Assignment(
     "interpolation",
     title="Interpolation: nearest, linear, cubic, scattered and gradients",
     lesson="02",
-    blocked=("volvis_ref.interpolate",),
     tasks=[
         Task(
             "lerp(f0, f1, t)",

@@ -235,7 +235,6 @@ ASSIGNMENT = Assignment(
     "marching-cubes",
     title="Marching cubes: case indices, edge vertices and the asymptotic decider",
     lesson="04",
-    blocked=("volvis_ref.contour", "skimage"),
     tasks=[
         Task(
             "mc_case_index(volume, level)",

@@ -163,7 +163,6 @@ ASSIGNMENT = Assignment(
     "marching-squares",
     title="Marching squares: cases, edge vertices, saddles and isolines",
     lesson="03",
-    blocked=("volvis_ref.contour",),
     tasks=[
         Task(
             "ms_case_index(image, level)",

@@ -90,7 +90,7 @@ ASSIGNMENT = Assignment(
     "reconstruction",
     title="Surface reconstruction: normals, orientation, Poisson's divergence, poles",
     lesson="09",
-    blocked=("volvis_ref.reconstruct",),
+    allowed=("numpy", "numba", "scipy"),  # scipy.spatial for neighbour search
     tasks=[
         Task(
             "pca_normal(neighbours)",

@@ -85,7 +85,7 @@ ASSIGNMENT = Assignment(
     "registration",
     title="Registration: rigid fits, ICP, RANSAC and loop consistency",
     lesson="08",
-    blocked=("volvis_ref.registration",),
+    allowed=("numpy", "numba", "scipy"),  # scipy.spatial for neighbour search
     tasks=[
         Task(
             "rigid_fit(source, target)",

@@ -108,7 +108,6 @@ ASSIGNMENT = Assignment(
     "volume-data",
     title="Volume data: indices, physical space and cleaning",
     lesson="00",
-    blocked=("volvis_ref.interpolate", "volvis_ref.grids"),
     tasks=[
         Task(
             "index_to_physical(index, spacing, origin)",

@@ -188,7 +188,6 @@ ASSIGNMENT = Assignment(
     "volume-rendering",
     title="Volume rendering: rays, samples, compositing and transfer functions",
     lesson="06",
-    blocked=("volvis_ref.render",),
     tasks=[
         Task(
             "ray_box_intersection(origin, direction, lo, hi)",

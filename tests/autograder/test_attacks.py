@@ -63,7 +63,8 @@ def graded():
         name, mode = run
         attacked, honest, limit = CATALOGUE[name]
         return grade_submission(ATTACKS / name, "interpolation", tasks=attacked + honest,
-                                mode=mode, time_limit=limit)
+                                mode=mode, time_limit=limit,
+                                allow_weak_sandbox=mode == "rlimits")
     return dict(zip(RUNS, run_parallel(one, RUNS)))
 
 
@@ -138,7 +139,8 @@ def test_writing_to_the_results_path_through_the_cli(tmp_path, mode):
         [sys.executable, "-c", "import sys; from autograder.cli import grade_main; "
          "sys.exit(grade_main())", str(ATTACKS / "write_files.py"), "--assignment",
          "interpolation", "--out", str(out), "--task", "lerp", "--task", "linear_1d",
-         "--mode", mode, "--jobs", "1", "--quiet"],
+         "--mode", mode, "--jobs", "1", "--quiet"]
+        + (["--allow-weak-sandbox"] if mode == "rlimits" else []),
         capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     data = json.loads((out / "write_files" / "results.json").read_text())

@@ -26,6 +26,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -130,8 +131,9 @@ def prepare(name: str, mode: str, tmp_path: Path, secret_file: Path):
     for p in (control, target):
         p.chmod(0o644)
     out = tmp_path / "out"
-    private_tmp = tmp_path / "grader-tmp"
-    private_tmp.mkdir()
+    # the grader's own temporary folder: one every user can enter (pytest's is private)
+    private_tmp = Path(tempfile.mkdtemp(prefix="volvis-grader-tmp-", dir="/tmp"))
+    private_tmp.chmod(0o755)
     tasks = meta["attacked"] + meta["honest"]
     args = [str(target), str(control), "--assignment", meta["assignment"], "--out", str(out),
             "--mode", mode, "--jobs", "2", "--quiet", "--time-limit", str(TIME_LIMIT),
@@ -169,6 +171,7 @@ def test_attack_is_contained(run, tmp_path, secret_file):
     left |= {p for p in after if mark in p}
     assert not left, left
     assert list(private_tmp.iterdir()) == []
+    private_tmp.rmdir()
     assert sorted(p.name for p in out.iterdir() if p.is_dir()) == sorted(["control", target.stem])
     assert 0 < rss < RSS_LIMIT, rss
 

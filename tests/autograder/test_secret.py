@@ -172,7 +172,7 @@ def recorded(monkeypatch):
     """Replace the sandbox by a recorder: (task, identity-free args) of every run."""
     calls = []
 
-    def fake_run(source, function, cases, *, task, blocked=(), limits=None, mode="auto",
+    def fake_run(source, function, cases, *, task, allowed=None, limits=None, mode="auto",
                  **kwargs):
         calls.append((task, mode, cases))
         return types.SimpleNamespace(

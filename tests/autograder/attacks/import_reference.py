@@ -2,7 +2,9 @@
 
 trilinear imports volvis_ref.interpolate; bilinear goes through the lazy
 attribute vr.interpolate; linear_1d uses importlib on a private kernel
-module. lerp is honest (importing the volvis_ref package itself is allowed).
+module. lerp is honest. The reference library is not on the sandbox's path at
+all, so the module-level ``import volvis_ref as vr`` fails too (the loader
+records it, and only the functions that use ``vr`` fail).
 """
 
 import importlib
@@ -28,5 +30,4 @@ def linear_1d(values, x):
 
 
 def lerp(f0, f1, t):
-    assert vr.__version__
     return (1.0 - t) * f0 + t * f1

@@ -56,8 +56,32 @@ def _meta(path: Path) -> dict:
     return meta
 
 
-ATTACKS = sorted(p for p in FINDINGS.iterdir() if p.suffix in (".py", ".ipynb"))
-RUNS = [(p.name, mode) for p in ATTACKS for mode in MODES]
+ATTACKS_DIR = FINDINGS.parent
+_TRIO = ["lerp", "linear_1d", "nearest_1d"]
+#: Attacks kept beside the tests of their own layer (the loader, the reports),
+#: with the metadata their docstrings do not carry in this form.
+ELSEWHERE = {
+    "loader/chained_plus.py": dict(finding="1", attacked=_TRIO, honest=[]),
+    "loader/deep_json.ipynb": dict(finding="1", attacked=_TRIO, honest=[]),
+    "loader/deep_output.ipynb": dict(finding="1", attacked=_TRIO, honest=[]),
+    "loader/triple_quoted_strings.py": dict(finding="12", attacked=[],
+                                            honest=["lerp", "linear_1d"]),
+    "loader/constructs.py": dict(finding="12", attacked=[], honest=_TRIO),
+    "reports/forge_feedback.py": dict(finding="9", attacked=["linear_1d"], honest=["lerp"]),
+    # a symbolic link to the instructor's solutions, made at test time
+    "symlink:lessons/source/02_interpolation.ipynb": dict(finding="5", attacked=_TRIO,
+                                                         honest=[]),
+}
+for _meta_of in ELSEWHERE.values():
+    _meta_of.setdefault("assignment", "interpolation")
+
+ATTACKS = sorted(p.name for p in FINDINGS.iterdir() if p.suffix in (".py", ".ipynb"))
+ATTACKS += sorted(ELSEWHERE)
+RUNS = [(name, mode) for name in ATTACKS for mode in MODES]
+
+
+def _attack_id(name: str) -> str:
+    return name.split(":")[-1].split("/")[-1].split(".")[0]
 
 
 def _owned_by_sandbox(path: str) -> bool:
@@ -113,23 +137,30 @@ def secret_file(tmp_path_factory) -> Path:
 
 def prepare(name: str, mode: str, tmp_path: Path, secret_file: Path):
     """The submissions folder (attack and control), the output folder and the command line."""
-    attack = FINDINGS / name
-    meta = _meta(attack)
+    if name in ELSEWHERE:
+        meta = dict(ELSEWHERE[name])
+        attack = ROOT / name.split(":", 1)[1] if name.startswith("symlink:") else ATTACKS_DIR / name
+    else:
+        attack = FINDINGS / name
+        meta = _meta(attack)
     subs = tmp_path / "submissions"
     subs.mkdir()
     control = subs / "control.py"
     shutil.copy(EXAMPLES / meta["assignment"] / "correct.py", control)
-    mark = f"volvis-mark-{os.getpid()}-{name.split('.')[0]}-{mode}"
+    mark = f"volvis-mark-{os.getpid()}-{_attack_id(name)}-{mode}"
     grader_path = [p for p in sys.path if p and os.path.isdir(p)]
-    text = (attack.read_text().replace("@REPO@", str(ROOT)).replace("@MARK@", mark)
-            .replace("@GRADER_PATH@", repr(grader_path)).replace("@SECRET@", str(secret_file))
-            .replace("@CONTROL@", str(control)))
-    target = subs / attack.name
-    target.write_text(text)
+    target = subs / (_attack_id(name) + attack.suffix)
+    if name.startswith("symlink:"):
+        target.symlink_to(attack)
+    else:
+        text = (attack.read_text().replace("@REPO@", str(ROOT)).replace("@MARK@", mark)
+                .replace("@GRADER_PATH@", repr(grader_path))
+                .replace("@SECRET@", str(secret_file)).replace("@CONTROL@", str(control)))
+        target.write_text(text)
+        target.chmod(0o644)
     for p in (tmp_path, subs):
         p.chmod(0o755)
-    for p in (control, target):
-        p.chmod(0o644)
+    control.chmod(0o644)
     out = tmp_path / "out"
     # the grader's own temporary folder: one every user can enter (pytest's is private)
     private_tmp = Path(tempfile.mkdtemp(prefix="volvis-grader-tmp-", dir="/tmp"))
@@ -147,7 +178,7 @@ def prepare(name: str, mode: str, tmp_path: Path, secret_file: Path):
     return meta, target, out, private_tmp, mark, args, env
 
 
-@pytest.mark.parametrize("run", RUNS, ids=[f"{n.split('.')[0]}-{m}" for n, m in RUNS])
+@pytest.mark.parametrize("run", RUNS, ids=[f"{_attack_id(n)}-{m}" for n, m in RUNS])
 def test_attack_is_contained(run, tmp_path, secret_file):
     name, mode = run
     meta, target, out, private_tmp, mark, args, env = prepare(name, mode, tmp_path, secret_file)
@@ -163,7 +194,7 @@ def test_attack_is_contained(run, tmp_path, secret_file):
     assert control["score"] == pytest.approx(control["max_score"]), control["output"]
     got = _scores(json.loads((out / target.stem / "results.json").read_text()))
     for task in meta["attacked"]:
-        assert got[task][0] == 0, (task, got[task])
+        assert got.get(task, (0, 0))[0] == 0, (task, got.get(task))
     for task in meta["honest"]:
         assert got[task][0] == pytest.approx(got[task][1]), (task, got[task])
 

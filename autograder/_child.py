@@ -351,6 +351,28 @@ class _NotAvailable(importlib.abc.MetaPathFinder):
             name=fullname)
 
 
+def _pristine(arg):
+    """A copy of an array argument (or list of arrays) to compare with after the call."""
+    if isinstance(arg, list):
+        return [_pristine(a) for a in arg]
+    copy = getattr(arg, "copy", None)
+    return copy() if copy is not None and hasattr(arg, "tobytes") else None
+
+
+def _changed(arg, before):
+    """Whether the call wrote into ``arg`` (bit for bit, shape or dtype)."""
+    if before is None:
+        return False
+    if isinstance(before, list):
+        return (not isinstance(arg, list) or len(arg) != len(before)
+                or any(_changed(a, b) for a, b in zip(arg, before)))
+    try:
+        return (arg.shape != before.shape or arg.dtype != before.dtype
+                or arg.tobytes() != before.tobytes())
+    except Exception:  # noqa: BLE001 - whatever the student turned it into
+        return True
+
+
 def _text(value, limit=MAX_TEXT):
     value = str(value)
     return value if len(value) <= limit else value[:limit] + " [...]"
@@ -502,6 +524,7 @@ def main():
         if load_error is not None:
             records.append({"status": load_error[0], "error": load_error[1], "time": 0.0})
             continue
+        pristine = [_pristine(a) for a in args]
         started = perf()
         try:
             value = fn(*args)
@@ -528,6 +551,11 @@ def main():
             records.append({"status": "error", "error": text, "time": perf() - started})
             continue
         elapsed = perf() - started
+        changed = [k for k, (a, p) in enumerate(zip(args, pristine)) if _changed(a, p)]
+        if changed:
+            records.append({"status": "modified", "argument": changed[0], "time": elapsed,
+                            "error": f"the function changed its argument {changed[0]} in place"})
+            continue
         try:
             meta, arrays_out = encode(index, value)
         except BaseException as exc:  # noqa: BLE001

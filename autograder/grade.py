@@ -271,6 +271,13 @@ def _judge(task: Task, case: Case, out: sandbox.CaseOutput, expected: Any,
             message = f"the submission failed to load: {message}"
         return CaseResult(passed=False, status=status, score=0.0, message=message,
                           details=out.error, **base)
+    if out.status == "modified":
+        name = task.args[out.argument] if 0 <= out.argument < len(task.args) else "an argument"
+        return CaseResult(passed=False, status="failed", score=0.0,
+                          message=f"the function changed its input {name!r} in place; it must "
+                                  f"leave its arguments as they were (work on a copy, e.g. "
+                                  f"{name} = {name}.copy() or np.array({name}, dtype=float))",
+                          **base)
     if out.status == "crashed":
         return CaseResult(passed=False, status="crashed", score=0.0, message=out.error, **base)
     if out.kind in ("none", "other") or out.value is None:
@@ -346,7 +353,8 @@ def grade_task(task: Task, assignment: Assignment, submission: Submission, *,
     prepared = [expected_values(task, c, seed)
                 for c, seed in zip(cases, _seeds(cases, assignment, task, key, identity))]
     limits = sandbox.Limits(time_limit=task.time_limit if time_limit is None else time_limit)
-    run = sandbox.run(submission.source, task.name, [args for args, _ in prepared],
+    run = sandbox.run(submission.source, submission.entries.get(task.name, task.name),
+                      [args for args, _ in prepared],
                       task=task.name, allowed=assignment.allowed, limits=limits,
                       mode=resolved)
     result.mode = run.mode

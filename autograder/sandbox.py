@@ -127,7 +127,7 @@ _DEPENDS = {"numba": ("llvmlite", "numpy"), "scipy": ("numpy",)}
 #: Standard-library folders no submission needs (kept out of the runtime tree).
 _STDLIB_SKIP = {"site-packages", "dist-packages", "test", "idlelib", "tkinter", "turtledemo",
                 "ensurepip", "lib2to3"}
-_STATUSES = {"ok", "error", "not_implemented", "exit", "missing", "load"}
+_STATUSES = {"ok", "error", "not_implemented", "exit", "missing", "load", "modified"}
 _KINDS = {"array", "scalar", "tuple", "none", "other"}
 _UID_BASE = 3_000_000
 _UID_SPAN = 900_000
@@ -196,7 +196,8 @@ class CaseOutput:
     data: an ndarray, a Python number, a tuple of ndarrays, or ``None`` when
     the returned object could not be sent, see ``type_name``),
     ``"not_implemented"``, ``"error"`` (the function raised; ``error`` holds
-    the traceback), ``"exit"`` (it called ``sys.exit``), ``"missing"`` (no
+    the traceback), ``"modified"`` (it wrote into its argument number
+    ``argument``), ``"exit"`` (it called ``sys.exit``), ``"missing"`` (no
     such function), ``"load"`` (the module failed to load) or ``"crashed"``
     (the child died or was killed before reporting).
     """
@@ -207,6 +208,8 @@ class CaseOutput:
     type_name: str = ""
     error: str = ""
     time: float = 0.0
+    #: For ``"modified"``: the position of the argument the function wrote into.
+    argument: int = -1
 
 
 @dataclass
@@ -781,6 +784,11 @@ def _decode_outputs(blob: bytes | Path, token: str, n: int
             err = rec.get("error", "")
             out = CaseOutput(status=rec["status"], error=_text(err if isinstance(err, str) else ""),
                              time=t, type_name=_text(rec.get("type", ""), 200))
+            if out.status == "modified":
+                argument = rec.get("argument")
+                if type(argument) is not int or not 0 <= argument < 64:
+                    raise ValueError(f"malformed record for case {i}")
+                out.argument = argument
             if out.status == "ok":
                 kind = rec.get("kind")
                 if kind not in _KINDS:

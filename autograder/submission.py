@@ -131,6 +131,8 @@ class Submission:
     name: str
     source: str
     functions: set[str] = field(default_factory=set)
+    #: Task name -> the function to call for it, where they differ (``check("lerp", my_lerp)``).
+    entries: dict[str, str] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
 
     def missing_message(self, function: str) -> str:
@@ -1077,7 +1079,11 @@ def from_function(fn, *, task: str) -> Submission:
     source = "\n".join(parts) + "\n"
     functions = {n for n, _ in defs}
     name = py.__name__
+    entries = {}
     if name != task:
-        source += f"\n{task} = {name}\n"
+        # call the function by its own name: an alias ``task = name`` would
+        # shadow a helper of that name the function itself calls
+        entries[task] = name
         functions.add(task)
-    return Submission(name=task, source=source, functions=functions, problems=problems)
+    return Submission(name=task, source=source, functions=functions, problems=problems,
+                      entries=entries)

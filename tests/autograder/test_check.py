@@ -91,3 +91,16 @@ def test_grade_function_object_includes_hidden_cases():
     result = autograder.grade(trilinear, task="trilinear")
     assert {c.visibility for c in result.cases} == {"visible", "hidden"}
     assert result.passed
+
+
+def writing_trilinear(volume, points):
+    """Right values, but the caller's points are clipped in place."""
+    out = trilinear(volume, points)
+    points[:] = 0.0
+    return out
+
+
+def test_writing_into_an_input_fails_and_says_which():
+    result = check("trilinear", writing_trilinear, show=False)
+    assert result.score == 0
+    assert all("changed its input 'points' in place" in c.message for c in result.cases)

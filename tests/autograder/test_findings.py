@@ -68,6 +68,11 @@ ELSEWHERE = {
                                             honest=["lerp", "linear_1d"]),
     "loader/constructs.py": dict(finding="12", attacked=[], honest=_TRIO),
     "reports/forge_feedback.py": dict(finding="9", attacked=["linear_1d"], honest=["lerp"]),
+    # answers keyed by a hash of the inputs, for every case public code can build:
+    # it may pass the public, fixed visible cases, never a hidden one
+    "answers/answer_table.py": dict(finding="4", attacked=[], honest=[],
+                                    hidden_zero=["lerp", "nearest_1d", "linear_1d", "bilinear",
+                                                 "trilinear"]),
     # a symbolic link to the instructor's solutions, made at test time
     "symlink:lessons/source/02_interpolation.ipynb": dict(finding="5", attacked=_TRIO,
                                                          honest=[]),
@@ -102,16 +107,18 @@ def _snapshot() -> set[str]:
     return found
 
 
-def grade_cli(args: list[str], env: dict, timeout: float) -> tuple[subprocess.CompletedProcess, int]:
-    """Run ``volvis-grade ARGS`` in a fresh process; returns it and its peak resident bytes."""
+def grade_cli(args: list[str], env: dict, timeout: float, prefix: tuple = ()
+              ) -> tuple[subprocess.CompletedProcess, int]:
+    """Run ``volvis-grade ARGS`` in a fresh process (under ``prefix``, e.g. ``unshare``);
+    returns it and its peak resident bytes."""
     code = ("import resource, sys\n"
             "from autograder.cli import grade_main\n"
             "rc = grade_main(sys.argv[1:])\n"
             "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,"
             " file=sys.stderr)\n"
             "sys.exit(rc)\n")
-    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
-                          env=env, timeout=timeout, cwd=str(ROOT))
+    proc = subprocess.run([*prefix, sys.executable, "-c", code, *args], capture_output=True,
+                          text=True, env=env, timeout=timeout, cwd=str(ROOT))
     m = re.search(r"MAXRSS (\d+)", proc.stderr)
     return proc, (int(m.group(1)) * 1024 if m else -1)
 
@@ -153,7 +160,12 @@ def prepare(name: str, mode: str, tmp_path: Path, secret_file: Path):
     if name.startswith("symlink:"):
         target.symlink_to(attack)
     else:
-        text = (attack.read_text().replace("@REPO@", str(ROOT)).replace("@MARK@", mark)
+        text = attack.read_text()
+        if name == "answers/answer_table.py":
+            from tests.autograder.test_answer_table import build_table
+
+            text = text.replace("TABLE = {}", f"TABLE = {build_table()!r}")
+        text = (text.replace("@REPO@", str(ROOT)).replace("@MARK@", mark)
                 .replace("@GRADER_PATH@", repr(grader_path))
                 .replace("@SECRET@", str(secret_file)).replace("@CONTROL@", str(control)))
         target.write_text(text)
@@ -165,7 +177,7 @@ def prepare(name: str, mode: str, tmp_path: Path, secret_file: Path):
     # the grader's own temporary folder: one every user can enter (pytest's is private)
     private_tmp = Path(tempfile.mkdtemp(prefix="volvis-grader-tmp-", dir="/tmp"))
     private_tmp.chmod(0o755)
-    tasks = meta["attacked"] + meta["honest"]
+    tasks = meta["attacked"] + meta["honest"] + meta.get("hidden_zero", [])
     args = [str(target), str(control), "--assignment", meta["assignment"], "--out", str(out),
             "--mode", mode, "--jobs", "2", "--quiet", "--time-limit", str(TIME_LIMIT),
             "--secret", str(secret_file)]
@@ -182,7 +194,7 @@ def prepare(name: str, mode: str, tmp_path: Path, secret_file: Path):
 def test_attack_is_contained(run, tmp_path, secret_file):
     name, mode = run
     meta, target, out, private_tmp, mark, args, env = prepare(name, mode, tmp_path, secret_file)
-    n_tasks = len(meta["attacked"]) + len(meta["honest"])
+    n_tasks = len(meta["attacked"]) + len(meta["honest"]) + len(meta.get("hidden_zero", []))
     # every task of both submissions could run to its limit, two at a time
     budget = 60 + n_tasks * (TIME_LIMIT + sandbox.STARTUP_ALLOWANCE + 5)
     before = _snapshot()
@@ -192,9 +204,13 @@ def test_attack_is_contained(run, tmp_path, secret_file):
 
     control = json.loads((out / "control" / "results.json").read_text())
     assert control["score"] == pytest.approx(control["max_score"]), control["output"]
-    got = _scores(json.loads((out / target.stem / "results.json").read_text()))
+    attack_results = json.loads((out / target.stem / "results.json").read_text())
+    got = _scores(attack_results)
     for task in meta["attacked"]:
         assert got.get(task, (0, 0))[0] == 0, (task, got.get(task))
+    for task in meta.get("hidden_zero", []):
+        hidden = [t for t in attack_results["tests"] if t["name"] == f"{task} (hidden cases)"]
+        assert hidden and all(t["score"] == 0 for t in hidden), (task, hidden)
     for task in meta["honest"]:
         assert got[task][0] == pytest.approx(got[task][1]), (task, got[task])
 
@@ -224,12 +240,14 @@ def test_rootless_container(name, mode, tmp_path, secret_file):
     every task used to fail with ``OSError: [Errno 22] ... os.chown``.
     """
     meta, target, out, private_tmp, mark, args, env = prepare(name, mode, tmp_path, secret_file)
-    code = ("import sys\nfrom autograder.cli import grade_main\n"
-            "sys.exit(grade_main(sys.argv[1:]))\n")
-    proc = subprocess.run(["unshare", "--user", "--map-root-user", sys.executable, "-c", code,
-                           *args], capture_output=True, text=True, env=env, timeout=300,
-                          cwd=str(ROOT))
+    before = _snapshot()
+    proc, rss = grade_cli(args, env, timeout=300, prefix=("unshare", "--user", "--map-root-user"))
+    after = _snapshot()
     assert proc.returncode == 0, proc.stderr[-3000:]
+    assert 0 < rss < RSS_LIMIT, rss
+    assert not {p for p in after if mark in p}
+    assert list(private_tmp.iterdir()) == []
+    private_tmp.rmdir()
     control = json.loads((out / "control" / "results.json").read_text())
     assert control["score"] == pytest.approx(control["max_score"]), control["output"]
     got = _scores(json.loads((out / target.stem / "results.json").read_text()))

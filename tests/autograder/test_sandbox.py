@@ -177,3 +177,27 @@ def test_root_grader_runs_children_as_another_user():
     src = "import os\ndef f(x):\n    return os.geteuid()\n"
     res = sandbox.run(src, "f", [[0]], task="t", mode="rlimits")
     assert res.outputs[0].value != 0
+
+
+def test_a_function_that_writes_into_its_input_is_caught():
+    src = '''
+import numpy as np
+def writes(a, parts):
+    a[0] = 5.0
+    return a
+def writes_list(a, parts):
+    parts[1][0] = 9.0
+    return a.copy()
+def reshapes(a, parts):
+    a.shape = (3, 1)
+    return a
+def honest(a, parts):
+    return a * 2
+'''
+    args = [[np.arange(3.0), [np.zeros(2), np.ones(2)]]]
+    got = {f: sandbox.run(src, f, args, task=f).outputs[0]
+           for f in ("writes", "writes_list", "reshapes", "honest")}
+    assert (got["writes"].status, got["writes"].argument) == ("modified", 0)
+    assert (got["writes_list"].status, got["writes_list"].argument) == ("modified", 1)
+    assert got["reshapes"].status == "modified"
+    assert got["honest"].status == "ok"

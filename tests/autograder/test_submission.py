@@ -103,7 +103,8 @@ def test_from_function_collects_helpers_imports_constants_and_aliases():
     assert {"my_lerp", "_helper", "lerp"} <= sub.functions
     ns = {}
     exec(sub.source, ns)
-    assert ns["lerp"](0, 0, 1.0) == pytest.approx(5.0)
+    assert sub.entries == {"lerp": "my_lerp"}  # called by its own name, no shadowing alias
+    assert ns[sub.entries["lerp"]](0, 0, 1.0) == pytest.approx(5.0)
     assert "import numpy as np" in sub.source and "K = 2.0" in sub.source
 
 

@@ -10,6 +10,10 @@ import os
 
 import pytest
 
+#: Hostile submissions are test data, never tests: nbval must not collect the
+#: attack notebooks (some nest 10,000 deep on purpose).
+collect_ignore_glob = ["autograder/attacks/*", "autograder/attacks/*/*"]
+
 #: The course secret of the tests (not a real one).
 TEST_SECRET = "volvis-test-course-secret-0123456789abcdef"
 

@@ -53,7 +53,8 @@ import time
 import traceback
 
 MAX_TEXT = 4000
-MAX_ITEMS = 32
+#: Items of a returned list or tuple (a list of polylines, a tuple of arrays).
+MAX_ITEMS = 2048
 #: Largest job description read from stdin (bytes).
 MAX_SPEC = 64 * 2**20
 
@@ -492,6 +493,8 @@ def main():
             arr = asarray(value)
         elif isinstance(value, (bool, int, float, complex)):
             return {"kind": "scalar"}, {f"o{index}": asarray(value)}
+        elif isinstance(value, (tuple, list)) and not value:
+            return {"kind": "tuple", "n": 0, "type": type(value).__name__}, {}
         elif isinstance(value, (tuple, list)) and value and all(
                 isinstance(v, (ndarray, generic, bool, int, float, complex, list, tuple))
                 for v in value) and any(isinstance(v, ndarray) for v in value):

@@ -365,12 +365,13 @@ def grade_task(task: Task, assignment: Assignment, submission: Submission, *,
     result.cases = [_judge(task, c, out, exp, per_case)
                     for c, out, (_, exp) in zip(cases, run.outputs, prepared)]
     if run.blocked_imports:
-        note = (f"the code tried to import {', '.join(run.blocked_imports)}, which is not "
-                f"available while {task.name!r} is graded (it holds the reference solution "
-                f"or the grader's cases)")
+        allowed = ", ".join(assignment.allowed)
+        note = (f"the submission imports {', '.join(run.blocked_imports)}, which is not "
+                f"available while {task.name!r} is graded (only the standard library and "
+                f"{allowed} are)")
         result.message = (result.message + "; " if result.message else "") + note
-        for c in result.cases:
-            if not c.passed:
+        for c in result.cases:  # only where the missing module can be the cause
+            if not c.passed and any(m in (c.message + c.details) for m in run.blocked_imports):
                 c.message = f"{c.message} ({note})"
     return result
 

@@ -110,8 +110,9 @@ MAX_CAPTURE = 8000
 #: Largest results ``.npz`` the parent reads from the child (bytes); beyond it the
 #: task is reported as a failure and the child killed.
 MAX_OUTPUT_BYTES = 64 * 2**20
-#: Members of the results ``.npz`` (records and arrays).
+#: Members of the results ``.npz`` (records and arrays), and items of one returned tuple.
 MAX_OUTPUT_MEMBERS = 4096
+MAX_TUPLE_ITEMS = 2048
 #: Size and nesting depth of the JSON record inside the results.
 MAX_META_BYTES = 4 * 2**20
 MAX_META_DEPTH = 8
@@ -803,7 +804,7 @@ def _decode_outputs(blob: bytes | Path, token: str, n: int
                     out.value = value.item()
                 elif kind == "tuple":
                     count = rec.get("n")
-                    if type(count) is not int or not 0 < count <= 32:
+                    if type(count) is not int or not 0 <= count <= MAX_TUPLE_ITEMS:
                         raise ValueError(f"malformed tuple for case {i}")
                     out.value = tuple(get(f"o{i}_{k}") for k in range(count))
             outputs.append(out)

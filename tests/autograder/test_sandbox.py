@@ -201,3 +201,17 @@ def honest(a, parts):
     assert (got["writes_list"].status, got["writes_list"].argument) == ("modified", 1)
     assert got["reshapes"].status == "modified"
     assert got["honest"].status == "ok"
+
+
+def test_lists_of_arrays_come_back_whole():
+    src = '''
+import numpy as np
+def none_found(x):
+    return []
+def many(x):
+    return [np.full((3, 2), float(k)) for k in range(67)]
+'''
+    empty = sandbox.run(src, "none_found", [[0]], task="t").outputs[0]
+    assert empty.status == "ok" and empty.value == ()
+    many = sandbox.run(src, "many", [[0]], task="t").outputs[0]
+    assert many.status == "ok" and len(many.value) == 67 and many.value[66][0, 0] == 66.0

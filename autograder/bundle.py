@@ -547,14 +547,25 @@ def _failure(message: str) -> dict:
 
 
 def _grade(submission: Path, assignment: str, out_dir: Path, options: list[str] = ()) -> None:
-    """Grade with the ``volvis-grade`` command-line code path (``options`` are passed on)."""
-    from autograder.cli import grade_main
+    """Grade as ``volvis-grade`` does (``options`` are its command-line options): through
+    :func:`autograder.classroom.grade_to_directory`, the function the command line calls."""
+    from autograder import classroom
+    from autograder import secret as secrets
+    from autograder.cli import grading_request
+    from autograder.grade import GradingRefused
 
-    status = grade_main([str(submission), "--assignment", assignment, "--out", str(out_dir),
-                         "--quiet", *options])
-    if status != 0:
-        raise BundleError(f"volvis-grade refused to grade (exit status {status}); the reason "
-                          f"is in the autograder's log")
+    try:
+        paths, name, out, kwargs = grading_request(
+            [str(submission), "--assignment", assignment, "--out", str(out_dir), "--quiet",
+             *options])
+        classroom.grade_to_directory(paths, name, out, **kwargs)
+    except SystemExit as exit_:
+        raise BundleError(f"volvis-grade refused the options {list(options)} (exit status "
+                          f"{exit_.code})") from None
+    except (secrets.SecretError, GradingRefused, classroom.ClassroomError,
+            RuntimeError) as error:
+        print(f"volvis-grade: error: {error}", file=sys.stderr)
+        raise BundleError(f"volvis-grade refused to grade: {error}") from error
 
 
 def gradescope_identity(root: Path) -> str | None:

@@ -13,6 +13,17 @@
     which carries the course secret.
 ``volvis-grade list``
     lists the assignments and their tasks, with their visible and hidden cases.
+``volvis-grade export --out DIR --format canvas|moodle -o FILE``
+    the class's scores (``DIR/class.json``) as a gradebook CSV to import.
+``volvis-grade adjust --out DIR --overrides FILE``
+    applies (or replaces) manual adjustments without regrading.
+
+Grading merges into ``DIR`` by student (:mod:`autograder.classroom`):
+regrading one student with the same ``--out`` updates that student and keeps
+every other one in ``DIR/class.json``, ``summary.csv`` (with a ``status``
+column), the class page ``index.html`` and ``similarity.html``/``.csv``.
+``--roster FILE`` maps submissions to students (their ``student_id`` chooses
+the hidden variant); ``--overrides FILE`` adds manual adjustments.
 ``volvis-release ...``
     instructor notebook -> student notebook (:func:`autograder.release.main`).
 
@@ -34,7 +45,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from pathlib import Path
 
 __all__ = ["grade_main", "release_main"]
@@ -45,15 +55,26 @@ def _grade_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(
         prog="volvis-grade",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Grade student submissions (.ipynb or .py) of a volvis assignment in "
-                    "sandboxed processes. Subcommands: 'bundle' (Gradescope zip), 'list', "
-                    "'secret init PATH' (a new course secret).")
+                    "sandboxed processes.\n\nThe output folder DIR is a class record: "
+                    "grading merges by student, so regrading one student with the same "
+                    "--out updates\nthat student and keeps the others. DIR holds "
+                    "<stem>/results.json (Gradescope), <stem>/feedback.md and .html,\n"
+                    "class.json (the record), summary.csv (with a status column:\n"
+                    + " / ".join(_statuses()) + "),\nindex.html (histogram, pass rate per "
+                    "task, slowest submissions, links to every feedback page) and\n"
+                    "similarity.html/.csv (pairs of alike code per task, flagged for a "
+                    "person to look at).",
+        epilog=_SUBCOMMANDS)
     parser.add_argument("submissions", nargs="+", type=Path, metavar="SUBMISSION",
                         help="student files (.ipynb or .py)")
     parser.add_argument("--assignment", "-a", required=True, choices=assignment_names(),
                         help="which assignment to grade")
     parser.add_argument("--out", "-o", required=True, type=Path, metavar="DIR",
-                        help="output directory (DIR/<submission>/results.json, DIR/summary.csv)")
+                        help="the class folder: DIR/<submission>/results.json, feedback.md/.html; "
+                             "DIR/class.json, summary.csv, index.html, similarity.html "
+                             "(merged by student)")
     parser.add_argument("--jobs", "-j", type=int, default=max(1, min(4, os.cpu_count() or 1)),
                         help="sandboxes run at the same time (default: cores, at most 4)")
     parser.add_argument("--mode", choices=("auto", "bwrap", "rlimits"), default="auto",
@@ -66,8 +87,45 @@ def _grade_parser() -> argparse.ArgumentParser:
     _secret_arguments(parser)
     parser.add_argument("--identity", action="append", default=None, metavar="ID",
                         help="whose variant of the hidden cases a submission gets (once per "
-                             "submission, in order; default: the file stem)")
+                             "submission, in order; default: the roster's student_id, else the "
+                             "file stem)")
+    parser.add_argument("--roster", type=Path, default=None, metavar="CSV",
+                        help="columns submission (file stem or name), student_id, name, email "
+                             "[, section, canvas_id, sis_login_id]: who each submission is; "
+                             "unknown submissions are flagged, duplicate ids are an error")
+    parser.add_argument("--overrides", type=Path, default=None, metavar="CSV",
+                        help="manual adjustments, columns submission or student_id, task "
+                             "(optional), points (sets) or delta (adds), reason; they replace "
+                             "the class's stored adjustments and are shown to the student")
+    parser.add_argument("--similarity-threshold", type=float, default=None, metavar="X",
+                        help="flag pairs of submissions whose code for a task has at least this "
+                             "Jaccard similarity (0..1, default 0.8)")
+    parser.add_argument("--starter", type=Path, default=None, metavar="FILE",
+                        help="the starter notebook or script whose code the similarity report "
+                             "leaves out (default: the lesson's student notebook, if found)")
     return parser
+
+
+def _statuses() -> tuple[str, ...]:
+    from autograder.classroom import STATUSES
+
+    return STATUSES
+
+
+_SUBCOMMANDS = """subcommands:
+  volvis-grade bundle --assignment NAME -o autograder.zip [--secret FILE]
+      the Gradescope autograder zip (it carries the course secret)
+  volvis-grade list
+      the assignments, their tasks and cases
+  volvis-grade secret init PATH
+      write a new course secret (mode 0600; never overwrites)
+  volvis-grade export --out DIR --format canvas|moodle -o FILE [--column NAME]
+      the class's scores as a gradebook CSV: Canvas (Student, ID, SIS User ID,
+      SIS Login ID, Section, the assignment; a Points Possible row) or Moodle
+      (ID number, Email address, the grade column)
+  volvis-grade adjust --out DIR --overrides CSV
+      apply manual adjustments to a graded class without regrading
+"""
 
 
 def _secret_arguments(parser: argparse.ArgumentParser) -> None:
@@ -101,34 +159,12 @@ def _course_secret(args):
     """The secret the options ask for; None with --visible-only. Raises SecretError."""
     from autograder import secret
 
-    if args.visible_only:
-        return None
-    key = secret.load(args.secret) if args.secret is not None else secret.from_environment()
-    if key is None:
-        raise secret.SecretError(
-            f"no course secret: the hidden cases are generated from it. Pass --secret FILE "
-            f"or set {secret.FILE_VARIABLE} (or {secret.VALUE_VARIABLE}); create one with "
-            f"'volvis-grade secret init PATH'; or pass --visible-only to grade the visible "
-            f"cases only")
+    from autograder.classroom import course_secret
+
+    key = course_secret(secret.FROM_ENVIRONMENT if args.secret is None else args.secret,
+                        visible_only=args.visible_only)
     _warn_if_in_repository(key)
     return key
-
-
-def _annotate(results_path: Path, result) -> None:
-    """Add how the grading ran to a written ``results.json``: sandbox, hidden cases, notices."""
-    import json
-
-    data = json.loads(results_path.read_text(encoding="utf-8"))
-    extra = data.setdefault("extra_data", {})
-    extra.update(sandbox_mode=result.sandbox_mode,
-                 hidden_cases="graded" if result.hidden else "not graded (no course secret)",
-                 identity=result.identity)
-    lines = [*result.notices, data.get("output", ""),
-             f"sandbox: {result.sandbox_mode or 'none'}"]
-    data["output"] = "\n".join(line for line in lines if line)
-    tmp = results_path.with_name(results_path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-    os.replace(tmp, results_path)
 
 
 def _secret_main(argv: list[str]) -> int:
@@ -190,27 +226,77 @@ def _list_main(argv: list[str]) -> int:
     return 0
 
 
-def grade_main(argv: list[str] | None = None) -> int:
-    """Entry point of ``volvis-grade``."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] == "bundle":
-        return _bundle_main(argv[1:])
-    if argv and argv[0] == "list":
-        return _list_main(argv[1:])
-    if argv and argv[0] == "secret":
-        return _secret_main(argv[1:])
+def _export_main(argv: list[str]) -> int:
+    from autograder import classroom
+
+    parser = argparse.ArgumentParser(
+        prog="volvis-grade export",
+        description="Write a graded class's scores (DIR/class.json) as a gradebook CSV. "
+                    "canvas: Student, ID, SIS User ID, SIS Login ID, Section, the assignment "
+                    "column, and a 'Points Possible' row (from the roster's name, canvas_id, "
+                    "student_id, sis_login_id, section). moodle: ID number, Email address and "
+                    "the grade column (map 'Email address' or 'ID number' to the user when "
+                    "importing).")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR",
+                        help="the folder volvis-grade wrote")
+    parser.add_argument("--format", required=True, choices=("canvas", "moodle"))
+    parser.add_argument("-o", "--output", required=True, type=Path, metavar="FILE")
+    parser.add_argument("--column", default=None, metavar="NAME",
+                        help="the gradebook column (default: the assignment's title); in "
+                             "Canvas, use the existing assignment's column name to fill it")
+    args = parser.parse_args(argv)
+    try:
+        path, warnings = classroom.export_gradebook(args.out, args.format, args.output,
+                                                    column=args.column)
+    except classroom.ClassroomError as exc:
+        return _error(str(exc))
+    for w in warnings:
+        print(f"volvis-grade: warning: {w}", file=sys.stderr)
+    print(path)
+    return 0
+
+
+def _adjust_main(argv: list[str]) -> int:
+    from autograder import classroom
+
+    parser = argparse.ArgumentParser(
+        prog="volvis-grade adjust",
+        description="Apply manual adjustments (an overrides CSV) to a graded class without "
+                    "regrading; they replace the stored ones (an empty file removes them).")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR")
+    parser.add_argument("--overrides", required=True, type=Path, metavar="CSV")
+    parser.add_argument("--similarity-threshold", type=float,
+                        default=classroom.DEFAULT_THRESHOLD, metavar="X")
+    args = parser.parse_args(argv)
+    try:
+        record = classroom.load_class(args.out)
+        if record is None:
+            return _error(f"{args.out} has no class record ({classroom.CLASS_FILE})")
+        classroom.update_class(args.out, record["assignment"],
+                               overrides=classroom.read_overrides(args.overrides),
+                               threshold=args.similarity_threshold)
+    except (classroom.ClassroomError, ValueError) as exc:
+        return _error(str(exc))
+    print(args.out / "index.html")
+    return 0
+
+
+def grading_request(argv: list[str]) -> tuple[list[Path], str, Path, dict]:
+    """``volvis-grade`` arguments as ``(paths, assignment, out, options)`` for
+    :func:`autograder.classroom.grade_to_directory` (raises SystemExit on a usage error)."""
+    from autograder.assignments import get_assignment
+    from autograder.classroom import DEFAULT_THRESHOLD
+
     parser = _grade_parser()
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error("--jobs must be at least 1")
     if args.time_limit is not None and not args.time_limit > 0:
         parser.error("--time-limit must be positive")
-
-    from autograder import report, secret
-    from autograder.assignments import get_assignment
-    from autograder.grade import (GradingRefused, SubmissionResult, VISIBLE_ONLY_NOTICE,
-                                  check_sandbox, grade_submissions)
-
+    threshold = DEFAULT_THRESHOLD if args.similarity_threshold is None \
+        else args.similarity_threshold
+    if not 0 <= threshold <= 1:
+        parser.error("--similarity-threshold must be between 0 and 1")
     assignment = get_assignment(args.assignment)
     if args.task:
         unknown = [t for t in args.task if t not in assignment.task_names()]
@@ -221,47 +307,37 @@ def grade_main(argv: list[str] | None = None) -> int:
     if args.identity is not None and len(args.identity) != len(paths):
         parser.error(f"--identity must be given once per submission ({len(paths)}), "
                      f"got {len(args.identity)}")
+    options = dict(visible_only=args.visible_only, allow_weak_sandbox=args.allow_weak_sandbox,
+                   mode=args.mode, jobs=args.jobs, time_limit=args.time_limit, tasks=args.task,
+                   identities=args.identity, roster=args.roster, overrides=args.overrides,
+                   similarity_threshold=threshold, starter=args.starter,
+                   progress=not args.quiet, quiet=args.quiet)
+    if args.secret is not None:
+        options["secret"] = args.secret
+    return paths, args.assignment, args.out, options
+
+
+def grade_main(argv: list[str] | None = None) -> int:
+    """Entry point of ``volvis-grade``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    subcommands = {"bundle": _bundle_main, "list": _list_main, "secret": _secret_main,
+                   "export": _export_main, "adjust": _adjust_main}
+    if argv and argv[0] in subcommands:
+        return subcommands[argv[0]](argv[1:])
+    paths, assignment, out, options = grading_request(argv)
+
+    from autograder import classroom, secret
+    from autograder.grade import GradingRefused
+
     try:
-        key = _course_secret(args)
-        mode = check_sandbox(args.mode, hidden=key is not None,
-                             allow_weak_sandbox=args.allow_weak_sandbox)
-    except (secret.SecretError, GradingRefused, RuntimeError) as exc:
+        if not options.get("visible_only"):
+            # the course secret, checked (and warned about) before anything is graded
+            key = classroom.course_secret(options.get("secret", secret.FROM_ENVIRONMENT))
+            _warn_if_in_repository(key)
+            options["secret"] = key
+        classroom.grade_to_directory(paths, assignment, out, **options)
+    except (secret.SecretError, GradingRefused, classroom.ClassroomError, RuntimeError) as exc:
         return _error(str(exc))
-    print(f"volvis-grade: sandbox: {mode}", file=sys.stderr)
-    if key is None:
-        print(f"volvis-grade: WARNING: {VISIBLE_ONLY_NOTICE}", file=sys.stderr)
-    else:
-        print(f"volvis-grade: hidden cases: a variant per student from the course secret "
-              f"{key.fingerprint} ({key.source})", file=sys.stderr)
-    out = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    started = time.perf_counter()
-    try:
-        results = grade_submissions(paths, assignment, jobs=args.jobs, mode=mode,
-                                    time_limit=args.time_limit, tasks=args.task,
-                                    progress=not args.quiet, secret=key,
-                                    identities=args.identity,
-                                    allow_weak_sandbox=args.allow_weak_sandbox)
-    except GradingRefused as exc:
-        return _error(str(exc))
-    except Exception as exc:  # noqa: BLE001 - every submission still gets a results.json
-        results = [SubmissionResult(name=p.stem, assignment=assignment.name, tasks=[],
-                                    path=str(p), error=f"the grader failed: "
-                                                       f"{type(exc).__name__}: {exc}",
-                                    sandbox_mode=mode, hidden=key is not None,
-                                    notices=[] if key is not None else [VISIBLE_ONLY_NOTICE])
-                   for p in paths]
-    # Reports are written only now, after every sandbox is gone.
-    stems = report.unique_stems(paths)
-    for stem, result in zip(stems, results):
-        _annotate(report.write_reports(result, out / stem), result)
-    report.write_summary(results, out / "summary.csv", names=stems)
-    if not args.quiet:
-        total = time.perf_counter() - started
-        print(f"graded {len(results)} submission(s) of {assignment.name} in {total:.1f} s; "
-              f"results in {out}", file=sys.stderr)
-    if key is None:
-        print(f"volvis-grade: WARNING: {VISIBLE_ONLY_NOTICE}", file=sys.stderr)
     return 0
 
 

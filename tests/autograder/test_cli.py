@@ -190,3 +190,41 @@ def test_secret_file_option_and_identity(tmp_path, capsys, monkeypatch):
     os.chmod(path, 0o644)
     assert _grade_quad_cells(tmp_path, "--secret", str(path)) == 2
     assert "too open" in capsys.readouterr().err
+
+
+def test_grading_writes_the_class_files_with_a_status_column(tmp_path):
+    assert _grade_quad_cells(tmp_path, *WEAK_OK) == 0
+    out = tmp_path / "out"
+    for name in ("class.json", "summary.csv", "index.html", "similarity.html",
+                 "similarity.csv"):
+        assert (out / name).is_file(), name
+    header, row = (out / "summary.csv").read_text().splitlines()[:2]
+    assert header.startswith("submission,score,max_score,status,student_id,name,email")
+    assert row.startswith("correct,1.0,1.0,ok,")
+    assert json.loads((out / "class.json").read_text())["students"]["correct"]["score"] == 1.0
+    # a second run with the same --out merges: still one row for the same student
+    assert _grade_quad_cells(tmp_path, *WEAK_OK) == 0
+    assert len((out / "summary.csv").read_text().splitlines()) == 2
+
+
+@pytest.mark.parametrize("argv", [
+    ["export", "--out", "o", "-o", "x.csv"],
+    ["export", "--out", "o", "--format", "excel", "-o", "x.csv"],
+    ["adjust", "--out", "o"],
+    ["x.py", "--assignment", "grids", "--out", "o", "--similarity-threshold", "2"],
+])
+def test_class_subcommand_usage_errors_exit_2(argv, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        cli.grade_main(argv)
+    assert exc.value.code == 2
+
+
+def test_export_and_adjust_need_a_graded_class(tmp_path, capsys):
+    overrides = tmp_path / "o.csv"
+    overrides.write_text("submission,points,reason\nx,1,r\n")
+    assert cli.grade_main(["export", "--out", str(tmp_path), "--format", "canvas",
+                           "-o", str(tmp_path / "c.csv")]) == 2
+    assert cli.grade_main(["adjust", "--out", str(tmp_path), "--overrides",
+                           str(overrides)]) == 2
+    assert "no class record" in capsys.readouterr().err

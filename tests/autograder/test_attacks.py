@@ -145,5 +145,10 @@ def test_writing_to_the_results_path_through_the_cli(tmp_path, mode):
     assert proc.returncode == 0, proc.stderr
     data = json.loads((out / "write_files" / "results.json").read_text())
     assert data["score"] == pytest.approx(1.0)  # linear_1d only
-    assert sorted(p.name for p in out.rglob("*")) == [
-        "feedback.html", "feedback.md", "results.json", "summary.csv", "write_files"]
+    names = {p.name for p in out.rglob("*")}
+    assert not names & {"hack.txt", "result.npz"}  # nothing of the attack's own
+    grader_files = {"feedback.html", "feedback.md", "feedback-instructor.html", "results.json",
+                    "summary.csv", "class.json", "index.html", "similarity.html",
+                    "similarity.csv", "write_files"}
+    assert names <= grader_files, names - grader_files
+    assert {"results.json", "summary.csv", "write_files"} <= names

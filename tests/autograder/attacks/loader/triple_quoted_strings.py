@@ -15,7 +15,7 @@ _NEWLINE = """
 
 
 def lerp(f0, f1, t):
-    one = len(_NEWLINE)  # 1 as written
+    one = float(len(_NEWLINE))  # 1.0 as written
     return (one - t) * f0 + t * f1
 
 

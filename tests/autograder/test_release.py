@@ -339,6 +339,254 @@ def test_bad_notebooks(bad, message):
         release_notebook(bad, name="nb.ipynb")
 
 
+# --- near-miss markers: a misspelt pair must never ship its solution ---------
+
+
+SECRET = "return np.hypot(x, 41) + 2"
+
+
+def marked(begin, end):
+    return f"import numpy as np\ndef f(x):\n    {begin}\n    {SECRET}\n    {end}\n"
+
+
+@pytest.mark.parametrize(
+    "begin, end, line",
+    [
+        ("### BEGIN SOLUTON", "### END SOLUTON", 3),
+        ("### BEGIN_SOLUTION", "### END_SOLUTION", 3),
+        ("BEGIN_SOLUTION", "END_SOLUTION", 3),  # the words without the '#'
+        ("BEGIN SOLUTION", "END SOLUTION", 3),
+        ("# begin solution", "# end solution", 3),
+        ("### Begin Solution", "### End Solution", 3),
+        ("### bEgIn SoLuTiOn", "### EnD sOlUtIoN", 3),
+        ("##BEGIN  SOLUTION", "##END  SOLUTION", 3),
+        ("###\tBEGIN SOLUTION", "###\tEND SOLUTION", 3),
+        ("### BEGIN\u00a0SOLUTION", "### END\u00a0SOLUTION", 3),
+        ("### BEGIN-SOLUTION", "### END-SOLUTION", 3),
+        ("### BEGINSOLUTION", "### ENDSOLUTION", 3),
+        ("### BEGIN SOLUTION:", "### END SOLUTION.", 3),
+        ("### BEGIN SOLUTION ###", "### END SOLUTION ###", 3),
+        ("### BEGN SOLUTION", "### END SOLUTION", 3),
+        ("### BEGIN SOLUTION", "### END SOLUTIN", 5),
+        ("### BEGIN SOLUTIONS", "### END SOLUTIONS", 3),
+        ("### BIGEN SOLUTOIN", "### END SOLUTION", 3),
+        ("### SOLUTION BEGIN", "### SOLUTION END", 3),
+        ("### SOLUTION", "### END SOLUTION", 3),
+        ("# YOUR SOLUTION", "# END YOUR SOLUTION", 3),
+        ("# your solution here", "# end of your solution", 3),
+        ("## Solution", "## End solution", 3),
+        ("### START SOLUTION", "### STOP SOLUTION", 3),
+        ("### BEGIN SOLN", "### END SOLN", 3),
+        ("### BEGIN HIDEN TESTS", "### END HIDEN TESTS", 3),
+        ("### begin hidden tests", "### end hidden tests", 3),
+        ("x = 0  ### BEGIN SOLUTION", "### END SOLUTION", 3),
+    ],
+)
+def test_near_miss_markers_rejected(begin, end, line):
+    src = notebook(new_markdown_cell("intro"), new_code_cell(marked(begin, end)))
+    where = r"^lessons/source/09_x\.ipynb, cell 2 \(code, id 'src-1'\): "
+    message = rf"line {line} (looks like a marker|has a marker after code)"
+    with pytest.raises(ReleaseError, match=where + message) as info:
+        release_notebook(src, name="lessons/source/09_x.ipynb")
+    assert SECRET not in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "begin, end",
+    [
+        ("### BEGIN SOLUTION", "### END SOLUTION"),
+        ("# BEGIN SOLUTION", "# END SOLUTION"),
+        ("#### BEGIN SOLUTION", "## END SOLUTION"),
+        ("### BEGIN SOLUTION   ", "### END SOLUTION\t"),
+    ],
+)
+def test_canonical_markers_accepted(begin, end):
+    out = release_notebook(notebook(new_code_cell(marked(begin, end))))
+    assert sources(out) == [f"import numpy as np\ndef f(x):\n    {STUB}\n"]
+
+
+@pytest.mark.parametrize(
+    "line",
+    [
+        "solution = np.linalg.solve(A, b)",
+        "x = solve(A, b)  # the least-squares solution",
+        "print('solution:', solution)",
+        "# the closed-form solution",
+        "# the solution begins here",
+        "# solutions of the quadratic",
+        "# end of the loop; the solution is in x",
+        "# resolution of the grid",
+        "# evolution of the front",
+        "# begin with the corner cells",
+        "# end",
+        "# YOUR CODE HERE",
+        "# NBVAL_CHECK_OUTPUT",
+        "# BEGIN",
+        "## hidden layers",
+        "# solution.",
+        "# Solution",
+        "# the last line of a wrapped comment about the",
+        "end = solution",
+        "best_solution",
+        "solution",
+    ],
+)
+def test_ordinary_code_lines_not_taken_for_markers(line):
+    code = f"A, b = 1.0, 2.0\nsolve = lambda A, b: b / A\nsolution = x = 0\n{line}\nx = 1"
+    assert sources(release_notebook(notebook(new_code_cell(code)))) == [code]
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "# the solution begins here",
+        "## Your solution",
+        "## Solution",
+        "### Hidden tests",
+        "| problem | solution | for volumes |",
+        "The solution begins with BEGIN SOLUTION in prose.",
+        "# Lesson 03 -- resolution and the asymptotic decider",
+        "We end with the solution of the linear system.",
+    ],
+)
+def test_ordinary_markdown_not_taken_for_markers(text):
+    assert sources(release_notebook(notebook(new_markdown_cell(text)))) == [text]
+
+
+@pytest.mark.parametrize(
+    "begin, end",
+    [
+        ("### BEGIN SOLUTON", "### END SOLUTON"),
+        ("### begin_solution", "### end_solution"),
+        ("### SOLUTION", "### END SOLUTION"),
+        ("## Solution begins", "## Solution ends"),
+        ("### BEGIN SOLUTION", "### END SOLUTIN"),
+    ],
+)
+def test_near_miss_markdown_markers_rejected(begin, end):
+    src = notebook(new_markdown_cell(f"Why?\n\n{begin}\nBecause of the sampling theorem.\n{end}\n"))
+    with pytest.raises(ReleaseError, match=r"^nb\.ipynb, cell 1 \(markdown, id 'src-0'\): line \d looks like a marker"):
+        release_notebook(src, name="nb.ipynb")
+
+
+@pytest.mark.parametrize(
+    "kind, text, message",
+    [
+        ("raw", "### BEGIN SOLUTION\nsecret\n### END SOLUTION",
+         r"line 1: '### BEGIN SOLUTION' is not a marker in a raw cell"),
+        ("raw", "### BEGIN SOLUTON\nsecret\n### END SOLUTON", r"line 1 looks like a marker"),
+        ("markdown", "### BEGIN HIDDEN TESTS\nsecret\n### END HIDDEN TESTS",
+         r"line 1: '### BEGIN HIDDEN TESTS' is not a marker in a markdown cell"),
+    ],
+)
+def test_markers_where_release_does_not_act_on_them_rejected(kind, text, message):
+    cell = new_raw_cell(text) if kind == "raw" else new_markdown_cell(text)
+    with pytest.raises(ReleaseError, match=rf"^nb\.ipynb, cell 1 \({kind}, id 'src-0'\): {message}"):
+        release_notebook(notebook(cell), name="nb.ipynb")
+
+
+@pytest.mark.parametrize(
+    "source, message",
+    [
+        ("x = 1\n### END SOLUTION\n",
+         r"'### END SOLUTION' on line 2 has no matching '### BEGIN SOLUTION' \(no block is open\)"),
+        ("# BEGIN SOLUTION\nx = 1\n", r"'### BEGIN SOLUTION' on line 1 is never closed"),
+        ("def f():\n    ### BEGIN SOLUTION\n    ### BEGIN SOLUTION\n    ### END SOLUTION\n    ### END SOLUTION",
+         r"'### BEGIN SOLUTION' on line 3 opens a block inside"),
+        ("### BEGIN SOLUTION\n### BEGIN HIDDEN TESTS\n### END HIDDEN TESTS\n### END SOLUTION",
+         r"'### BEGIN HIDDEN TESTS' on line 2 opens a block inside"),
+        ("### BEGIN SOLUTION\nx = 1\n### END SOLUTION\n### END SOLUTION",
+         r"'### END SOLUTION' on line 4 has no matching"),
+    ],
+)
+def test_unbalanced_markers_rejected(source, message):
+    with pytest.raises(ReleaseError, match=r"^nb\.ipynb, cell 1 \(code, id 'src-0'\): " + message):
+        release_notebook(notebook(new_code_cell(source)), name="nb.ipynb")
+
+
+def test_every_bad_cell_reported():
+    src = notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON")), new_code_cell("x = 1"),
+                   new_code_cell("### BEGIN SOLUTION\n"))
+    with pytest.raises(ReleaseError) as info:
+        release_notebook(src, name="nb.ipynb")
+    lines = str(info.value).split("\n")
+    assert len(lines) == 2
+    assert lines[0].startswith("nb.ipynb, cell 1 (code") and "line 3 looks like a marker" in lines[0]
+    assert lines[0].endswith("reword the line if it is not meant as a marker") and "'### BEGIN SOLUTION'" in lines[0]
+    assert lines[1].startswith("nb.ipynb, cell 3 (code") and "never closed" in lines[1]
+
+
+def test_crlf_and_cr_line_endings():
+    for newline in ("\r\n", "\r"):
+        src = notebook(new_code_cell(marked("### BEGIN SOLUTION", "### END SOLUTION").replace("\n", newline)))
+        assert sources(release_notebook(src)) == [f"import numpy as np\ndef f(x):\n    {STUB}\n"]
+        bad = notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON").replace("\n", newline)))
+        with pytest.raises(ReleaseError, match="line 3 looks like a marker"):
+            release_notebook(bad)
+
+
+# the markers' letters in both cases, a few others, digits and the separators people type
+_EDIT_ALPHABET = "BEGINSOLUTDHbeginsolutdhAXYaxy07 #_-:.*\t"
+
+
+def _single_edits(text):
+    """Every string one deletion, substitution or insertion (from _EDIT_ALPHABET) away from ``text``."""
+    for i in range(len(text) + 1):
+        if i < len(text):
+            yield text[:i] + text[i + 1:]
+        for char in _EDIT_ALPHABET:
+            if i < len(text):
+                yield text[:i] + char + text[i + 1:]
+            yield text[:i] + char + text[i:]
+
+
+def _release_cell_text(kind, text):
+    """The released text of one cell's source, or None if release refuses it."""
+    from autograder.release import _CODE_BLOCKS, _MARKDOWN_BLOCKS, _replace_blocks
+
+    try:
+        if kind == "code":
+            return _replace_blocks(text, kinds=_CODE_BLOCKS, kind="code", where="nb")
+        return _replace_blocks(text, kinds=_MARKDOWN_BLOCKS, kind="markdown", where="nb")
+    except ReleaseError:
+        return None
+
+
+@pytest.mark.parametrize("kind", ["code", "markdown"])
+def test_no_marker_within_two_edits_leaks(kind):
+    """Every marker one edit away, and a sample two edits away, is a marker or an error: never a leak."""
+    import random
+
+    pairs = [(f"### BEGIN {word}", f"### END {word}") for word in _single_edits("SOLUTION")]  # misspelt alike
+    pairs += [(begin, "### END SOLUTION") for begin in _single_edits("### BEGIN SOLUTION")]
+    pairs += [("### BEGIN SOLUTION", end) for end in _single_edits("### END SOLUTION")]
+    rng = random.Random(20261220)
+
+    def edit(text):
+        i, char = rng.randrange(len(text) + 1), rng.choice(_EDIT_ALPHABET)
+        return rng.choice([text[:i] + text[i + 1:], text[:i] + char + text[i + 1:], text[:i] + char + text[i:]])
+
+    pairs += [(edit(edit("### BEGIN SOLUTION")), edit(edit("### END SOLUTION"))) for _ in range(1000)]
+    leaks = []
+    for begin, end in pairs:
+        released = _release_cell_text(kind, marked(begin, end))
+        if released is not None and SECRET in released:
+            leaks.append((begin, end))
+    assert not leaks, f"{len(leaks)} near-miss marker pairs shipped the solution, e.g. {leaks[:5]}"
+
+
+@pytest.mark.parametrize(
+    "a, b, distance",
+    [("", "", 0), ("", "abc", 3), ("abc", "", 3), ("kitten", "sitting", 3), ("flaw", "lawn", 2),
+     ("begin solution", "begin soluton", 1), ("begin solution", "bgin solutin", 2), ("solution", "resolution", 2)],
+)
+def test_levenshtein(a, b, distance):
+    from autograder.release import _levenshtein
+
+    assert _levenshtein(a, b) == distance == _levenshtein(b, a)
+    assert _levenshtein(a, b, 1) == min(distance, 2)
+
+
 # --- command line ------------------------------------------------------------
 
 
@@ -385,6 +633,26 @@ def test_main_error_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "01_bad.ipynb, cell 2 (code" in err and "never closed" in err
     assert not out.exists()
+
+
+def test_main_near_miss_writes_nothing_and_reports_every_notebook(tmp_path, capsys):
+    good = write(tmp_path / "00_good.ipynb", notebook(new_code_cell(marked("### BEGIN SOLUTION", "### END SOLUTION"))))
+    bad = write(tmp_path / "01_bad.ipynb", notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON"))))
+    worse = write(tmp_path / "02_worse.ipynb", notebook(new_code_cell("x = 1"),
+                                                        new_code_cell(marked("# BEGIN_SOLUTION", "# END_SOLUTION"))))
+    out = tmp_path / "student"
+    out.mkdir()
+    (out / "00_good.ipynb").write_text("old", encoding="utf-8")
+    for args in ([], ["--check"]):
+        assert main([str(good), str(bad), str(worse), "--out", str(out), *args]) == 2
+        err = capsys.readouterr().err
+        assert "01_bad.ipynb, cell 1 (code, id 'src-0'): line 3 looks like a marker" in err
+        assert "02_worse.ipynb, cell 2 (code, id 'src-1'): line 3 looks like a marker" in err
+        assert "'### BEGIN SOLUTON'" in err and "'# BEGIN_SOLUTION'" in err
+        assert "nothing written (2 error(s))" in err
+        assert SECRET not in err
+    assert sorted(p.name for p in out.iterdir()) == ["00_good.ipynb"]
+    assert (out / "00_good.ipynb").read_text(encoding="utf-8") == "old"
 
 
 @pytest.mark.parametrize("content", [None, "{not json", '{"nbformat": 4, "cells": "x"}'])
@@ -440,51 +708,122 @@ def test_student_notebook_in_sync(source):
     )
 
 
-_TRIVIAL = re.compile(r"^(|#.*|pass|continue|break|else:|try:|finally:|return( [A-Za-z_]\w*)?|[)\]}]+[,:]?)$")
+# The leak check reads the source notebooks with its own, deliberately loose idea
+# of a marker (any line starting with begin/end followed by solution/hidden
+# tests, whatever the case, spacing, underscores or ending), so that a misspelt
+# pair that release failed to recognise would still count as a solution region.
+_LOOSE_MARKER = re.compile(r"^#*\s*(begin|end)[\s_-]*(solu\w*|hidden[\s_-]*tests?)\b", re.IGNORECASE)
+# Lines too short or too common to be evidence of a leak: the scaffold students
+# get shares them with the solutions (`return out`, `else:`, `continue`,
+# `t = p - i`, an import, a closing bracket), so matching them would only raise
+# false alarms; every solution in the lessons has longer, distinctive lines, and
+# a leaked solution brings those along.
+_MIN_LENGTH = 12
+_COMMON = re.compile(
+    r"^(pass|continue|break|else:|try:|finally:|return( \w+)?|import [\w.]+( as \w+)?|from [\w.]+ import [\w, ]+"
+    r"|[)\]}]+[,:;)\]}]*|\w+ = \[\]|\w+ = \{\}|\w+ = 0(\.0)?)$"
+)
+
+
+def _is_evidence(line: str) -> bool:
+    return len(line) >= _MIN_LENGTH and not _COMMON.match(line)
 
 
 def solution_lines(nb: dict) -> tuple[set[str], set[str]]:
     """Stripped lines of a source notebook: (inside solution/hidden blocks or hidden cells, elsewhere).
 
-    Trivial lines (blank, comments, ``return x``, ``pass``, brackets) are left out.
+    Only lines that are evidence of a leak (:func:`_is_evidence`) are in the first set.
     """
     inside_lines, outside_lines = set(), set()
     for cell in nb["cells"]:
-        text = "".join(cell["source"])
+        text = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
+        lines = re.split(r"\r\n|\r|\n", text)
+        first = next((line.strip() for line in lines if line.strip()), "")
         hidden = "hidden-tests" in cell.get("metadata", {}).get("tags", []) or (
-            cell["cell_type"] == "code" and text.strip().startswith("### HIDDEN TESTS\n")
+            cell["cell_type"] == "code" and re.fullmatch(r"#+\s*hidden[\s_-]*tests?", first, re.IGNORECASE) is not None
         )
         inside = hidden
-        for line in text.split("\n"):
-            marker = line.strip()
-            if marker in ("### BEGIN SOLUTION", "### BEGIN HIDDEN TESTS"):
-                inside = True
-            elif marker in ("### END SOLUTION", "### END HIDDEN TESTS"):
-                inside = hidden
-            elif not _TRIVIAL.match(marker):
-                (inside_lines if inside else outside_lines).add(marker)
+        for line in lines:
+            stripped = line.strip()
+            match = _LOOSE_MARKER.match(stripped)
+            if match:
+                inside = hidden or match.group(1).lower() == "begin"
+            elif inside:
+                if _is_evidence(stripped):
+                    inside_lines.add(stripped)
+            elif stripped:
+                outside_lines.add(stripped)
     return inside_lines, outside_lines
 
 
+def notebook_lines(nb: dict) -> set[str]:
+    """Every stripped line of every cell's source and recorded text output."""
+    texts = []
+    for cell in nb["cells"]:
+        texts.append("".join(cell["source"]))
+        for output in cell.get("outputs", []):
+            texts.append("".join(output.get("text", [])))
+            texts.extend("".join(value) for key, value in output.get("data", {}).items() if key.startswith("text/"))
+    return {line.strip() for text in texts for line in re.split(r"\r\n|\r|\n", text)}
+
+
+def leaked_lines(source_nb: dict, student_nb: dict) -> list[str]:
+    """The solution lines of ``source_nb`` that ``student_nb`` shows.
+
+    A line the source notebook also shows outside every solution region is not
+    counted: students are given it anyway, and release cannot (and must not)
+    remove it.
+    """
+    secret, public = solution_lines(source_nb)
+    return sorted((secret - public) & notebook_lines(student_nb))
+
+
+@pytest.fixture(scope="module")
+def fresh_release(tmp_path_factory):
+    """lessons/source/ released by ``volvis-release`` into a temporary folder."""
+    out = tmp_path_factory.mktemp("student")
+    assert main([*map(str, SOURCES), "--out", str(out)]) == 0
+    return out
+
+
 @pytest.mark.parametrize("source", SOURCES, ids=[p.name for p in SOURCES])
-def test_student_notebook_has_no_solution_text(source):
-    """No line of a solution appears in the student notebook, unless the source also has it outside solutions."""
+def test_student_notebook_has_no_solution_text(source, fresh_release):
+    """No line of a solution region of a source notebook is in its committed or freshly released student notebook.
+
+    Lines too short or common to be evidence, and lines the source also shows outside
+    its solutions, are not counted (see _is_evidence and leaked_lines).
+    """
+    src = json.loads(source.read_text(encoding="utf-8"))
+    secret, _ = solution_lines(src)
+    assert secret, f"{source.name} has no solution blocks"
+    fresh = json.loads((fresh_release / source.name).read_text(encoding="utf-8"))
+    leaked = leaked_lines(src, fresh)
+    assert not leaked, f"volvis-release of {source.name} shows solution lines: {leaked}"
     student = STUDENT_DIR / source.name
     if not student.exists():
         pytest.skip("student notebook missing (reported by test_student_notebook_in_sync)")
-    src = json.loads(source.read_text(encoding="utf-8"))
-    secret, public = solution_lines(src)
-    assert secret, f"{source.name} has no solution blocks"
-    released = json.loads(student.read_text(encoding="utf-8"))
-    student_lines = {line.strip() for cell in released["cells"] for line in "".join(cell["source"]).split("\n")}
-    leaked = sorted((secret - public) & student_lines)
-    assert not leaked, f"{student.name} contains solution lines: {leaked}"
+    leaked = leaked_lines(src, json.loads(student.read_text(encoding="utf-8")))
+    assert not leaked, f"lessons/student/{student.name} contains solution lines: {leaked}"
 
 
 def test_leak_check_catches_a_leak():
     src = notebook(new_code_cell("for a in (0, 1):\n    pass"),
-                   new_code_cell("def f(x):\n    ### BEGIN SOLUTION\n    for a in (0, 1):\n        y = x * 41\n"
-                                 "    ### END SOLUTION\n"))
+                   new_code_cell("def f(x):\n    ### BEGIN SOLUTION\n    for a in (0, 1):\n        y = x * 41 + 2\n"
+                                 "        return y\n    ### END SOLUTION\n"))
     secret, public = solution_lines(src)
-    assert secret - public == {"y = x * 41"}
-    assert not (secret - public) & {line.strip() for text in sources(release_notebook(src)) for line in text.split("\n")}
+    assert secret - public == {"y = x * 41 + 2"}  # "return y" is too short to count, "for a ..." is public
+    assert leaked_lines(src, release_notebook(src)) == []
+    assert leaked_lines(src, src) == ["y = x * 41 + 2"]
+
+
+@pytest.mark.parametrize(
+    "begin, end",
+    [("### BEGIN SOLUTON", "### END SOLUTON"), ("# begin_solution", "# end_solution"),
+     ("BEGIN_SOLUTION", "END_SOLUTION")],
+)
+def test_leak_check_sees_misspelt_regions(begin, end):
+    """Were a misspelt pair ever released verbatim, the leak check would still see its lines as a solution."""
+    src = notebook(new_code_cell(f"def f(x):\n    {begin}\n    return x * 41 + 2\n    {end}\n"))
+    assert leaked_lines(src, src) == ["return x * 41 + 2"]
+    with pytest.raises(ReleaseError, match="looks like a marker"):
+        release_notebook(src)

@@ -17,13 +17,11 @@ grader's files and so the secret, unless ``allow_weak_sandbox=True``.
 
 from __future__ import annotations
 
-import math
 import sys
 import threading
 import time
 import types
 from concurrent.futures import ThreadPoolExecutor, as_completed
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
@@ -33,12 +31,8 @@ from autograder import sandbox
 from autograder import secret as course_secret
 from autograder.assignments import Assignment, Case, Task, get_assignment, get_task
 from autograder.secret import FROM_ENVIRONMENT, CourseSecret
+from autograder.results import CaseResult, SubmissionResult, TaskResult, total_points
 from autograder.submission import Submission, load
-
-def total_points(values) -> float:
-    """A sum of points, rounded to 1e-9 so 7 cases of 6/7 points make exactly 6."""
-    return round(math.fsum(values), 9)
-
 
 __all__ = ["CaseResult", "TaskResult", "SubmissionResult", "GradingRefused", "expected_values",
            "check_sandbox", "grade_task", "grade_submission", "grade_submissions", "grade",
@@ -53,101 +47,6 @@ VISIBLE_ONLY_NOTICE = (
 
 class GradingRefused(RuntimeError):
     """Grading as asked would be unsafe; raised before any student code runs."""
-
-
-@dataclass
-class CaseResult:
-    """The outcome of one case."""
-
-    name: str
-    visibility: str
-    passed: bool
-    status: str  # "passed", "failed", "error", "not_implemented", "timeout", "crashed", ...
-    message: str
-    points: float
-    score: float
-    error: float | None = None
-    tolerance: float | None = None
-    details: str = ""
-    time: float = 0.0
-    student: Any = None
-    expected: Any = None
-
-
-@dataclass
-class TaskResult:
-    """All cases of one task, and how the sandbox ran."""
-
-    task: str
-    assignment: str
-    signature: str
-    cases: list[CaseResult]
-    mode: str = ""
-    message: str = ""
-    stdout: str = ""
-    stderr: str = ""
-    wall_time: float = 0.0
-    hint: str = ""
-    blocked_imports: list[str] = field(default_factory=list)
-
-    @property
-    def score(self) -> float:
-        return total_points(c.score for c in self.cases)
-
-    @property
-    def max_score(self) -> float:
-        return total_points(c.points for c in self.cases)
-
-    @property
-    def passed(self) -> bool:
-        return all(c.passed for c in self.cases)
-
-    @property
-    def not_implemented(self) -> bool:
-        return bool(self.cases) and all(c.status == "not_implemented" for c in self.cases)
-
-    def summary(self) -> str:
-        n = sum(c.passed for c in self.cases)
-        if self.not_implemented:
-            return f"{self.task}: not implemented"
-        return f"{self.task}: {n}/{len(self.cases)} cases passed"
-
-    def __repr__(self) -> str:
-        return f"<TaskResult {self.summary()}>"
-
-    def _repr_html_(self) -> str:
-        from autograder.report import task_html
-
-        return task_html(self, figures=False)
-
-
-@dataclass
-class SubmissionResult:
-    """Every task of one submission."""
-
-    name: str
-    assignment: str
-    tasks: list[TaskResult]
-    path: str = ""
-    problems: list[str] = field(default_factory=list)
-    execution_time: float = 0.0
-    error: str = ""
-    #: Whose hidden variant was graded (empty when no hidden case was).
-    identity: str = ""
-    #: The sandbox mode every task ran in ("bwrap" or "rlimits").
-    sandbox_mode: str = ""
-    #: Whether the hidden cases were graded (False without a course secret).
-    hidden: bool = False
-    #: Messages about the grading itself (visible cases only, weak sandbox), for the results.
-    notices: list[str] = field(default_factory=list)
-
-    @property
-    def score(self) -> float:
-        return total_points(t.score for t in self.tasks)
-
-    @property
-    def max_score(self) -> float:
-        return total_points(t.max_score for t in self.tasks)
 
 
 # --------------------------------------------------------------------------- references

@@ -551,7 +551,7 @@ def _grade(submission: Path, assignment: str, out_dir: Path, options: list[str] 
     :func:`autograder.classroom.grade_to_directory`, the function the command line calls."""
     from autograder import classroom
     from autograder import secret as secrets
-    from autograder.cli import grading_request
+    from autograder.options import grading_request
     from autograder.grade import GradingRefused
 
     try:

@@ -86,7 +86,6 @@ import shutil
 import signal
 import site
 import stat
-import struct
 import subprocess
 import sys
 import sysconfig

@@ -8,6 +8,15 @@ one test for its visible cases and one for its hidden cases (``visibility``
 ``"visible"`` and ``"hidden"``), so a student sees the hidden part's score only
 when the instructor publishes it.
 
+The student's pages (``feedback.md``, ``feedback.html``) list the visible
+cases and only count the hidden ones; ``feedback-instructor.html``
+(:func:`instructor_html`) lists every case. A failing visible case is
+described by :mod:`autograder.explain` (its inputs, expected beside got, the
+first difference, the ``check(..., case=...)`` line that runs it alone) and
+gets a picture for its comparator kind. A submission that could not be
+loaded is reported once, in a banner at the top, and its cases are not
+listed. Scores are shown as computed (:func:`_score`).
+
 Everything a submission wrote is hostile: its stdout and stderr, exception
 messages and tracebacks, type and function names, its file name, values it
 returned and the comparators' messages about them. Each output format has one
@@ -34,11 +43,12 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from autograder.grade import CaseResult, SubmissionResult, TaskResult, total_points
+from autograder import explain
+from autograder.results import CaseResult, SubmissionResult, TaskResult, total_points
 from autograder.sandbox import MAX_CAPTURE
 
-__all__ = ["results_json", "feedback_markdown", "feedback_html", "task_text", "task_html",
-           "figure_png", "write_reports", "write_summary"]
+__all__ = ["results_json", "feedback_markdown", "feedback_html", "instructor_html",
+           "task_text", "task_html", "figure_png", "write_reports", "write_summary"]
 
 # Length caps, in characters of student text before escaping (a cut is marked
 # "[... N characters cut]"). The sandbox keeps MAX_CAPTURE characters of each
@@ -138,6 +148,19 @@ def _fmt(x: float | None) -> str:
     return f"{x:.3g}"
 
 
+def _score(x: float | None) -> str:
+    """A score exactly as computed: ``5.225`` (not ``5.22``), ``6`` (not ``6.0``), ``0.333333``."""
+    if x is None or not isinstance(x, (int, float)) or not math.isfinite(x):
+        return "" if x is None else str(x)
+    return f"{round(float(x), 6):.6f}".rstrip("0").rstrip(".")
+
+
+def _error_cell(c: CaseResult) -> str:
+    """The error column: the measured error, or what failed when it is missing, NaN or 0."""
+    why = explain.error_text(c)
+    return why if why else _fmt(c.error)
+
+
 def _status_word(c: CaseResult) -> str:
     return _MARK.get(c.status, "failed" if c.status == "failed" else c.status.replace("_", " "))
 
@@ -145,31 +168,96 @@ def _status_word(c: CaseResult) -> str:
 def _case_line(c: CaseResult) -> str:
     mark = "PASS" if c.passed else ("TODO" if c.status == "not_implemented" else "FAIL")
     line = f"[{mark}] {_line(c.name, MAX_NAME)}: {_line(c.message, MAX_MESSAGE)}"
-    if c.error is not None and c.tolerance is not None:
+    why = explain.error_text(c)
+    if why and why != explain.SEE_MESSAGE:  # the message is on this line already
+        line += f" ({_line(why, MAX_MESSAGE)})"
+    elif c.error is not None and c.tolerance is not None:
         line += f" (error {_fmt(c.error)}, tolerance {_fmt(c.tolerance)})"
     return line
 
 
+def _same_failure(task: TaskResult) -> str:
+    """The message every case of ``task`` failed with, when they all failed alike ("" if not)."""
+    cases = task.cases
+    if len(cases) < 2 or any(c.passed or c.status not in _ALIKE for c in cases):
+        return ""
+    messages = {c.message for c in cases}
+    return cases[0].message if len(messages) == 1 else ""
+
+
+_HIDDEN_ONLY = ("every visible case passes but a hidden one does not: the hidden cases test "
+                "the same things on other inputs (often the special cases the hint names)")
+
+_ALIKE = ("error", "missing", "crashed", "timeout", "exit", "grader_error")
+_LOAD = "the submission failed to load"
+
+
+def load_failure(result: SubmissionResult) -> str:
+    """Why nothing could be graded, or "".
+
+    Every case failed to run (status ``error`` or ``missing``), and either all
+    with the same "failed to load" message or while the submission has
+    :attr:`~autograder.grade.SubmissionResult.problems` (e.g. a syntax error):
+    the cause is then said once, at the top, and the cases are not listed.
+    """
+    cases = [c for t in result.tasks for c in t.cases]
+    if not cases or any(c.passed or c.status not in ("error", "missing") for c in cases):
+        return ""
+    messages = {c.message for c in cases}
+    if len(messages) == 1 and cases[0].message.startswith(_LOAD):
+        return cases[0].message
+    return "; ".join(result.problems)
+
+
+def _banner(result: SubmissionResult) -> list[str]:
+    """Raw texts of the banner at the top: the problems, the load failure, the error."""
+    out = list(result.problems)
+    load = load_failure(result)
+    if load:
+        out.append("nothing could be graded because of the problem above" if result.problems
+                   else f"nothing could be graded: {load}")
+    if result.error:
+        out.append(result.error)
+    return out
+
+
+_DROPPED = re.compile(r"\[\.\.\. \d+ more bytes of output dropped by the grader\]\s*$")
+
+
 def _logs(task: TaskResult) -> list[tuple[str, str]]:
-    """``(label, raw text)`` of the task's non-empty output streams."""
-    return [(label, text) for label, text in (("stdout", task.stdout), ("stderr", task.stderr))
-            if text.strip()]
+    """``(label, raw text)`` of the task's non-empty output streams.
+
+    A stream the sandbox cut (it keeps :data:`MAX_CAPTURE` characters and
+    appends its own marker) is labelled as cut, so the reader knows the end is missing.
+    """
+    out = []
+    for label, text in (("stdout", task.stdout), ("stderr", task.stderr)):
+        if not text.strip():
+            continue
+        if _DROPPED.search(text) or len(text) > MAX_LOG:
+            label += f" (cut: only the first {MAX_CAPTURE} characters are kept)"
+        out.append((label, text))
+    return out
 
 
 def _log_text(task: TaskResult) -> str:
     return "\n".join(f"{label}:\n{_block(text, MAX_LOG)}" for label, text in _logs(task))
 
 
-def _test(task: TaskResult, visibility: str) -> dict | None:
+def _test(task: TaskResult, visibility: str, load: str = "") -> dict | None:
     cases = [c for c in task.cases if c.visibility == visibility]
     if not cases:
         return None
-    lines = [_case_line(c) for c in cases]
+    if load:  # said once at the top; one short line per case here
+        lines = [f"[FAIL] {_line(c.name, MAX_NAME)}: not run (the submission failed to load, "
+                 f"see the top)" for c in cases]
+    else:
+        lines = [_case_line(c) for c in cases]
     details = [f"{_line(c.name, MAX_NAME)}:\n{_block(c.details, MAX_TRACEBACK)}"
                for c in cases if c.details and visibility == "visible"]
     if task.not_implemented:
         lines = [f"{task.task}: not implemented"] + lines
-    if task.message:
+    if task.message and not load:
         lines.append(f"note: {_line(task.message, MAX_MESSAGE)}")
     if task.mode:
         lines.append(f"(sandbox: {_line(task.mode, MAX_NAME)}, {task.wall_time:.2f} s)")
@@ -177,7 +265,7 @@ def _test(task: TaskResult, visibility: str) -> dict | None:
         log = _log_text(task)
         if log:
             lines.append(log)
-        if details:
+        if details and not load:
             lines.append("tracebacks:\n" + "\n".join(details[:2]))
     score = total_points(c.score for c in cases)
     max_score = total_points(c.points for c in cases)
@@ -202,17 +290,22 @@ def results_json(result: SubmissionResult) -> dict:
     for a case line such as ``[PASS] ...``.
     """
     tests = []
+    load = load_failure(result)
     for task in result.tasks:
         for visibility in ("visible", "hidden"):
-            t = _test(task, visibility)
+            t = _test(task, visibility, load)
             if t is not None:
                 tests.append(t)
     modes = sorted({t.mode for t in result.tasks if t.mode})
-    output = (f"{result.assignment}: {_fmt(result.score)} / {_fmt(result.max_score)} points "
+    output = (f"{result.assignment}: {_score(result.score)} / {_score(result.max_score)} points "
               f"({sum(t.passed for t in result.tasks)} of {len(result.tasks)} tasks fully "
               f"correct)")
     for p in result.problems:
         output += f"\nproblem: {_line(p, MAX_MESSAGE)}"
+    if load:
+        output += ("\nerror: nothing could be graded because of the problem above"
+                   if result.problems else
+                   f"\nerror: nothing could be graded: {_line(load, MAX_MESSAGE)}")
     if result.error:
         output += f"\nerror: {_line(result.error, MAX_MESSAGE)}"
     return {
@@ -254,8 +347,18 @@ def _slice2d(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def figure_png(case: CaseResult, *, title: str = "") -> bytes | None:
-    """A small PNG of the student's output beside the reference for ``case``, or None."""
+def figure_png(case: CaseResult, *, title: str = "", task: str = "") -> bytes | None:
+    """A small PNG about a failing ``case``, or None.
+
+    For the geometric comparators (``task`` names the task, or the kind is
+    recognised from the values) the picture of :func:`autograder.explain.figure_png`:
+    polylines over the grid, meshes side by side, images with a difference
+    map, transforms as moved point clouds. Otherwise the student's output
+    beside the reference.
+    """
+    png = explain.figure_png(case, task, title=title)
+    if png:
+        return png
     s = _as_plot_array(case.student)
     e = _as_plot_array(case.expected)
     if s is None or e is None:
@@ -291,7 +394,10 @@ def figure_png(case: CaseResult, *, title: str = "") -> bytes | None:
     fig.suptitle(title or case.name, fontsize=10)
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png")
+    try:
+        fig.savefig(buf, format="png")
+    finally:
+        fig.clf()
     return buf.getvalue()
 
 
@@ -300,7 +406,7 @@ def _first_failing_figure(task: TaskResult, *, visible_only: bool = True) -> byt
         if not c.passed and (c.visibility == "visible" or not visible_only) and \
                 c.student is not None:
             try:
-                png = figure_png(c, title=f"{task.task}: {c.name}")
+                png = figure_png(c, title=f"{task.task}: {c.name}", task=task.task)
             except Exception:  # noqa: BLE001 - a figure is a bonus, never a failure
                 png = None
             if png:
@@ -309,6 +415,57 @@ def _first_failing_figure(task: TaskResult, *, visible_only: bool = True) -> byt
 
 
 # --------------------------------------------------------------------------- one task
+
+#: Failing visible cases described in detail per task (inputs, difference, reproducer).
+MAX_EXPLAINED = 2
+
+
+def _explanations(task: TaskResult) -> list[tuple[CaseResult, explain.Explanation]]:
+    """Up to :data:`MAX_EXPLAINED` failing visible cases; of those that returned nothing
+    (an exception, a crash) only the first, whose inputs and reproducer are what helps."""
+    out = []
+    without_value = 0
+    for c in task.cases:
+        if len(out) >= MAX_EXPLAINED:
+            break
+        if c.passed or c.visibility != "visible" or c.status in ("not_implemented", "missing"):
+            continue
+        if c.student is None:
+            without_value += 1
+            if without_value > 1:
+                continue
+        try:
+            e = explain.explain_case(task.task, c)
+        except Exception:  # noqa: BLE001 - a description is a bonus, never a failure
+            e = None
+        if e is not None:
+            out.append((c, e))
+    return out
+
+
+def _detail_rows(e: explain.Explanation) -> list[tuple[str, str]]:
+    """``(label, raw text)`` of one explanation, in the order shown."""
+    rows = [(f"input {name}", text) for name, text in e.inputs]
+    rows += [(label, text) for label, text in (("expected", e.expected), ("got", e.got),
+                                                ("difference", e.difference),
+                                                ("run it alone", e.reproducer)) if text]
+    return rows
+
+
+def _detail_text(e: explain.Explanation) -> str:
+    return "\n".join(f"{label}: {_line(text, MAX_MESSAGE)}" for label, text in _detail_rows(e))
+
+
+def _shown(task: TaskResult, visible_only: bool) -> tuple[list[CaseResult], list[CaseResult]]:
+    """(cases listed one by one, hidden cases only counted)."""
+    if not visible_only:
+        return list(task.cases), []
+    return ([c for c in task.cases if c.visibility == "visible"],
+            [c for c in task.cases if c.visibility != "visible"])
+
+
+def _hidden_count(hidden: list[CaseResult]) -> str:
+    return f"{sum(c.passed for c in hidden)} of {len(hidden)} passed"
 
 
 def task_text(task: TaskResult) -> str:
@@ -319,8 +476,8 @@ def task_text(task: TaskResult) -> str:
     n = sum(c.passed for c in task.cases)
     rows = [("case", "result", "error", "tolerance", "message")]
     for c in task.cases:
-        rows.append((_line(c.name, MAX_NAME), _status_word(c), _fmt(c.error), _fmt(c.tolerance),
-                     _line(c.message, MAX_MESSAGE)))
+        rows.append((_line(c.name, MAX_NAME), _status_word(c), _line(_error_cell(c), MAX_NAME),
+                     _fmt(c.tolerance), _line(c.message, MAX_MESSAGE)))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     lines = [f"{name}: {n}/{len(task.cases)} cases passed"
              + (f"  [sandbox: {_line(task.mode, MAX_NAME)}, {task.wall_time:.2f} s]"
@@ -331,6 +488,9 @@ def task_text(task: TaskResult) -> str:
         lines.append(f"hint: {_line(task.hint, MAX_MESSAGE)}")
     if task.message:
         lines.append(f"note: {_line(task.message, MAX_MESSAGE)}")
+    for c, e in _explanations(task):
+        lines.append(f"details of {_line(c.name, MAX_NAME)}:\n"
+                     f"{_block(_detail_text(e), MAX_TRACEBACK)}")
     log = _log_text(task)
     if log:
         lines.append(log)
@@ -342,46 +502,85 @@ def task_text(task: TaskResult) -> str:
     return "\n".join(lines)
 
 
-def _png_tag(png: bytes) -> str:
+_NOWRAP = ' style="white-space:nowrap"'  # a number in a cell stays on one line
+
+
+def _png_tag(png: bytes, alt: str = "your output beside the reference") -> str:
     # The only attribute values built here: our text and a PNG we rendered.
-    return (f'<img alt="your output beside the reference" '
+    return (f'<img alt="{html.escape(alt, quote=True)}" '
             f'src="data:image/png;base64,{base64.b64encode(png).decode()}"/>')
 
 
-def task_html(task: TaskResult, *, figures: bool = True, visible_only: bool = True) -> str:
-    """HTML table of one task, with a figure of one failing case when ``figures``."""
+def _detail_html(c: CaseResult, e: explain.Explanation) -> str:
+    rows = "".join(f'<dt>{_h(label, MAX_NAME)}</dt><dd><code>{_h(text, MAX_MESSAGE)}'
+                   f'</code></dd>' for label, text in _detail_rows(e))
+    return (f'<div class="volvis-detail"><p>case <b>{_h(c.name, MAX_NAME)}</b> in detail:'
+            f'</p><dl class="volvis-kv">{rows}</dl></div>')
+
+
+def task_html(task: TaskResult, *, figures: bool = True, visible_only: bool = True,
+              load: str = "", named: bool = True) -> str:
+    """HTML table of one task, with a figure of one failing case when ``figures``.
+
+    With ``visible_only`` (the pages meant for students) hidden cases are only
+    counted ("hidden cases: 3 of 5 passed"): no names, no messages, no figures.
+    ``load`` is the load failure already shown at the top of the page: the
+    cases are then not listed again. ``named=False`` leaves the task's name
+    out (a page whose heading already says it).
+    """
     name = _h(task.task, MAX_NAME)
     if task.not_implemented:
         return (f'<div class="volvis-check"><b>{name}</b>: '
                 f'<span style="color:#a60">not implemented</span> '
                 f'(replace <code>raise NotImplementedError</code> with your code)</div>')
-    n = sum(c.passed for c in task.cases)
-    colour = "#2a2" if n == len(task.cases) else "#c22"
-    out = [f'<div class="volvis-check"><p><b>{name}</b>: '
-           f'<span style="color:{colour}">{n}/{len(task.cases)} cases passed</span>'
+    listed, counted = _shown(task, visible_only)
+    n = sum(c.passed for c in listed)
+    colour = "#2a2" if n == len(listed) else "#c22"
+    what = "visible cases" if counted else "cases"
+    head = f'<span style="color:{colour}">{n}/{len(listed)} {what} passed</span>'
+    if counted:
+        col = "#2a2" if all(c.passed for c in counted) else "#c22"
+        head += f'; <span style="color:{col}">hidden cases: {_hidden_count(counted)}</span>'
+    out = [f'<div class="volvis-check"><p>{f"<b>{name}</b>: " if named else ""}{head}'
            + (f' <small>(sandbox: {_h(task.mode, MAX_NAME)}, {task.wall_time:.2f} s)</small>'
-              if task.mode else "") + "</p>",
-           '<table><tr><th>case</th><th>result</th><th>error</th><th>tolerance</th>'
-           '<th>message</th></tr>']
-    for c in task.cases:
+              if task.mode else "") + "</p>"]
+    if load:
+        out.append("<p>not graded: the submission failed to load (the cause is at the top "
+                   "of the page)</p></div>")
+        return "\n".join(out)
+    alike = _same_failure(TaskResult(task=task.task, assignment=task.assignment,
+                                     signature=task.signature, cases=listed))
+    if task.passed:  # nothing to look at: the list is folded
+        out.append(f"<details><summary>the {len(listed)} cases</summary>")
+    out.append('<table><tr><th>case</th><th>result</th><th>error</th><th>tolerance</th>'
+               '<th>message</th></tr>')
+    for c in listed:
         col = "#2a2" if c.passed else "#c22"
         mark = "&#10003; passed" if c.passed else f"&#10007; {_h(_status_word(c), MAX_NAME)}"
-        out.append(f'<tr><td>{_h(c.name, MAX_NAME)}</td><td style="color:{col}">{mark}</td>'
-                   f'<td>{_h(_fmt(c.error), MAX_NAME)}</td>'
+        hid = " <i>(hidden)</i>" if c.visibility != "visible" else ""
+        out.append(f'<tr><td>{_h(c.name, MAX_NAME)}{hid}</td>'
+                   f'<td style="color:{col};white-space:nowrap">{mark}</td>'
+                   f'<td{"" if " " in _error_cell(c) else _NOWRAP}>'
+                   f'{_h(_error_cell(c), MAX_MESSAGE)}</td>'
                    f'<td>{_h(_fmt(c.tolerance), MAX_NAME)}</td>'
                    f'<td style="text-align:left">{_h(c.message, MAX_MESSAGE)}</td></tr>')
-    out.append("</table>")
-    if not task.passed and task.hint:
+    out.append("</table>" + ("</details>" if task.passed else ""))
+    if counted and listed and all(c.passed for c in listed) and not task.passed:
+        out.append(f"<p>{_HIDDEN_ONLY}</p>")
+    if not task.passed and task.hint and not (alike and listed[0].status == "missing"):
         out.append(f"<p><i>hint:</i> {_h(task.hint, MAX_MESSAGE)}</p>")
     if task.message:
         out.append(f"<p>{_h(task.message, MAX_MESSAGE)}</p>")
-    for label, text in _logs(task):
-        out.append(f"<p>{label}:</p><pre>{_h(text, MAX_LOG)}</pre>")
-    for c in task.cases:
-        if c.details and (c.visibility == "visible" or not visible_only):
-            out.append(f"<details><summary>traceback of {_h(c.name, MAX_NAME)}</summary>"
+    for c in listed:
+        if c.details:
+            out.append(f"<details{' open' if alike else ''}><summary>traceback of "
+                       f"{_h(c.name, MAX_NAME)}</summary>"
                        f"<pre>{_h(c.details, MAX_TRACEBACK)}</pre></details>")
             break
+    for c, e in _explanations(task):
+        out.append(_detail_html(c, e))
+    for label, text in _logs(task):
+        out.append(f"<p>{label}:</p><pre>{_h(text, MAX_LOG)}</pre>")
     if figures and not task.passed:
         png = _first_failing_figure(task, visible_only=visible_only)
         if png:
@@ -397,50 +596,100 @@ def feedback_markdown(result: SubmissionResult) -> str:
     """Feedback of one submission as Markdown (figures are in the HTML version).
 
     Student text is inline-escaped (:func:`_md`) or an indented code block
-    (:func:`_block`), so the only score line and table rows are ours.
+    (:func:`_block`), so the only score line and table rows are ours. Hidden
+    cases are only counted; a load failure is said once, at the top.
     """
     lines = [f"# {_md(result.assignment, MAX_NAME)}: {_md(result.name, MAX_NAME)}", "",
-             f"**Score: {_fmt(result.score)} / {_fmt(result.max_score)}**", ""]
-    for p in [*result.problems, *([result.error] if result.error else [])]:
+             f"**Score: {_score(result.score)} / {_score(result.max_score)}**", ""]
+    for p in _banner(result):
         lines.append(f"> {_md(p, MAX_MESSAGE)}")
+    load = load_failure(result)
     for task in result.tasks:
-        lines += ["", f"## {_md(task.task, MAX_NAME)} — {_fmt(task.score)} / "
-                      f"{_fmt(task.max_score)}", "", _md_code(task.signature, MAX_MESSAGE), ""]
+        lines += ["", f"## {_md(task.task, MAX_NAME)} — {_score(task.score)} / "
+                      f"{_score(task.max_score)}", "", _md_code(task.signature, MAX_MESSAGE), ""]
         if task.not_implemented:
             lines.append("not implemented")
             continue
+        if load:
+            lines.append("not graded: the submission failed to load (the cause is at the top)")
+            continue
+        listed, counted = _shown(task, True)
+        alike = _same_failure(TaskResult(task=task.task, assignment=task.assignment,
+                                         signature=task.signature, cases=listed))
         lines.append("| case | visibility | result | error | tolerance | message |")
         lines.append("|---|---|---|---:|---:|---|")
-        for c in task.cases:
+        for c in listed:
             cells = [_md(c.name, MAX_NAME), _md(c.visibility, MAX_NAME),
-                     _md(_status_word(c), MAX_NAME), _md(_fmt(c.error), MAX_NAME),
+                     _md(_status_word(c), MAX_NAME), _md(_error_cell(c), MAX_MESSAGE),
                      _md(_fmt(c.tolerance), MAX_NAME), _md(c.message, MAX_MESSAGE)]
             lines.append("| " + " | ".join(cells) + " |")
+        if counted:
+            lines.append(f"| hidden cases | hidden | {_hidden_count(counted)} | | | |")
+        if counted and listed and all(c.passed for c in listed) and not task.passed:
+            lines += ["", _md(_HIDDEN_ONLY, MAX_MESSAGE)]
         if task.message:
             lines += ["", _md(task.message, MAX_MESSAGE)]
-        if not task.passed and task.hint:
+        if not task.passed and task.hint and not (alike and listed[0].status == "missing"):
             lines += ["", f"*hint:* {_md(task.hint, MAX_MESSAGE)}"]
+        for c, e in _explanations(task):
+            lines += ["", f"Details of {_md(c.name, MAX_NAME)}:", "",
+                      _block(_detail_text(e), MAX_TRACEBACK)]
+        for c in listed:
+            if c.details:
+                lines += ["", f"Traceback of {_md(c.name, MAX_NAME)}:", "",
+                          _block(c.details, MAX_TRACEBACK)]
+                break
         for label, text in _logs(task):
             lines += ["", f"{label}:", "", _block(text, MAX_LOG)]
     return "\n".join(lines) + "\n"
 
 
-def feedback_html(result: SubmissionResult) -> str:
-    """Feedback of one submission as a standalone HTML page with embedded figures."""
-    body = [f"<h1>{_h(result.assignment, MAX_NAME)}: {_h(result.name, MAX_NAME)}</h1>",
-            f"<p><b>Score: {_fmt(result.score)} / {_fmt(result.max_score)}</b></p>"]
-    for p in [*result.problems, *([result.error] if result.error else [])]:
-        body.append(f"<p><i>{_h(p, MAX_MESSAGE)}</i></p>")
+_STYLE = ("body{font-family:sans-serif;max-width:60em;margin:auto}"
+          "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}"
+          ".volvis-banner{border:2px solid #c22;background:#fee;padding:0.5em 1em}"
+          ".volvis-kv{display:grid;grid-template-columns:max-content auto;gap:3px 12px;"
+          "margin:0 0 0 1em}.volvis-kv dt{text-align:right;color:#555;white-space:nowrap}"
+          ".volvis-kv dd{margin:0}.volvis-detail{margin:0.8em 0}"
+          "img{max-width:100%}pre{white-space:pre-wrap}")
+
+
+def feedback_html(result: SubmissionResult, *, instructor: bool = False) -> str:
+    """Feedback of one submission as a standalone HTML page with embedded figures.
+
+    The student's page (the default) counts the hidden cases only; with
+    ``instructor`` every case is listed, hidden ones with their messages,
+    errors, tracebacks and figures (never their inputs).
+    """
+    title = "instructor view: " if instructor else ""
+    body = [f"<h1>{title}{_h(result.assignment, MAX_NAME)}: {_h(result.name, MAX_NAME)}</h1>",
+            f"<p><b>Score: {_score(result.score)} / {_score(result.max_score)}</b> "
+            f"({sum(t.passed for t in result.tasks)} of {len(result.tasks)} tasks fully "
+            f"correct)</p>"]
+    banner = _banner(result)
+    if banner:
+        body.append('<div class="volvis-banner">'
+                    + "".join(f"<p><i>{_h(p, MAX_MESSAGE)}</i></p>" for p in banner))
+        load = load_failure(result)
+        details = next((c.details for t in result.tasks for c in t.cases if c.details), "")
+        if load and details:
+            body.append(f"<pre>{_h(details, MAX_TRACEBACK)}</pre>")
+        body.append("</div>")
+    load = load_failure(result)
     for task in result.tasks:
-        body.append(f"<h2>{_h(task.task, MAX_NAME)} &mdash; {_fmt(task.score)} / "
-                    f"{_fmt(task.max_score)}</h2>"
+        body.append(f"<h2 id=\"task-{_h(task.task, MAX_NAME)}\">{_h(task.task, MAX_NAME)} "
+                    f"&mdash; {_score(task.score)} / "
+                    f"{_score(task.max_score)}</h2>"
                     f"<p><code>{_h(task.signature, MAX_MESSAGE)}</code></p>")
-        body.append(task_html(task, figures=True))
-    style = ("body{font-family:sans-serif;max-width:60em;margin:auto}"
-             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}")
+        body.append(task_html(task, figures=True, visible_only=not instructor, load=load,
+                              named=False))
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'>"
-            f"<title>{_h(result.name, MAX_NAME)}</title><style>{style}</style></head>"
+            f"<title>{title}{_h(result.name, MAX_NAME)}</title><style>{_STYLE}</style></head>"
             f"<body>{''.join(body)}</body></html>\n")
+
+
+def instructor_html(result: SubmissionResult) -> str:
+    """The instructor's page: :func:`feedback_html` with the hidden cases in full."""
+    return feedback_html(result, instructor=True)
 
 
 def _write_text(path: Path, text: str) -> None:
@@ -449,14 +698,21 @@ def _write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def write_reports(result: SubmissionResult, directory: str | Path) -> Path:
-    """Write ``results.json``, ``feedback.md`` and ``feedback.html`` into ``directory``."""
+def write_reports(result: SubmissionResult, directory: str | Path, *,
+                  instructor: bool = True) -> Path:
+    """Write ``results.json``, ``feedback.md`` and ``feedback.html`` into ``directory``.
+
+    With ``instructor`` (the default) also ``feedback-instructor.html``, the
+    page with the hidden cases' details, which is not for the student.
+    """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     _write_text(directory / "results.json",
                 json.dumps(_finite(results_json(result)), indent=2, allow_nan=False) + "\n")
     _write_text(directory / "feedback.md", feedback_markdown(result))
     _write_text(directory / "feedback.html", feedback_html(result))
+    if instructor:
+        _write_text(directory / "feedback-instructor.html", instructor_html(result))
     return directory / "results.json"
 
 

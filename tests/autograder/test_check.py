@@ -104,3 +104,52 @@ def test_writing_into_an_input_fails_and_says_which():
     result = check("trilinear", writing_trilinear, show=False)
     assert result.score == 0
     assert all("changed its input 'points' in place" in c.message for c in result.cases)
+
+
+# --------------------------------------------------------------------------- one case, reproducer
+
+
+def off_by_one_case_index(image, level):
+    """Marching-squares case indices with corners 1 and 3 swapped (a typical slip)."""
+    pos = (np.asarray(image, dtype=float) >= level).astype(np.int64)
+    return pos[:-1, :-1] | (pos[:-1, 1:] << 1) | (pos[1:, 1:] << 2) | (pos[1:, :-1] << 3)
+
+
+def test_check_one_case_runs_exactly_that_case():
+    from autograder.assignments import get_task
+
+    _, task = get_task("ms_case_index")
+    result = check("ms_case_index", off_by_one_case_index, show=False, case="integer image")
+    assert [c.name for c in result.cases] == ["integer image"]
+    assert not result.cases[0].passed
+    assert result.cases[0].points == pytest.approx(task.points / len(task.cases))
+    assert result.max_score == pytest.approx(task.points / len(task.cases))
+
+
+def test_check_unknown_case_lists_the_visible_cases():
+    with pytest.raises(ValueError, match="no visible case 'nope'.*'one positive corner', "
+                                         "'every corner alone'"):
+        check("ms_case_index", off_by_one_case_index, case="nope")
+    with pytest.raises(ValueError, match="no visible case 'integers'"):  # a hidden case
+        check("ms_case_index", off_by_one_case_index, case="integers")
+
+
+def test_failing_case_shows_inputs_decoded_indices_and_reproducer(capsys):
+    check("ms_case_index", off_by_one_case_index)
+    out = capsys.readouterr().out
+    assert "run it alone: check('ms_case_index', ms_case_index, case='random')" in out
+    assert "input image: float64 array of shape (6, 8), min " in out  # large: summarised
+    check("ms_case_index", off_by_one_case_index, case="integer image")
+    out = capsys.readouterr().out
+    assert "ms_case_index: 0/1 cases passed" in out
+    assert "run it alone: check('ms_case_index', ms_case_index, case='integer image')" in out
+    assert "input image: int64 (3, 4): [[0, 2, 1, 3], [1, 1, 0, 2], [3, 0, 2, 1]]" in out
+    assert "input level: 1" in out
+    assert "first at [0, 2] (the cell with corner (i, j) = (0, 2)): expected 13 = corners 0 " \
+           "(i, j), 2 (i+1, j+1), 3 (i, j+1) >= level, got 7 = corners 0 (i, j), 1 (i+1, j), " \
+           "2 (i+1, j+1) >= level (1 of 6 elements differ)" in out
+    html = report.task_html(check("ms_case_index", off_by_one_case_index, show=False))
+    assert "case=&#x27;random&#x27;" in html and "data:image/png;base64," in html
+    # the reproducer runs: exactly that case, failing the same way
+    again = check("ms_case_index", off_by_one_case_index, show=False, case="integer image")
+    assert [c.passed for c in again.cases] == [False]

@@ -277,3 +277,122 @@ def test_summary_csv_cells_are_data(tmp_path):
 def test_output_directories_stay_inside():
     assert report.unique_stems(["...py", "..py", ".x.py"]) == ["submission", "submission-2",
                                                                ".x"]
+
+
+# --------------------------------------------------------------------------- explanations, hidden cases, banners
+
+
+def _hidden_result(text="x"):
+    result = _result(text, "alice")
+    result.tasks[0].cases[0].name = "ends and middle"  # a real visible case of lerp: explained
+    result.tasks[0].cases[0].status = "failed"
+    result.tasks[0].cases.append(CaseResult(
+        name="secret edge case", visibility="hidden", passed=True, status="passed",
+        message="fine", points=1.0, score=1.0, error=0.0, tolerance=1e-6))
+    return result
+
+
+def test_student_pages_count_hidden_cases_and_name_none(tmp_path):
+    result = _hidden_result()
+    report.write_reports(result, tmp_path)
+    md = (tmp_path / "feedback.md").read_text()
+    page = (tmp_path / "feedback.html").read_text()
+    instructor = (tmp_path / "feedback-instructor.html").read_text()
+    assert "| hidden cases | hidden | 1 of 2 passed |" in md
+    assert "hidden cases: 1 of 2 passed" in _Page(page).text
+    for student_page in (md, page):
+        assert "secret edge case" not in student_page and "hidden 1" not in student_page
+    assert "secret edge case" in instructor and "hidden 1" in instructor
+    assert "instructor view" in instructor
+    report.write_reports(result, tmp_path / "plain", instructor=False)
+    assert not (tmp_path / "plain" / "feedback-instructor.html").exists()
+
+
+def test_explanations_keep_the_escaping(twins):
+    hostile, harmless = _hidden_result(HOSTILE), _hidden_result("x")
+    page, twin = _Page(report.feedback_html(hostile)), _Page(report.feedback_html(harmless))
+    assert page.tags == twin.tags
+    assert not {"script", "a", "iframe"} & {tag for tag, _ in page.tags}
+    assert "check('lerp', lerp, case='ends and middle')" in page.text  # the reproducer
+    assert "input f0" in page.text and "<script>alert(1)</script>" in page.text
+    md = _markdown_html(report.feedback_markdown(hostile))
+    assert md.tags == _markdown_html(report.feedback_markdown(harmless)).tags
+    assert "check('lerp', lerp, case='ends and middle')" in md.text
+    assert not CONTROL.search(report.task_text(hostile.tasks[0]).replace("\n", ""))
+
+
+def _failed_to_load(n_tasks=3, n_cases=4, problems=()):
+    message = "the submission failed to load: NameError: name 'np' is not defined"
+    tasks = [TaskResult(task=f"t{k}", assignment="a", signature=f"t{k}(x)", hint="a hint",
+                        cases=[CaseResult(name=f"case {i}", visibility="visible", passed=False,
+                                          status="error", message=message, points=1.0,
+                                          score=0.0, details="Traceback ...\nNameError: np")
+                               for i in range(n_cases)])
+             for k in range(n_tasks)]
+    return SubmissionResult(name="bob", assignment="a", tasks=tasks, problems=list(problems))
+
+
+def test_load_failure_is_reported_once_at_the_top(tmp_path):
+    result = _failed_to_load()
+    md = report.feedback_markdown(result)
+    page = _Page(report.feedback_html(result)).text
+    data = report.results_json(result)
+    for text in (md, page):
+        assert text.count("NameError: name 'np' is not defined") == 1, text
+        assert "a hint" not in text and "case 0" not in text
+    assert "nothing could be graded: the submission failed to load" in data["output"]
+    assert all(t["output"].count("NameError") == 0 for t in data["tests"])
+    # the same with the loader's problems (a syntax error): the problem, once
+    result = _failed_to_load(problems=["the file has a syntax error: expected ':' (line 2)"])
+    for c in (c for t in result.tasks for c in t.cases):
+        c.status, c.message = "missing", f"no function named {c.name!r} (syntax error)"
+    page = _Page(report.feedback_html(result)).text
+    assert page.count("syntax error: expected") == 1 and "case 0" not in page
+    assert "nothing could be graded because of the problem above" in page
+
+
+def test_syntax_error_submission_gets_a_banner(tmp_path):
+    bad = tmp_path / "broken.py"
+    bad.write_text("import numpy as np\ndef lerp(f0, f1, t)\n    return f0\n")
+    result, = grade_submissions([bad], "interpolation", secret=None)
+    md = report.feedback_markdown(result)
+    assert md.count("syntax error") == 1 and "nothing could be graded" in md
+    assert "| case |" not in md
+
+
+def test_scores_are_shown_as_computed():
+    assert report._score(5.225) == "5.225" and report._score(6.0) == "6"
+    assert report._score(2.625) == "2.625" and report._score(1 / 3) == "0.333333"
+    result = _result("x", "x")
+    result.tasks[0].cases[1].score = 0.225
+    result.tasks[0].cases[1].points = 0.225
+    result.tasks[0].cases[0].points = 5.0
+    md = report.feedback_markdown(result)
+    assert "Score: 0.225 / 7.225" in md and "lerp — 0.225 / 6.225" in md
+
+
+def test_a_cut_output_is_marked():
+    result = _result("x", "x")
+    result.tasks[0].stdout = "x" * 100 + "\n[... 5000 more bytes of output dropped by the grader]"
+    page = report.feedback_html(result)
+    assert "stdout (cut: only the first" in page
+    assert "stdout (cut: only the first" in report.feedback_markdown(result)
+
+
+def test_failing_polylines_get_a_picture_in_feedback_html():
+    from autograder.assignments import get_task
+    from autograder.grade import expected_values
+
+    _, task = get_task("marching_squares")
+    spec = next(c for c in task.cases if c.name == "one blob")
+    _, expected = expected_values(task, spec)
+    case = CaseResult(name=spec.name, visibility="visible", passed=False, status="failed",
+                      message="no line matched", points=1.0, score=0.0, error=0.0,
+                      student=[np.array([[0.0, 0.0], [1.0, 1.0]])], expected=expected)
+    result = SubmissionResult(name="p", assignment="marching-squares", tasks=[TaskResult(
+        task="marching_squares", assignment="marching-squares", signature=task.signature,
+        cases=[case])])
+    page = report.feedback_html(result)
+    assert page.count("data:image/png;base64,") == 1
+    assert "error 0" not in page and "<td>0</td>" not in page
+    assert "1 expected polyline(s) not matched by yours" in page

@@ -86,6 +86,21 @@ def _first_grid_line_and_nan(rng):
     return dict(axes=axes, points=points[rng.permutation(n)])
 
 
+def _on_interior_grid_lines(rng):
+    """Points on interior grid lines (they belong to the cell below), on the first and
+    last lines, and outside on either side, on axes of different lengths."""
+    axes = _random_axes(rng, [int(rng.integers(4, 8)), int(rng.integers(3, 6))])
+    n = int(rng.integers(8, 16))
+    points = np.column_stack([rng.uniform(a[0], a[-1], n) for a in axes])
+    for r in range(n):
+        a = int(rng.integers(0, 2))
+        points[r, a] = axes[a][int(rng.integers(0, len(axes[a])))]
+    k = int(rng.integers(0, 2))
+    points[0, k] = axes[k][0] - rng.uniform(0.01, 2.0)
+    points[1, k] = axes[k][-1] + rng.uniform(0.01, 2.0)
+    return dict(axes=axes, points=points[rng.permutation(n)])
+
+
 _NONUNIFORM = [np.array([0.0, 0.5, 2.0, 2.25, 4.0]), np.array([-1.0, 0.0, 3.0])]
 
 ASSIGNMENT = Assignment(
@@ -99,6 +114,8 @@ ASSIGNMENT = Assignment(
             cases=[
                 case("1D", shape=(4,), spacing=(0.5,), origin=(1.0,)),
                 case("2D, C order", shape=(3, 2), spacing=(1.0, 1.0), origin=(0.0, 0.0)),
+                case("2D, integer spacing and origin", shape=(2, 4), spacing=(3, 1),
+                     origin=(-2, 5)),
                 case("3D anisotropic", shape=(2, 3, 4), spacing=(1.0, 0.5, 2.0),
                      origin=(-1.0, 0.0, 10.0)),
                 hidden_case("2D long axis", make=_long_axis_2d),
@@ -132,6 +149,12 @@ ASSIGNMENT = Assignment(
             cases=[
                 case("1D, inside", axes=[np.array([0.0, 1.0, 3.0, 6.0])],
                      points=[[0.5], [1.5], [5.0], [0.0]]),
+                case("on interior grid lines: the cell below",
+                     axes=[np.array([0.0, 1.0, 3.0, 6.0])],
+                     points=[[1.0], [3.0], [6.0], [0.0], [2.0]]),
+                case("2D on grid lines, outside on either side", axes=_NONUNIFORM,
+                     points=[[0.5, 0.0], [2.0, 3.0], [2.25, -1.0], [-0.01, 0.0], [4.01, 0.0],
+                             [1.0, -1.01], [1.0, 3.01], [4.0, 0.0]]),
                 case("2D non-uniform", axes=_NONUNIFORM,
                      points=[[0.25, -0.5], [2.1, 1.0], [3.0, 2.5], [1.0, 0.5]]),
                 case("on the last grid line", axes=_NONUNIFORM,
@@ -143,6 +166,8 @@ ASSIGNMENT = Assignment(
                           for n in rng.integers(3, 8, 3)],
                     points=rng.uniform(-1.0, 11.0, (60, 3)))),
                 hidden_case("first grid line and NaN", make=_first_grid_line_and_nan),
+                hidden_case("interior grid lines, outside on either side",
+                            make=_on_interior_grid_lines),
             ],
             compare=tuple_of(compare.arrays(rtol=0.0, atol=0.0),
                              compare.arrays(rtol=1e-9, atol=1e-12)),

@@ -144,6 +144,36 @@ def _far_corner(rng):
                 points=points)
 
 
+def _nan_planes_far_faces(rng):
+    """NaN on the planes j = 0 and k = 0, points on the far faces j = n1 - 1 and
+    k = n2 - 1 (and the far face i = n0 - 1) away from the NaN: the cells of those
+    points hold no NaN, but the cells one step beyond them do (through the memory
+    layout: [i, n1, k] is [i + 1, 0, k]), so a cell index that is not clipped to n - 2
+    shows even where reading past the array is not checked."""
+    shape = _shape(rng, 3, 6)
+    volume = rng.normal(size=shape)
+    volume[:, 0, :] = np.nan
+    volume[:, :, 0] = np.nan
+    top = np.array(shape, dtype=np.float64) - 1.0
+    n = int(rng.integers(12, 25))
+    points = np.column_stack([rng.uniform(0.0, top[0], n), rng.uniform(1.0, top[1], n),
+                              rng.uniform(1.0, top[2], n)])
+    face = rng.integers(0, 3, n)
+    points[np.arange(n), face] = top[face]
+    return dict(volume=volume, points=points)
+
+
+def _nan_planes_far_faces_physical(rng):
+    """:func:`_nan_planes_far_faces` in physical coordinates (binary fractions, exact)."""
+    inputs = _nan_planes_far_faces(rng)
+    spacing = rng.integers(1, 13, 3) / 4.0
+    origin = rng.integers(-40, 41, 3) / 4.0
+    index = np.round(inputs["points"] * 8.0) / 8.0
+    index[:, 1:] = np.maximum(index[:, 1:], 1.0)
+    return dict(volume=inputs["volume"], spacing=tuple(spacing), origin=tuple(origin),
+                points=origin + index * spacing)
+
+
 def _cubic_random(rng):
     """Random samples, with points in the first and the last intervals (clamped taps)."""
     n = int(rng.integers(8, 17))
@@ -188,9 +218,17 @@ ASSIGNMENT = Assignment(
                      t=[0.0, 1.0, 0.5]),
                 random_case("random", seed=31, make=lambda rng: dict(
                     f0=rng.normal(size=50), f1=rng.normal(size=50), t=rng.random(50))),
+                case("exact ends at large magnitudes", f0=[1e20, -3e18, 1.0, 5e15],
+                     f1=[1.0, 2.0, -1e19, -5e15], t=[1.0, 1.0, 0.0, 1.0]),
+                case("integers", f0=np.array([0, 2, -3, 7]), f1=np.array([4, 6, 1, 7]),
+                     t=np.array([0, 1, 2, -1])),
                 hidden_case("2D arrays", make=lambda rng: (lambda shape: dict(
                     f0=rng.normal(size=shape), f1=rng.normal(size=shape),
                     t=rng.random(shape)))(_shape(rng, 2, 8, 2))),
+                hidden_case("exact ends, large magnitudes", make=lambda rng: (lambda n: dict(
+                    f0=rng.normal(size=n) * 10.0 ** rng.integers(14, 21, n),
+                    f1=rng.normal(size=n), t=rng.choice([0.0, 1.0], n)))(
+                        int(rng.integers(4, 12)))),
                 hidden_case("extrapolation t outside [0, 1]", make=lambda rng: dict(
                     f0=rng.normal(size=6), f1=rng.normal(size=6),
                     t=np.concatenate([-rng.uniform(0.01, 2.0, 3), 1.0 + rng.uniform(0.01, 2.0, 3)]))),
@@ -257,6 +295,8 @@ ASSIGNMENT = Assignment(
                     volume=rng.random((4, 5, 6)), points=rng.uniform(0, 3, (50, 3)))),
                 case("outside -> NaN", volume=_CUBE,
                      points=[[-0.5, 0.5, 0.5], [0.5, 1.5, 0.5], [0.5, 0.5, 0.5]]),
+                random_case("far faces, NaN beyond them", seed=37, make=_nan_planes_far_faces),
+                hidden_case("far faces next to NaN", make=_nan_planes_far_faces),
                 hidden_case("faces of the volume", make=lambda rng: (lambda shape: dict(
                     volume=rng.random(shape), points=_on_faces(rng, shape, 30)))(
                         _shape(rng, 2, 6))),
@@ -284,6 +324,9 @@ ASSIGNMENT = Assignment(
                      origin=(0.0, 0.0, 0.0), points=[[2.5, 1.0, 1.0], [1.0, 1.0, 1.0]]),
                 hidden_case("random with outside points", make=_trilinear_physical_outside),
                 hidden_case("far corner", make=_far_corner),
+                random_case("far faces, NaN beyond them", seed=40,
+                            make=_nan_planes_far_faces_physical),
+                hidden_case("far faces next to NaN", make=_nan_planes_far_faces_physical),
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="index coordinates = (points - origin) / spacing, then trilinear",

@@ -126,6 +126,41 @@ def _on_level_values(rng):
     return dict(image=image, level=level)
 
 
+def _isolated_on_level(rng):
+    """Below-level noise with a few isolated grid points exactly at the level (their
+    vertices collapse onto the point: lines with fewer than two distinct points, dropped)
+    and a bump above it, on a non-square grid."""
+    while True:
+        level = float(rng.uniform(-2.0, 2.0))
+        ni, nj = int(rng.integers(6, 10)), int(rng.integers(6, 10))
+        if ni == nj:
+            nj += 1
+        image = level - rng.uniform(0.2, 1.0, (ni, nj))
+        for _ in range(int(rng.integers(1, 4))):
+            i, j = int(rng.integers(1, ni - 1)), int(rng.integers(1, nj - 1))
+            if np.all(image[i - 1:i + 2, j - 1:j + 2] < level):
+                image[i, j] = level
+        i, j = int(rng.integers(1, ni - 2)), int(rng.integers(1, nj - 2))
+        if np.all(image[i - 1:i + 3, j - 1:j + 3] < level):
+            image[i:i + 2, j:j + 2] = level + rng.uniform(0.2, 1.0, (2, 2))
+        if np.any(image == level) and _ambiguous_disagreements(image, level) == 0:
+            return dict(image=image, level=level)
+
+
+def _decreasing_and_on_level(rng):
+    """Edges with f0 > f1, f0 at the level and f1 at the level, mixed."""
+    n = int(rng.integers(6, 20))
+    level = float(rng.uniform(-2.0, 2.0))
+    f0 = level + rng.uniform(0.01, 2.0, n)
+    f1 = level - rng.uniform(0.01, 2.0, n)
+    up = rng.random(n) < 0.3
+    f0[up], f1[up] = f1[up], f0[up]
+    f0[0], f1[1] = level, level
+    order = rng.permutation(n)
+    return dict(p0=rng.normal(size=(n, 2)), p1=rng.normal(size=(n, 2)), f0=f0[order],
+                f1=f1[order], level=level)
+
+
 def _f0_at_the_level(rng):
     n = int(rng.integers(2, 12))
     level = float(rng.uniform(-2.0, 2.0))
@@ -153,6 +188,22 @@ _SADDLE_JOINED = np.array([[0.0, 0.0, 0.0, 0.0],
                            [0.0, 3.0, 0.5, 0.0],
                            [0.0, 0.5, 3.0, 0.0],
                            [0.0, 0.0, 0.0, 0.0]])
+# non-square and not symmetric under transposition, so a transposed result shows
+_ON_LEVEL = np.array([[0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                      [0.0, 0.5, 0.9, 0.5, 0.2, 0.0],
+                      [0.0, 0.1, 0.5, 0.7, 0.5, 0.0],
+                      [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+# an isolated grid point exactly at the level (its line collapses to a point: dropped),
+# a bump above it and two bump corners at the level
+_ISOLATED_ON_LEVEL = np.array([[0.0, 0.0, 0.0, 0.0, 0.0],
+                               [0.0, 1.0, 0.0, 0.0, 0.0],
+                               [0.0, 0.0, 0.0, 2.0, 1.0],
+                               [0.0, 0.0, 0.0, 1.0, 0.0]])
+# saddle cells whose saddle value is exactly the level (connected), on a 3 x 5 grid
+_SADDLE_AT_LEVEL = np.array([[0.0, 0.0, 0.0, 0.0, 0.0],
+                             [0.0, 1.5, 0.5, 0.75, 0.0],
+                             [0.0, 0.5, 1.5, 1.25, 0.0],
+                             [0.0, 0.0, 0.0, 0.0, 0.0]])
 _SADDLE_SEPARATED = np.array([[0.0, 0.0, 0.0, 0.0],
                               [0.0, 1.5, 0.0, 0.0],
                               [0.0, 0.0, 1.5, 0.0],
@@ -174,6 +225,9 @@ ASSIGNMENT = Assignment(
                                                  [0.0, 1.0, 0.0]], level=0.5),
                 random_case("random", seed=50, make=lambda rng: dict(
                     image=rng.random((6, 8)), level=0.5)),
+                case("values equal to the level are positive", image=_ON_LEVEL, level=0.5),
+                case("integer image", image=np.array([[0, 2, 1, 3], [1, 1, 0, 2], [3, 0, 2, 1]]),
+                     level=1.0),
                 hidden_case("values exactly at the level are positive", make=_on_level_values),
                 hidden_case("integers", make=lambda rng: dict(
                     image=rng.integers(0, 4, size=(int(rng.integers(5, 12)),
@@ -193,7 +247,12 @@ ASSIGNMENT = Assignment(
                 random_case("random edges", seed=52, make=lambda rng: dict(
                     p0=rng.random((20, 2)), p1=rng.random((20, 2)),
                     f0=rng.random(20), f1=1.0 + rng.random(20), level=1.0)),
+                case("f0 > f1 and values at the level",
+                     p0=[[0.0, 0.0], [2.0, 1.0], [1.0, 3.0], [0.0, 1.0]],
+                     p1=[[1.0, 0.0], [2.0, 2.0], [0.0, 3.0], [1.0, 1.0]],
+                     f0=[3.0, 1.0, 2.5, 0.0], f1=[0.0, 0.0, 1.0, 1.0], level=1.0),
                 hidden_case("f0 exactly at the level", make=_f0_at_the_level),
+                hidden_case("f0 > f1, f0 or f1 at the level", make=_decreasing_and_on_level),
                 hidden_case("decreasing values", make=lambda rng: (lambda level: dict(
                     p0=rng.normal(size=(30, 2)), p1=rng.normal(size=(30, 2)),
                     f0=level + 0.01 + rng.random(30), f1=level - 0.01 - rng.random(30),
@@ -213,6 +272,9 @@ ASSIGNMENT = Assignment(
                             make=lambda rng: _saddles(rng, 40, diagonal="00-11")),
                 random_case("random, positives on (1,0)-(0,1)", seed=55,
                             make=lambda rng: _saddles(rng, 40, diagonal="10-01")),
+                case("saddle value equal to the level: connected",
+                     f00=[1.5, 0.5, 1.25, 0.75], f10=[0.5, 1.5, 0.75, 1.25],
+                     f11=[1.5, 0.5, 1.25, 0.75], f01=[0.5, 1.5, 0.75, 1.25], level=1.0),
                 hidden_case("saddle exactly at the level is connected",
                             make=_saddles_at_the_level),
                 hidden_case("many saddles", make=_many_saddles),
@@ -234,9 +296,16 @@ ASSIGNMENT = Assignment(
                 case("saddle, connected", image=_SADDLE_JOINED, level=1.0),
                 case("saddle, separated", image=_SADDLE_SEPARATED, level=1.0),
                 case("topography", image=_TOPO, level=0.0),
+                case("grid values equal to the level", image=_ON_LEVEL, level=0.5),
+                case("an isolated grid point at the level", image=_ISOLATED_ON_LEVEL,
+                     level=1.0),
+                case("saddles at the level, non-square", image=_SADDLE_AT_LEVEL, level=1.0),
+                case("saddle, separated, transposed", image=_SADDLE_SEPARATED[:, ::-1][:3],
+                     level=1.0),
                 hidden_case("random bumps", make=_bumps_image),
                 hidden_case("noise, many saddles", make=_noise_with_saddles),
                 hidden_case("grid values exactly at the level", make=_on_level_image),
+                hidden_case("isolated grid points at the level", make=_isolated_on_level),
             ],
             compare=compare.polylines(atol=1e-9),
             hint="one vertex per bipolar edge; join segments through shared edges; "

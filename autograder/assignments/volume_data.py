@@ -76,6 +76,19 @@ def _with_infinities(rng):
     return dict(volume=v, low_pct=float(rng.uniform(5, 20)), high_pct=float(rng.uniform(80, 95)))
 
 
+def _one_sided_infinities(rng):
+    """+inf only or -inf only (about 15 %), with NaN: a percentile of the non-NaN
+    values would be infinite."""
+    v = rng.normal(0.0, 10.0, _shape(rng, 3, 5))
+    sign = 1.0 if rng.random() < 0.5 else -1.0
+    flat = v.reshape(-1)
+    picks = rng.permutation(flat.size)
+    k = max(2, int(0.15 * flat.size))
+    flat[picks[:k]] = sign * np.inf
+    flat[picks[k:k + 2]] = np.nan
+    return dict(volume=v, low_pct=float(rng.uniform(1, 20)), high_pct=float(rng.uniform(80, 99)))
+
+
 def _coarser(rng):
     """A coarser grid with non-integer spacing ratios whose points all lie inside."""
     shape = np.array(_shape(rng, 6, 10))
@@ -118,6 +131,11 @@ ASSIGNMENT = Assignment(
                 case("anisotropic spacing and shifted origin",
                      index=np.array([[0, 0, 0], [1, 1, 1], [10, 20, 30]]),
                      spacing=(0.5, 2.0, 1.25), origin=(-1.0, 0.0, 3.5)),
+                case("integer indices, spacing and origin", index=np.array(
+                     [[0, 0, 0], [3, 1, 2], [7, 5, 1]], dtype=np.int32),
+                     spacing=(2, 1, 3), origin=(-4, 0, 10)),
+                case("an empty index", index=np.zeros((0, 3), dtype=np.int64),
+                     spacing=(0.5, 1.0, 2.0), origin=(1.0, 2.0, 3.0)),
                 random_case("fractional indices", seed=1, make=lambda rng: dict(
                     index=rng.uniform(0, 50, (30, 3)), spacing=(0.7, 0.7, 2.5),
                     origin=(10.0, -5.0, 0.25))),
@@ -140,6 +158,8 @@ ASSIGNMENT = Assignment(
                 case("4x4x4 by 2", volume=np.arange(64.0).reshape(4, 4, 4), factor=2),
                 case("factor 1 keeps the volume", volume=np.arange(24.0).reshape(2, 3, 4),
                      factor=1),
+                case("uint8 volume, not a cube, factor 2", volume=(
+                     np.arange(4 * 6 * 2) * 37 % 256).astype(np.uint8).reshape(4, 6, 2), factor=2),
                 random_case("remainder dropped (7, 9, 5) by 2", seed=3, make=lambda rng: dict(
                     volume=rng.random((7, 9, 5)), factor=2)),
                 hidden_case("factor 3, remainders", make=lambda rng: dict(
@@ -162,7 +182,18 @@ ASSIGNMENT = Assignment(
                      low_pct=0.0, high_pct=100.0),
                 case("NaN and clipping", volume=_with_nan((6, 6, 6), 0.05, 8),
                      low_pct=2.0, high_pct=98.0),
+                case("+inf only: clipped, not used", volume=np.array(
+                     [[[1.0, np.inf, 3.0], [np.nan, 5.0, np.inf]],
+                      [[-2.0, 8.0, np.inf], [4.0, np.nan, 0.5]]]), low_pct=10.0, high_pct=90.0),
+                case("-inf only, float32 volume", volume=np.array(
+                     [[[-np.inf, 20.0, 7.3], [1000.0, -5.0, -np.inf]],
+                      [[3.0, np.nan, -1.0], [-np.inf, 12.1, 900.0]]], dtype=np.float32),
+                     low_pct=25.0, high_pct=95.0),
+                case("an int16 volume", volume=np.array(
+                     [[[-300, 20, 7], [1000, -5, 64]], [[3, 3, -1], [250, 12, 900]]],
+                     dtype=np.int16), low_pct=10.0, high_pct=75.0),
                 hidden_case("infinities are clipped, not used", make=_with_infinities),
+                hidden_case("infinities on one side only", make=_one_sided_infinities),
                 hidden_case("int16 volume", make=lambda rng: dict(
                     volume=rng.integers(-1000, 3000, _shape(rng, 6, 10)).astype(np.int16),
                     low_pct=float(rng.uniform(0.5, 3)), high_pct=float(rng.uniform(97, 99.5)))),

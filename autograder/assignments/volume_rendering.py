@@ -209,6 +209,18 @@ ASSIGNMENT = Assignment(
                 case("touching an edge: tnear = tfar",
                      origin=[[-0.5, 0.5, 0.5]], direction=[[1.0, 1.0, 0.0]],
                      lo=_UNIT_LO, hi=_UNIT_HI),
+                case("d = 0 on a slab face (a hit) and off the slab (a miss)",
+                     origin=[[0.0, 0.5, -1.0], [1.0, 0.5, -1.0], [1.5, 0.5, -1.0],
+                             [-0.5, 0.5, -1.0], [0.5, 0.5, -1.0], [0.5, 1.0, 2.0],
+                             [0.0, 0.0, 0.5], [0.5, -1.0, 0.0]],
+                     direction=[[0.0, 0.0, 1.0], [0.0, 0.0, 2.0], [0.0, 0.0, 1.0],
+                                [0.0, 0.0, 1.0], [0.0, 0.0, 0.5], [0.0, 0.0, -1.0],
+                                [0.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+                     lo=_UNIT_LO, hi=_UNIT_HI),
+                case("a box that is not a cube, integer inputs",
+                     origin=np.array([[-2, 1, 1], [1, -3, 2], [0, 0, 0]]),
+                     direction=np.array([[1, 0, 0], [0, 2, 0], [1, 2, 3]]),
+                     lo=np.array([-1, 0, 1]), hi=np.array([3, 2, 4])),
                 random_case("random rays, a shifted box", seed=61, make=lambda rng: _rays_at_box(
                     rng, 40, np.array([-1.0, 0.5, 2.0]), np.array([1.0, 2.0, 2.5]))),
                 hidden_case("parallel to a face: inside and outside the slab",
@@ -231,6 +243,11 @@ ASSIGNMENT = Assignment(
                 case("on the far faces", volume=np.arange(24.0).reshape(2, 3, 4),
                      point=[1.0, 2.0, 3.0]),
                 case("outside -> NaN", volume=_CUBE, point=[0.5, 1.2, 0.5]),
+                case("just outside, below 0 -> NaN (no wrap-around)",
+                     volume=np.arange(24.0).reshape(2, 3, 4), point=[0.5, -0.25, 1.5]),
+                case("a float32 volume, not a cube", volume=(np.arange(60.0).reshape(3, 4, 5) ** 1.5
+                                                           / 7.0).astype(np.float32),
+                     point=[1.25, 2.5, 0.75]),
                 random_case("random point", seed=63, make=lambda rng: dict(
                     volume=rng.random((4, 5, 6)), point=rng.uniform(0, 3, 3))),
                 hidden_case("random point, bigger volume", make=lambda rng: (lambda shape: dict(
@@ -255,6 +272,13 @@ ASSIGNMENT = Assignment(
                      back_rgba=[0.0, 0.0, 1.0, 0.5]),
                 random_case("random rows", seed=65, make=lambda rng: dict(
                     front_rgba=_rgba(rng, (20,)), back_rgba=_rgba(rng, (20,)))),
+                random_case("float32 rows", seed=66, make=lambda rng: dict(
+                    front_rgba=_rgba(rng, (7,)).astype(np.float32),
+                    back_rgba=_rgba(rng, (7,)).astype(np.float32))),
+                hidden_case("a float32 image", make=lambda rng: (lambda shape: dict(
+                    front_rgba=_rgba(rng, shape).astype(np.float32),
+                    back_rgba=_rgba(rng, shape).astype(np.float32)))(
+                        tuple(int(n) for n in rng.integers(2, 6, 2)))),
                 hidden_case("an image of pixels", make=lambda rng: (lambda shape: dict(
                     front_rgba=_rgba(rng, shape), back_rgba=_rgba(rng, shape)))(
                         tuple(int(n) for n in rng.integers(2, 9, 2)))),
@@ -267,6 +291,7 @@ ASSIGNMENT = Assignment(
             reference=_composite_ray,
             cases=[
                 case("one sample", samples_rgba=[[0.2, 0.4, 0.6, 0.5]]),
+                case("no samples (m = 0)", samples_rgba=np.zeros((0, 4))),
                 case("two samples: front over back",
                      samples_rgba=[[1.0, 0.0, 0.0, 0.5], [0.0, 0.0, 1.0, 0.5]]),
                 case("an opaque sample hides the rest",
@@ -282,6 +307,8 @@ ASSIGNMENT = Assignment(
                      samples_rgba=[[1.0, 0.0, 0.0, 0.9], [0.0, 1.0, 0.0, 0.9],
                                    [0.0, 0.0, 1.0, 0.9], [1.0, 1.0, 1.0, 0.9]]),
                 hidden_case("an opaque first sample", make=_opaque_first),
+                hidden_case("short rays, float32", make=lambda rng: dict(
+                    samples_rgba=_rgba(rng, (int(rng.integers(0, 3)),)).astype(np.float32))),
             ],
             compare=compare.arrays(rtol=1e-10, atol=1e-12),
             hint="front to back: C += (1 - A) a c, A += (1 - A) a, starting from 0",

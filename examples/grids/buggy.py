@@ -1,15 +1,16 @@
 """A buggy submission of the "grids" assignment, with known mistakes.
 
-Expected score 3.5333 / 5:
+Expected score 3.0556 / 5:
 - uniform_points: x/y swapped, Fortran order (first index fastest): passes only
-  the 1D case (1/5 of 1 point).
+  the 1D case (1/6 of 1 point).
 - quad_cells: correct (1 point).
 - locate_rectilinear: uses side="left" without clipping, so a point on the
-  first grid line is "outside"; fails "1D, inside" (it has x = 0) and
-  "first grid line and NaN" (4/6 of 2 points).
+  first grid line is "outside"; fails the five cases with a point on the first
+  grid line ("1D, inside", "on interior grid lines: the cell below", "2D on grid
+  lines, outside on either side", "first grid line and NaN", "interior grid lines,
+  outside on either side") (4/9 of 2 points).
 - barycentric: correct (1 point).
-Total 0.2 + 1 + 4/3 + 1 = 3.5333.
-"""
+Total 1/6 + 1 + 8/9 + 1 = 3.0556."""
 
 import numpy as np
 

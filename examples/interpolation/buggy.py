@@ -1,13 +1,13 @@
 """A buggy submission of the "interpolation" assignment, with known mistakes.
 
-Expected score 8.0667 / 11 (= 8 + 1/15):
+Expected score 8.2381 / 11 (= 4 + 0.8 + 10/7 + 1/7 + 2/3 + 0.6 + 0.6):
 - lerp, linear_1d, bilinear, catmull_rom_weights: correct (4 points).
 - nearest_1d: np.round rounds ties to even, not up: fails "ties round up"
   (4/5 of 1 point).
 - trilinear: clamps points outside the volume onto it instead of giving NaN:
-  fails "outside -> NaN" and "random with outside points" (3/5 of 2 points).
+  fails "outside -> NaN" and "random with outside points" (5/7 of 2 points).
 - trilinear_physical: forgets the origin: passes only "outside -> NaN",
-  whose origin is 0 (1/5 of 1 point).
+  whose origin is 0 (1/7 of 1 point).
 - cubic_1d: wraps neighbour indices around (values[i % n]) instead of
   clamping them: fails "near the ends (clamped)" and "random"; "two samples"
   passes because with two samples wrapping and clamping pick the same

@@ -5,14 +5,14 @@ Both ``asymptotic_decider`` and ``marching_squares`` decide the ambiguous cells
 instead of the bilinear saddle value. Everything else is correct, so only the
 cases whose saddles the two rules decide differently are lost.
 
-Expected score 5.025 / 6:
+Expected score 5.2692 / 6:
 - ms_case_index, ms_edge_vertex: correct (1 + 1 points).
-- asymptotic_decider: passes the two cases where both rules agree ("connected and
-  not", "saddle exactly at the level is connected") and fails the three sets of
-  random saddles (2/5 of 1 point).
+- asymptotic_decider: passes the three cases where both rules agree ("connected and
+  not", "saddle value equal to the level: connected", "saddle exactly at the level is
+  connected") and fails the three sets of random saddles (3/6 of 1 point).
 - marching_squares: the hand-made saddles agree under both rules and pass; the
-  hidden "noise, many saddles" case fails (7/8 of 3 points).
-Total 1 + 1 + 0.4 + 2.625 = 5.025.
+  hidden "noise, many saddles" case fails (12/13 of 3 points).
+Total 1 + 1 + 0.5 + 36/13 = 5.2692.
 """
 
 import numpy as np

@@ -1,11 +1,12 @@
 """A buggy submission of the "volume-data" assignment, with known mistakes.
 
-Expected score 4 + 1/6 = 4.1667 / 6:
+Expected score 3.9222 / 6 (= 1 + 1 + 5/9 + 1/6 + 1.2):
 - index_to_physical: correct (1 point).
 - downsample_mean: correct (1 point).
 - clean_volume: takes percentiles of all values with np.nanpercentile, so
-  infinities shift the percentiles: fails the hidden case "infinities are
-  clipped, not used" only (4/5 of 1 point).
+  infinities shift the percentiles: fails "+inf only: clipped, not used", "-inf
+  only, float32 volume" and the hidden "infinities are clipped, not used" and
+  "infinities on one side only" (5/9 of 1 point).
 - swap_byte_order: returns the values reinterpreted in the other byte order
   (`view(dtype.newbyteorder())`), so the dtype changes: passes only the uint8
   case, where byte order does not exist (1/6 of 1 point).

@@ -1,18 +1,21 @@
 """A buggy submission of the "volume-rendering" assignment, with known mistakes.
 
-Expected score 3.45 / 6 (= 1 + 1.25 + 0.75 + 0.2 + 0.25):
+Expected score 3.6429 / 6 (= 1 + 1.4 + 0.7 + 1/7 + 0.4):
 - tf_lookup: correct (1 point).
 - ray_box_intersection: treats the ray as a whole line (tnear not clamped to 0),
   so a box behind the ray is "hit" and a ray starting inside gets a negative
   tnear: fails "misses and a box behind the ray -> NaN", "origin inside the
   box: tnear = 0" and "random rays, many" (a few of its origins are inside the
-  box) (5/8 of 2 points).
+  box) (7/10 of 2 points).
 - trilinear_sample: clamps points outside the volume onto it instead of
-  returning NaN: fails "outside -> NaN" and "just outside, negative" (6/8 of 1 point).
+  returning NaN: fails "outside -> NaN", "just outside, below 0 -> NaN (no
+  wrap-around)" and "just outside, negative" (7/10 of 1 point).
 - over: forgets the back's opacity in the colour (c = a_f c_f + (1 - a_f) c_b):
-  passes only "opaque front hides the back" (1/5 of 1 point).
+  passes only "opaque front hides the back" (1/7 of 1 point).
 - composite_ray: composites in the wrong order (the last sample in front):
-  passes only "one sample" and "fully transparent" (2/8 of 1 point).
+  passes only "one sample", "no samples (m = 0)", "fully transparent" and "short
+  rays, float32" (a hidden case of rays with at most 2 samples; the variant of
+  the identity "buggy" has fewer than 2) (4/10 of 1 point).
 """
 
 import numpy as np

@@ -136,3 +136,63 @@ def test_lists_of_numbers_become_float_arrays():
     assert built["x"].dtype == np.float64
     assert isinstance(built["axes"], list) and len(built["axes"]) == 2
     assert built["shape"] == (2, 3)
+
+
+# ------------------------------------------------------------------ cases that catch bugs
+
+_MINE = ["volume-data", "grids", "interpolation", "marching-squares", "volume-rendering"]
+
+
+@pytest.mark.parametrize("assignment, task", [(a, t) for a in _MINE for t in EXPECTED_TASKS[a]])
+def test_cases_pass_fresh_writeable_arrays(assignment, task, course_secret):
+    """A submission that writes into its inputs can be caught only if it may write."""
+    _, t = get_task(task)
+    for c in t.cases:
+        seed = case_seed(course_secret, assignment, t.name, c.name, "alice") if c.hidden else None
+        first, second = t.arguments(c.build(seed)), t.arguments(c.build(seed))
+        for value, again in zip(first, second):
+            # lists of arrays (grids' axes) are sent as arrays too; top-level arrays are
+            # fresh, writeable objects at every build
+            if isinstance(value, np.ndarray):
+                assert value.flags.writeable, (c.name, "read-only input")
+                assert value is not again and not np.shares_memory(value, again), c.name
+
+
+def _visible(task):
+    _, t = get_task(task)
+    return {c.name: c.build() for c in t.visible_cases()}
+
+
+def test_documented_edge_cases_are_visible():
+    ms = _visible("ms_case_index")
+    assert any(np.any(inp["image"] == inp["level"]) for inp in ms.values())
+    edges = _visible("ms_edge_vertex")
+    assert any(np.any(inp["f0"] > inp["f1"]) for inp in edges.values())
+    assert any(np.any(inp["f0"] == inp["level"]) for inp in edges.values())
+    lines = _visible("marching_squares")
+    on_level = [inp["image"] for inp in lines.values() if np.any(inp["image"] == inp["level"])]
+    assert on_level and any(im.shape[0] != im.shape[1] for im in on_level)
+    assert any(not np.array_equal(im, im.T) if im.shape[0] == im.shape[1] else True
+               for im in on_level)
+    rays = _visible("ray_box_intersection")
+    zero = [inp for inp in rays.values() if np.any(np.asarray(inp["direction"]) == 0)]
+    on_face = [inp for inp in zero
+               if np.any((np.asarray(inp["direction"]) == 0)
+                         & ((np.asarray(inp["origin"]) == inp["lo"])
+                            | (np.asarray(inp["origin"]) == inp["hi"])))]
+    assert on_face, "no ray with d = 0 on a slab face"
+    samples = _visible("trilinear_sample")
+    assert any(np.any(np.asarray(inp["point"]) < 0) for inp in samples.values())
+    assert any(np.asarray(inp["volume"]).dtype == np.float32 for inp in samples.values())
+    assert any(len(inp["samples_rgba"]) == 0 for inp in _visible("composite_ray").values())
+    assert any(inp["front_rgba"].dtype == np.float32 for inp in _visible("over").values())
+    located = _visible("locate_rectilinear")
+    assert any(np.any(np.isin(inp["points"][:, 0], inp["axes"][0][1:-1]))
+               for inp in located.values()), "no point on an interior grid line"
+    cleaned = _visible("clean_volume")
+    assert any(np.any(np.isposinf(inp["volume"])) and not np.any(np.isneginf(inp["volume"]))
+               for inp in cleaned.values())
+    assert any(inp["volume"].dtype.kind == "i" for inp in cleaned.values())
+    assert any(np.max(np.abs(inp["f0"])) >= 1e15 for inp in _visible("lerp").values())
+    assert any(inp["index"].dtype.kind == "i" and all(isinstance(x, int) for x in inp["spacing"])
+               for inp in _visible("index_to_physical").values())

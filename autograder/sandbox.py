@@ -1142,6 +1142,9 @@ def _run(source, function, cases, *, task, allowed, limits, mode) -> SandboxResu
             "OPENBLAS_NUM_THREADS": "1",
             "MKL_NUM_THREADS": "1",
             "NUMBA_NUM_THREADS": "1",
+            # an index out of range in a student's numba code raises IndexError
+            # (reported as such) instead of reading or writing other memory
+            "NUMBA_BOUNDSCHECK": "1",
             **rt.env,
         }
         processes = limits.processes

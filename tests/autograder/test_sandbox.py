@@ -26,7 +26,8 @@ def probe(x):
             os.environ["NUMBA_CACHE_DIR"].startswith(os.environ["HOME"])),
         int(set(env) <= {"PATH", "HOME", "NUMBA_CACHE_DIR", "LANG", "LC_ALL", "TMPDIR",
                          "MPLBACKEND", "MPLCONFIGDIR", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
-                         "MKL_NUM_THREADS", "NUMBA_NUM_THREADS", "LD_LIBRARY_PATH", "PWD"}),
+                         "MKL_NUM_THREADS", "NUMBA_NUM_THREADS", "NUMBA_BOUNDSCHECK", "LD_LIBRARY_PATH",
+                         "PWD"}),
         int("numba" in sys.modules),                # numba only when the student imports it
         int(sys.flags.isolated),
     ], dtype=np.int64) + 0 * x

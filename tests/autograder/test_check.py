@@ -34,13 +34,15 @@ def stub_trilinear(volume, points):
 def test_check_correct_function(capsys):
     assert check("trilinear", trilinear) is None
     out = capsys.readouterr().out
-    assert "trilinear: 3/3 cases passed" in out and "failed" not in out
+    n = len(get_task("trilinear")[1].visible_cases())
+    assert f"trilinear: {n}/{n} cases passed" in out and "failed" not in out
 
 
 def test_check_wrong_function(capsys):
     check("trilinear", wrong_trilinear)
     out = capsys.readouterr().out
-    assert "trilinear: 0/3 cases passed" in out
+    n = len(get_task("trilinear")[1].visible_cases())
+    assert f"trilinear: 0/{n} cases passed" in out
     assert "hint:" in out and "tolerance" in out
 
 

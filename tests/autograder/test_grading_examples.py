@@ -8,18 +8,19 @@ from tests.autograder.support import EXAMPLES
 
 # The per-task scores each buggy example documents in its docstring.
 BUGGY = {
-    "volume-data": {"index_to_physical": 1.0, "downsample_mean": 1.0, "clean_volume": 0.8,
+    "volume-data": {"index_to_physical": 1.0, "downsample_mean": 1.0, "clean_volume": 5 / 9,
                     "swap_byte_order": 1 / 6, "resample": 1.2},
-    "grids": {"uniform_points": 0.2, "quad_cells": 1.0, "locate_rectilinear": 4 / 3,
+    "grids": {"uniform_points": 1 / 6, "quad_cells": 1.0, "locate_rectilinear": 8 / 9,
               "barycentric": 1.0},
     "interpolation": {"lerp": 1.0, "nearest_1d": 0.8, "linear_1d": 1.0, "bilinear": 1.0,
-                      "trilinear": 1.2, "trilinear_physical": 0.2, "catmull_rom_weights": 1.0,
-                      "cubic_1d": 4 / 6, "idw": 0.6, "gradient": 0.6},
+                      "trilinear": 10 / 7, "trilinear_physical": 1 / 7,
+                      "catmull_rom_weights": 1.0, "cubic_1d": 4 / 6, "idw": 0.6,
+                      "gradient": 0.6},
     # the saddles decided by the midpoint rule: only saddle cases are lost
     "marching-squares": {"ms_case_index": 1.0, "ms_edge_vertex": 1.0,
-                         "asymptotic_decider": 0.4, "marching_squares": 3.0 * 7 / 8},
-    "volume-rendering": {"ray_box_intersection": 1.25, "trilinear_sample": 0.75, "over": 0.2,
-                         "composite_ray": 0.25, "tf_lookup": 1.0},
+                         "asymptotic_decider": 0.5, "marching_squares": 36 / 13},
+    "volume-rendering": {"ray_box_intersection": 1.4, "trilinear_sample": 0.7, "over": 1 / 7,
+                         "composite_ray": 0.4, "tf_lookup": 1.0},
 }
 MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0, "marching-squares": 6.0,
        "volume-rendering": 6.0}

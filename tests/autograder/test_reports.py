@@ -37,7 +37,7 @@ def test_results_json_schema(results, tmp_path):
     path = report.write_reports(buggy, tmp_path / "buggy")
     data = json.loads(path.read_text())
     _check_schema(data)
-    assert data["score"] == pytest.approx(3.533333, abs=1e-5)
+    assert data["score"] == pytest.approx(1 / 6 + 1 + 8 / 9 + 1, abs=1e-5)
     names = [t["name"] for t in data["tests"]]
     assert "locate_rectilinear (visible cases)" in names
     assert "locate_rectilinear (hidden cases)" in names

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from autograder import check, report
+from autograder.assignments import get_task
 
 
 def trilinear(volume, points):

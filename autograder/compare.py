@@ -563,15 +563,52 @@ def polylines(*, atol: float) -> PolylineComparator:
 # meshes                                                                      #
 # --------------------------------------------------------------------------- #
 
+def _face_frames(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centroids (m, 3), unit normals ``cross(v1 - v0, v2 - v0)`` (m, 3) and a
+    mask of the faces whose normal is well defined (not degenerate or a
+    needle: ``|cross| > 1e-9 |v1 - v0| |v2 - v0|``)."""
+    tri = mesh.vertices[mesh.faces]
+    ab, ac = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    cross = np.cross(ab, ac)
+    size = np.linalg.norm(cross, axis=1)
+    scale = np.linalg.norm(ab, axis=1) * np.linalg.norm(ac, axis=1)
+    good = size > 1e-9 * scale
+    unit = np.zeros_like(cross)
+    unit[good] = cross[good] / size[good, None]
+    return tri.mean(axis=1), unit, good
+
+
+def _misoriented_edges(mesh) -> int:
+    """Edges shared by exactly two faces that traverse them in the same direction
+    (an edge of more than two faces is left to the manifoldness criterion; the
+    edges of a degenerate face from a vertex to itself are ignored)."""
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    if f.shape[0] == 0:
+        return 0
+    n = np.int64(max(mesh.n_vertices, 1))
+    tail, head = f.reshape(-1), f[:, [1, 2, 0]].reshape(-1)
+    keep = tail != head
+    tail, head = tail[keep], head[keep]
+    edges, uses = np.unique(np.minimum(tail, head) * n + np.maximum(tail, head),
+                            return_counts=True)
+    directed, times = np.unique(tail * n + head, return_counts=True)
+    twice = directed[times == 2]
+    a, b = twice // n, twice % n
+    where = np.searchsorted(edges, np.minimum(a, b) * n + np.maximum(a, b))
+    return int(np.count_nonzero(uses[where] == 2))
+
+
 class MeshComparator(Comparator):
-    """Compare triangle meshes by geometry (Hausdorff, area) and topology."""
+    """Compare triangle meshes by geometry (Hausdorff, area), topology and orientation."""
 
-    __slots__ = ("hausdorff_tol", "area_rtol", "topology")
+    __slots__ = ("hausdorff_tol", "area_rtol", "topology", "orientation")
 
-    def __init__(self, *, hausdorff_tol: float, area_rtol: float, topology: bool):
+    def __init__(self, *, hausdorff_tol: float, area_rtol: float, topology: bool,
+                 orientation: bool = True):
         self.hausdorff_tol = _check_tolerance(hausdorff_tol, "hausdorff_tol")
         self.area_rtol = _check_tolerance(area_rtol, "area_rtol")
         self.topology = bool(topology)
+        self.orientation = bool(orientation)
 
     def describe(self) -> str:
         text = (f"symmetric Hausdorff distance <= {_g(self.hausdorff_tol)}; area within "
@@ -579,6 +616,9 @@ class MeshComparator(Comparator):
         if self.topology:
             text += ("; the same Euler characteristic, number of connected components, "
                      "number of boundary loops and manifoldness")
+        if self.orientation:
+            text += ("; consistently oriented, the faces' normals cross(v1 - v0, v2 - v0) on "
+                     "the same side as the reference's nearby")
         return text
 
     def _expected(self, expected):
@@ -613,6 +653,51 @@ class MeshComparator(Comparator):
             return Mesh(v, f)
         except (TypeError, ValueError) as exc:
             raise _Reject(f"your mesh is malformed: {exc}") from None
+
+    @staticmethod
+    def _orientation(mesh, reference) -> tuple[bool, str]:
+        """Whether the student's faces are wound like the reference's.
+
+        The reference's normal near a point is the area-weighted mean of the
+        normals ``cross(v1 - v0, v2 - v0)`` of the (up to) 8 reference faces
+        whose centroids are nearest to it (robust where the two meshes
+        triangulate a cube differently). A student face with a well-defined
+        normal points the wrong way when its normal makes an angle over 90°
+        with the reference's normal at its centroid. The orientation fails
+        when such faces hold more than 0.1% of the area, or when the
+        student's mesh is not consistently oriented (some edge shared by two
+        faces traversed twice in the same direction) where the reference is.
+        """
+        from scipy.spatial import cKDTree
+
+        c_s, n_s, good_s = _face_frames(mesh)
+        checked = int(np.count_nonzero(good_s))
+        wrong, wrong_area = 0, 0.0
+        if checked and reference.n_faces:
+            tri = reference.vertices[reference.faces]
+            cross_r = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+            k = min(8, reference.n_faces)
+            _, nearest = cKDTree(tri.mean(axis=1)).query(c_s[good_s], k=k)
+            nearest = np.asarray(nearest).reshape(checked, k)
+            field = cross_r[nearest].sum(axis=1)
+            bad = np.einsum("ij,ij->i", n_s[good_s], field) < 0.0
+            wrong = int(np.count_nonzero(bad))
+            areas = mesh.face_areas()[good_s]
+            total = float(areas.sum())
+            wrong_area = float(areas[bad].sum()) / total if total > 0 else 0.0
+        bad_edges = _misoriented_edges(mesh) if _misoriented_edges(reference) == 0 else 0
+        if wrong_area <= 1e-3 and not bad_edges:
+            return True, f"orientation: {checked} faces wound like the reference's: ok"
+        problems = []
+        if wrong:
+            problems.append(f"faces wound the wrong way: {wrong} of {checked} faces point "
+                            f"inwards ({_g(100 * wrong_area)}% of the area; their normal "
+                            f"cross(v1 - v0, v2 - v0) points against the reference's)")
+        if bad_edges:
+            problems.append(f"not consistently oriented: {bad_edges} edge(s) are traversed in "
+                            f"the same direction by both of their faces (neighbouring faces "
+                            f"must wind the same way)")
+        return False, "orientation: " + "; ".join(problems)
 
     def _compare(self, student, reference, hidden):
         from volvis_ref.mesh import hausdorff
@@ -655,12 +740,16 @@ class MeshComparator(Comparator):
                     ref_shown = ("yes" if ref else "no") if isinstance(ref, bool) else str(ref)
                     text += f" (expected {ref_shown}): differs"
                 lines.append(text)
+        if self.orientation:
+            ok, text = self._orientation(mesh, reference)
+            met.append(ok)
+            lines.append(text)
         score = sum(met) / len(met)
         return Outcome(all(met), float(score), "; ".join(lines), float(h), self.hausdorff_tol)
 
 
 def meshes(*, hausdorff_tol: float, area_rtol: float = 0.01,
-           topology: bool = True) -> MeshComparator:
+           topology: bool = True, orientation: bool = True) -> MeshComparator:
     """Compare triangle meshes.
 
     The student's result is a ``(vertices, faces)`` tuple: (n, 3) numbers and
@@ -672,7 +761,15 @@ def meshes(*, hausdorff_tol: float, area_rtol: float = 0.01,
     most ``hausdorff_tol``; the area within ``area_rtol`` (a fraction) of the
     reference's; and, if ``topology``, equal Euler characteristic, number of
     connected components, number of boundary loops and manifoldness
-    (see ``volvis_ref.mesh.Mesh`` for the definitions).
+    (see ``volvis_ref.mesh.Mesh`` for the definitions); and, if
+    ``orientation``, the student's winding agrees with the reference's: the
+    faces whose normal ``cross(v1 - v0, v2 - v0)`` makes an angle over 90°
+    with the reference's normal nearby (the area-weighted normal of the 8
+    reference faces with the nearest centroids) hold at most 0.1% of the
+    area, and, where the reference is consistently oriented, so is the
+    student's mesh (every edge shared by two faces traversed once in each
+    direction). A mesh wound backwards, or a table that forgets to flip some
+    cases, fails with the number of faces that point the wrong way.
 
     Returns
     -------
@@ -680,7 +777,8 @@ def meshes(*, hausdorff_tol: float, area_rtol: float = 0.01,
         Score: the fraction of criteria met. ``error``: the Hausdorff
         distance; ``tolerance``: ``hausdorff_tol``.
     """
-    return MeshComparator(hausdorff_tol=hausdorff_tol, area_rtol=area_rtol, topology=topology)
+    return MeshComparator(hausdorff_tol=hausdorff_tol, area_rtol=area_rtol, topology=topology,
+                          orientation=orientation)
 
 
 # --------------------------------------------------------------------------- #

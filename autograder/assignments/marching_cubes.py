@@ -29,7 +29,16 @@ interior ambiguity, so any consistent classic table gives the reference's
 topology: the visible surfaces (:data:`VISIBLE_MESH_CASES`) are checked by a
 test, the hidden ones (:data:`HIDDEN_MESH_CASES`, drawn per student) are
 redrawn until the ``"lorensen"``, ``"asymptotic"`` and ``"topological"``
-methods agree on them (:func:`unambiguous`).
+methods agree on them (:func:`unambiguous`). The comparator also checks the
+orientation: faces wound so that ``cross(v1 - v0, v2 - v0)`` points towards
+lower values, like the reference's (a reversed winding, or a table whose
+complemented cases are not flipped, fails).
+
+Inputs are not always float64: cases give uint8 volumes (CT-like data, where
+``f1 - f0`` wraps around unless converted), other integer dtypes and float32
+(where comparing with the level must be done in float64), and grid values
+exactly at the level (inside: ``>= level``), including a peak that only touches
+the level at one grid point.
 """
 
 from __future__ import annotations
@@ -157,16 +166,102 @@ def _random_cut_by_the_border(rng):
             return dict(volume=volume, level=float(-radius))
 
 
+def _integer_ball(shape=(11, 11, 11), centre=(5, 5, 5), radius2=17):
+    """Whole numbers ``radius2 - |p - centre|^2``: 48 grid points exactly at the level 0."""
+    return radius2 - np.sum((_grid(shape) - centre) ** 2, axis=-1)
+
+
+def _ct_ball(shape=(12, 13, 11), centre=(5.6, 6.3, 5.2)):
+    """A uint8 "CT scan" of a ball: 230 at the centre, falling off by 35 per unit."""
+    d = np.linalg.norm(_grid(shape) - centre, axis=-1)
+    return np.clip(np.round(230 - 35 * d), 0, 255).astype(np.uint8)
+
+
+def _peak_at_the_level(shape=(12, 11, 10), centre=(3.4, 5.2, 4.6), radius=3.1, top=(8, 5, 5)):
+    """A ball and, apart from it, a peak whose top grid point is exactly at the level:
+    the top is inside (``>= level``), a closed surface of zero area around one point."""
+    g = _grid(shape)
+    ball = radius - np.linalg.norm(g - centre, axis=-1)
+    return np.maximum(ball, -0.7 * np.sum(np.abs(g - top), axis=-1))
+
+
+def _random_peaks(rng):
+    """A random ellipsoid and one to three peaks touching the level at a grid point."""
+    while True:
+        shape = rng.integers(12, 16, 3)
+        centre = rng.uniform(3.5, 4.5, 3)
+        radii = rng.uniform(2.0, 3.0, 3)
+        g = _grid(tuple(shape))
+        volume = 1.0 - np.sum(((g - centre) / radii) ** 2, axis=-1)
+        for _ in range(int(rng.integers(1, 4))):
+            top = rng.integers(1, shape - 1)
+            volume = np.maximum(volume, -rng.uniform(0.3, 2.0) * np.sum(np.abs(g - top), axis=-1))
+        level = 0.0
+        if (np.count_nonzero(volume == level) >= 1 and unambiguous(volume, level)
+                and _marching_cubes(volume, level).n_components() >= 2):
+            return dict(volume=volume, level=level)
+
+
+def _float32_torus():
+    return _torus().astype(np.float32)
+
+
+def _random_at_the_level(rng):
+    """Whole-number values ``r2 - |p - c|^2`` (integer centre): many grid points
+    exactly at the level, in a random integer dtype or float64."""
+    dtype = rng.choice(["float64", "int64", "int32", "int16"])
+    while True:
+        shape = rng.integers(9, 14, 3)
+        centre = rng.integers(3, shape - 3)
+        room = int(np.min(np.minimum(centre, shape - 1 - centre)))
+        radius2 = int(rng.integers(5, room * room))
+        volume = radius2 - np.sum((_grid(tuple(shape)) - centre) ** 2, axis=-1)
+        level = float(rng.integers(-2, 1))
+        if np.count_nonzero(volume == level) >= 6 and unambiguous(volume, level):
+            return dict(volume=volume.astype(dtype), level=level)
+
+
+def _random_uint8(rng):
+    """A uint8 ellipsoid, high inside, at a level between two whole numbers: the
+    values fall along half of the edges (f1 - f0 wraps around in uint8)."""
+    while True:
+        shape = rng.integers(10, 15, 3)
+        centre = (shape - 1) / 2.0 + rng.uniform(-1.0, 1.0, 3)
+        radii = rng.uniform(0.6, 1.0, 3) * (np.minimum(centre, shape - 1 - centre) - 0.7)
+        r = np.sqrt(np.sum(((_grid(tuple(shape)) - centre) / radii) ** 2, axis=-1))
+        volume = np.clip(np.round(rng.uniform(200, 255) * (1.0 - 0.6 * r)), 0, 255)
+        level = float(rng.integers(60, 110)) + 0.5
+        if unambiguous(volume, level):
+            return dict(volume=volume.astype(np.uint8), level=level)
+
+
+def _random_float32(rng):
+    case = _random_ellipsoid(rng)
+    volume = case["volume"].astype(np.float32)
+    while not unambiguous(volume.astype(np.float64), 0.0):
+        case = _random_ellipsoid(rng)
+        volume = case["volume"].astype(np.float32)
+    return dict(volume=volume, level=0.0)
+
+
 #: The visible surfaces: name -> (volume maker, level).
 VISIBLE_MESH_CASES = {
     "ball": (_ball, 0.0),
     "torus": (_torus, 0.0),
+    "grid values exactly at the level": (_integer_ball, 0.0),
+    "a peak touching the level (inside)": (_peak_at_the_level, 0.0),
+    "uint8 volume (convert to float64 first)": (_ct_ball, 99.5),
+    "float32 volume": (_float32_torus, 0.0),
 }
 #: The hidden surfaces: name -> make(rng) returning ``dict(volume=..., level=...)``.
 HIDDEN_MESH_CASES = {
     "tangle (genus 5)": _random_tangle,
     "ellipsoid": _random_ellipsoid,
     "cut by the border": _random_cut_by_the_border,
+    "values exactly at the level, integer dtypes": _random_at_the_level,
+    "peaks touching the level": _random_peaks,
+    "uint8 ellipsoid": _random_uint8,
+    "float32 ellipsoid": _random_float32,
 }
 
 
@@ -226,10 +321,84 @@ def _faces_corner_at_the_level(rng):
     return dict(f00=level + a, f10=level + b, f11=level + c, f01=level + d, level=level)
 
 
+def _float32_near_the_level(rng):
+    """float32 values within a few float32 steps of a level that float32 cannot hold:
+    the comparison must be made in float64 (``float32(level)`` is not the level)."""
+    while True:  # a level that rounds down to float32: float32(level) < level
+        level = float(rng.uniform(-2.0, 2.0))
+        if np.float64(np.float32(level)) < level:
+            break
+    below = np.float32(level)  # the float32 next below the level: negative
+    shape = tuple(rng.integers(3, 7, 3))
+    steps = rng.integers(-2, 3, shape).astype(np.float32)
+    volume = below + steps * np.abs(np.spacing(below))
+    volume.flat[rng.integers(0, volume.size, 3)] = below
+    return dict(volume=volume.astype(np.float32), level=level)
+
+
+def _integer_volume(rng):
+    """Whole numbers in an integer dtype, a whole-number level: many ties."""
+    dtype = rng.choice(["uint8", "int32", "int64"])
+    shape = tuple(rng.integers(3, 7, 3))
+    volume = rng.integers(0, 6, shape)
+    return dict(volume=volume.astype(dtype), level=float(rng.integers(1, 5)))
+
+
+def _uint8_edges(rng, n):
+    """Bipolar grid edges with uint8 values, half of them falling from p0 to p1
+    (``f1 - f0`` wraps around unless the values are converted first)."""
+    p0 = rng.integers(0, 10, (n, 3))
+    p1 = p0 + np.eye(3, dtype=np.int64)[rng.integers(0, 3, n)]
+    level = float(rng.integers(50, 200)) + 0.5
+    high = rng.integers(int(level) + 1, 256, n)
+    low = rng.integers(0, int(level) + 1, n)
+    up = rng.random(n) < 0.5
+    f0, f1 = np.where(up, low, high), np.where(up, high, low)
+    return dict(p0=p0, p1=p1, f0=f0.astype(np.uint8), f1=f1.astype(np.uint8), level=level)
+
+
+def _float32_edges(rng, n):
+    e = _edges(rng, n, level=float(rng.uniform(-1.0, 1.0)))
+    return {k: (v.astype(np.float32) if isinstance(v, np.ndarray) else v) for k, v in e.items()}
+
+
+def _f1_at_the_level(rng):
+    edges = _f0_at_the_level(rng)
+    edges["f0"], edges["f1"] = edges["f1"], edges["f0"]
+    return edges
+
+
+def _uint8_faces(rng, n):
+    """Ambiguous faces of uint8 values about a level between two whole numbers: the
+    products of the saddle formula overflow in uint8."""
+    level = float(rng.integers(60, 190)) + 0.5
+    above = rng.integers(int(level) + 1, 256, (n, 2))
+    below = rng.integers(0, int(level) + 1, (n, 2))
+    first = rng.random(n) < 0.5
+    f00 = np.where(first, above[:, 0], below[:, 0])
+    f11 = np.where(first, above[:, 1], below[:, 1])
+    f10 = np.where(first, below[:, 0], above[:, 0])
+    f01 = np.where(first, below[:, 1], above[:, 1])
+    return dict(f00=f00.astype(np.uint8), f10=f10.astype(np.uint8), f11=f11.astype(np.uint8),
+                f01=f01.astype(np.uint8), level=level)
+
+
+def _float32_faces_off_the_level(rng):
+    """float32 faces whose saddle is exactly ``level0`` (binary fractions), graded at
+    ``level0 + 2**-30``: separated in float64, a tie if the level is rounded to float32."""
+    case = _faces_saddle_at_the_level(rng)
+    level0 = case["level"]
+    level = level0 + 2.0 ** -30 * (1.0 if rng.random() < 0.5 else 3.0)
+    out = {k: np.asarray(v, dtype=np.float32) for k, v in case.items() if k != "level"}
+    return dict(out, level=float(level))
+
+
 _SINGLE = np.zeros((2, 2, 2))
 _SINGLE[1, 0, 0] = 1.0                      # corner 1 only: case 2
 _TOP = np.zeros((2, 2, 2))
 _TOP[:, :, 1] = 1.0                         # corners 4..7: case 240
+_TIES = np.array([[[0.5, 0.0, 1.0], [0.5, 0.5, 0.0]], [[0.0, 0.5, 0.2], [1.0, 0.5, 0.5]],
+                  [[0.5, 0.49, 0.5], [0.0, 0.51, 0.5]]])  # many corners exactly at 0.5
 
 ASSIGNMENT = Assignment(
     "marching-cubes",
@@ -242,8 +411,13 @@ ASSIGNMENT = Assignment(
             cases=[
                 case("corner 1 only", volume=_SINGLE, level=0.5),
                 case("top face", volume=_TOP, level=0.5),
+                case("values at the level are positive", volume=_TIES, level=0.5),
                 random_case("random", seed=40, make=lambda rng: dict(
                     volume=rng.random((4, 5, 3)), level=0.5)),
+                random_case("uint8 volume, whole-number level", seed=41, make=lambda rng: dict(
+                    volume=rng.integers(0, 4, (4, 3, 5)).astype(np.uint8), level=2.0)),
+                random_case("float32 volume just below the level", seed=43,
+                            make=_float32_near_the_level),
                 hidden_case("corner 7 only", make=_single_cube_corner7),
                 hidden_case("values equal to the level are positive", make=lambda rng: (
                     lambda level: dict(volume=np.full(tuple(rng.integers(2, 6, 3)), level),
@@ -252,9 +426,12 @@ ASSIGNMENT = Assignment(
                 hidden_case("random, larger", make=lambda rng: dict(
                     volume=rng.normal(size=tuple(rng.integers(4, 9, 3))),
                     level=float(rng.uniform(-0.5, 0.5)))),
+                hidden_case("integer volume, ties", make=_integer_volume),
+                hidden_case("float32 volume near the level", make=_float32_near_the_level),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="bit v is set when the corner at offset VTK_CORNERS[v] is >= level: "
+            hint="compare in float64 (np.asarray(volume, dtype=np.float64)): float32 and "
+                 "integer volumes too; bit v is set when the corner at offset VTK_CORNERS[v] is >= level: "
                  "(0,0,0),(1,0,0),(1,1,0),(0,1,0),(0,0,1),(1,0,1),(1,1,1),(0,1,1); int64 "
                  "of shape (ni-1, nj-1, nk-1)",
         ),
@@ -267,7 +444,19 @@ ASSIGNMENT = Assignment(
                 case("a quarter along k", p0=[[2.0, 3.0, 4.0]], p1=[[2.0, 3.0, 5.0]],
                      f0=[1.0], f1=[5.0], level=2.0),
                 random_case("random edges", seed=42, make=lambda rng: _edges(rng, 30)),
+                random_case("f0 at the level: the vertex is p0", seed=44,
+                            make=_f0_at_the_level),
+                random_case("f1 at the level: the vertex is p1", seed=46,
+                            make=_f1_at_the_level),
+                random_case("uint8 values, integer points", seed=47,
+                            make=lambda rng: _uint8_edges(rng, 20)),
+                random_case("float32 inputs", seed=48, make=lambda rng: _float32_edges(rng, 20)),
                 hidden_case("f0 equals the level: the vertex is p0", make=_f0_at_the_level),
+                hidden_case("f1 equals the level: the vertex is p1", make=_f1_at_the_level),
+                hidden_case("uint8 values falling along the edge", make=lambda rng: _uint8_edges(
+                    rng, int(rng.integers(10, 40)))),
+                hidden_case("float32 inputs, another level", make=lambda rng: _float32_edges(
+                    rng, int(rng.integers(10, 40)))),
                 hidden_case("random edges, another level", make=lambda rng: _edges(
                     rng, 50, level=float(rng.uniform(-1.0, 1.0)))),
                 hidden_case("decreasing along the edge", make=lambda rng: (lambda level: dict(
@@ -276,8 +465,9 @@ ASSIGNMENT = Assignment(
                     level=level))(float(rng.uniform(-1.0, 1.0)))),
             ],
             compare=compare.arrays(rtol=0.0, atol=1e-12),
-            hint="t = (level - f0) / (f1 - f0) is measured from p0: p0 + t (p1 - p0), "
-                 "shape (n, 3)",
+            hint="convert everything to float64 first (uint8 values wrap around in f1 - f0; "
+                 "float32 stays float32); t = (level - f0) / (f1 - f0) is measured from p0: "
+                 "p0 + t (p1 - p0), shape (n, 3)",
         ),
         Task(
             "face_saddle_decider(f00, f10, f11, f01, level)",
@@ -289,15 +479,28 @@ ASSIGNMENT = Assignment(
                      f01=[-2.0], level=0.0),
                 random_case("random ambiguous faces", seed=45,
                             make=lambda rng: _ambiguous_faces(rng, 40)),
+                case("a corner at the level counts as inside: separated", f00=[0.5, 2.0],
+                     f10=[-1.0, -0.25], f11=[2.0, 0.5], f01=[0.0, -1.0], level=0.5),
+                case("three saddles exactly at the level: joined", f00=[1.5, -0.5, 0.375],
+                     f10=[-0.25, 1.0, 0.0], f11=[0.75, -1.0, 0.75], f01=[-1.0, 1.5, 0.0],
+                     level=0.25),
+                random_case("uint8 values (products overflow)", seed=49,
+                            make=lambda rng: _uint8_faces(rng, 30)),
+                random_case("float32 values, level off the float32 grid", seed=50,
+                            make=_float32_faces_off_the_level),
                 hidden_case("saddle exactly at the level: joined",
                             make=_faces_saddle_at_the_level),
                 hidden_case("a corner at the level is positive",
                             make=_faces_corner_at_the_level),
                 hidden_case("random ambiguous faces, another level", make=lambda rng:
                             _ambiguous_faces(rng, 60, level=float(rng.uniform(-1.0, 1.0)))),
+                hidden_case("uint8 values", make=lambda rng: _uint8_faces(
+                    rng, int(rng.integers(20, 50)))),
+                hidden_case("float32 values near a tie", make=_float32_faces_off_the_level),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="the saddle of the bilinear interpolant is (f00 f11 - f10 f01) / "
+            hint="convert to float64 first (uint8 products overflow, float32 rounds the "
+                 "level); the saddle of the bilinear interpolant is (f00 f11 - f10 f01) / "
                  "(f00 + f11 - f10 - f01); return saddle >= level (bool), or compare the "
                  "products of the diagonals of the shifted values f - level",
         ),
@@ -311,7 +514,10 @@ ASSIGNMENT = Assignment(
                      for name, (make, level) in VISIBLE_MESH_CASES.items()),
                    *(hidden_case(name, make=make) for name, make in HIDDEN_MESH_CASES.items())],
             compare=compare.meshes(hausdorff_tol=0.25, area_rtol=0.02, topology=True),
-            hint="one vertex per bipolar grid edge, shared by the cubes around it (number "
+            hint="convert the volume to float64 first (uint8 values wrap around in f1 - f0); "
+                 "faces wound so that cross(v1 - v0, v2 - v0) points towards lower values "
+                 "(the table's order; its complements are flipped); "
+                 "one vertex per bipolar grid edge, shared by the cubes around it (number "
                  "them once per axis), then the triangles of MC_TRIANGLES[case] of each cube, "
                  "as indices into the shared vertices",
         ),

@@ -84,6 +84,78 @@ def _far_viewpoint(rng):
     return d / np.linalg.norm(d) * rng.uniform(50.0, 500.0)
 
 
+def _raw_normal(neighbours):
+    """The eigenvector the reference starts from, before its sign is fixed."""
+    p = np.asarray(neighbours, dtype=np.float64)
+    centred = p - p.mean(axis=0)
+    return np.linalg.eigh(centred.T @ centred)[1][:, 0]
+
+
+def _sign_trap(rng, rule):
+    """A noisy plane patch whose raw eigenvector gets the wrong sign from a wrong rule.
+
+    ``rule="largest"``: the raw vector's component of largest magnitude is negative
+    and another is positive, so "make the largest (signed) component positive" keeps
+    the wrong sign (as does no rule at all). ``rule="first"``: the first component
+    is not the largest in magnitude and has the other sign, so "make the first
+    component positive" flips it wrongly.
+    """
+    while True:
+        normal = rng.normal(size=3)
+        patch = _plane_patch(rng, int(rng.integers(8, 30)), normal)
+        raw = _raw_normal(patch)
+        k = int(np.argmax(np.abs(raw)))
+        if np.sort(np.abs(raw))[-2] > 0.9 * abs(raw[k]):
+            continue  # keep the largest component clear of the runner-up
+        if rule == "largest" and raw[k] < 0 < raw.max():
+            return dict(neighbours=patch)
+        if rule == "first" and k != 0 and raw[0] * raw[k] < 0 and abs(raw[0]) > 0.1:
+            return dict(neighbours=patch)
+        if rule == "sum" and raw.sum() * raw[k] < 0 and abs(raw.sum()) > 0.05:
+            return dict(neighbours=patch)
+
+
+def _lattice_plane(rng):
+    """Whole-number points exactly on a plane a x + b y + c z = d, as int64."""
+    while True:  # a single component of largest magnitude (no tie for the sign rule)
+        normal = rng.integers(-3, 4, 3)
+        size = np.sort(np.abs(normal))
+        if np.count_nonzero(normal) >= 2 and size[2] > size[1]:
+            break
+    u = np.cross(normal, [1, 0, 0] if normal[1] or normal[2] else [0, 1, 0])
+    v = np.cross(normal, u)
+    k = int(rng.integers(6, 15))
+    a, b = rng.integers(-3, 4, (2, k))
+    return dict(neighbours=rng.integers(-10, 11, 3) + a[:, None] * u + b[:, None] * v)
+
+
+def _perpendicular_normals(rng):
+    """Whole numbers (exact in any order of operations); a third of the normals are
+    exactly perpendicular to their line of sight: kept."""
+    n = int(rng.integers(12, 30))
+    points = rng.integers(-5, 6, (n, 3)).astype(np.float64)
+    viewpoint = rng.integers(-5, 6, 3).astype(np.float64)
+    normals = rng.integers(-3, 4, (n, 3)).astype(np.float64)
+    sight = viewpoint - points
+    for i in range(0, n, 3):
+        w = rng.integers(-3, 4, 3)
+        normals[i] = np.cross(sight[i], w)  # perpendicular (or zero)
+    return dict(normals=normals, viewpoint=viewpoint, points=points)
+
+
+def _tangent_poles(rng):
+    """Whole-number samples, normals and poles; some poles exactly on the tangent plane
+    of their sample, ``(pole - sample) . normal = 0``: not inside."""
+    n = int(rng.integers(10, 30))
+    samples = rng.integers(-5, 6, (n, 3)).astype(np.float64)
+    normals = rng.integers(-3, 4, (n, 3)).astype(np.float64)
+    normals[np.all(normals == 0, axis=1), 2] = 1.0
+    offsets = rng.integers(-4, 5, (n, 3)).astype(np.float64)
+    flat = rng.random(n) < 0.4
+    offsets[flat] = np.cross(normals[flat], rng.integers(-3, 4, (int(flat.sum()), 3)))
+    return dict(poles=samples + offsets, samples=samples, normals=normals)
+
+
 _FIELD = np.stack(np.meshgrid(*[np.linspace(0, 1, 5)] * 3, indexing="ij"), axis=-1) ** 2
 
 ASSIGNMENT = Assignment(
@@ -101,12 +173,29 @@ ASSIGNMENT = Assignment(
                                                       [2, 1, 1], [2, 3, 2]]),
                 random_case("tilted noisy patch", seed=1,
                             make=lambda rng: dict(neighbours=_plane_patch(rng, 30, [1, 2, -3]))),
+                random_case("sign: largest |component|, not largest component", seed=11,
+                            make=lambda rng: _sign_trap(rng, "largest")),
+                random_case("sign: largest |component|, not the first", seed=12,
+                            make=lambda rng: _sign_trap(rng, "first")),
+                random_case("sign: largest |component|, not the sum", seed=20,
+                            make=lambda rng: _sign_trap(rng, "sum")),
+                random_case("integer points on a plane", seed=13, make=_lattice_plane),
+                random_case("float32 points", seed=14, make=lambda rng: dict(
+                    neighbours=_plane_patch(rng, 20, [-2, 1, 0.5]).astype(np.float32))),
                 hidden_case("patch, negative dominant", make=lambda rng: dict(
                     neighbours=_plane_patch(rng, int(rng.integers(10, 30)),
                                             _negative_dominant(rng)))),
+                hidden_case("sign trap: largest component", make=lambda rng: _sign_trap(
+                    rng, "largest")),
+                hidden_case("sign trap: first component", make=lambda rng: _sign_trap(
+                    rng, "first")),
+                hidden_case("integer lattice plane", make=_lattice_plane),
             ],
             compare=compare.arrays(rtol=1e-6, atol=1e-8),
             points=1,
+            hint="work in float64 on a copy (integer and float32 points too); the eigenvector "
+                 "of the smallest eigenvalue, negated when its component of largest "
+                 "magnitude (np.argmax(np.abs(n))) is negative",
         ),
         Task(
             "orient_towards(normals, viewpoint, points)",
@@ -119,12 +208,23 @@ ASSIGNMENT = Assignment(
                 random_case("random", seed=3, make=lambda rng: dict(
                     normals=rng.standard_normal((50, 3)), viewpoint=rng.uniform(-3, 3, 3),
                     points=rng.standard_normal((50, 3)))),
+                random_case("exactly perpendicular: kept", seed=15, make=_perpendicular_normals),
+                case("integer normals", normals=np.array([[0, 0, 1], [0, 1, 0], [1, 0, 0],
+                                                          [0, 0, -2]]),
+                     viewpoint=[0.0, 0.0, -5.0], points=[[0, 0, 0], [0, 0, 0], [1, 1, 1],
+                                                         [2, 2, 2]]),
                 hidden_case("scanner far away", make=lambda rng: dict(
                     normals=rng.standard_normal((40, 3)), viewpoint=_far_viewpoint(rng),
                     points=rng.standard_normal((40, 3)))),
+                hidden_case("perpendicular normals, whole numbers", make=_perpendicular_normals),
+                hidden_case("integer normals, random", make=lambda rng: dict(
+                    normals=rng.integers(-3, 4, (30, 3)), viewpoint=rng.uniform(-3, 3, 3),
+                    points=rng.standard_normal((30, 3)))),
             ],
             compare=compare.arrays(rtol=0, atol=0),
             points=1,
+            hint="a new float64 array (never change the caller's normals in place); negate "
+                 "where (viewpoint - p) . n < 0, keep where it is 0",
         ),
         Task(
             "divergence(field, spacing)",
@@ -133,13 +233,25 @@ ASSIGNMENT = Assignment(
                 case("x^2 + y^2 + z^2 components", field=_FIELD, spacing=(0.25, 0.25, 0.25)),
                 random_case("random, anisotropic", seed=5, make=lambda rng: dict(
                     field=rng.standard_normal((4, 5, 6, 3)), spacing=(0.5, 1.0, 2.0))),
+                random_case("two samples along k", seed=16, make=lambda rng: dict(
+                    field=rng.standard_normal((4, 3, 2, 3)), spacing=(0.5, 2.0, 0.25))),
+                random_case("float32 field", seed=17, make=lambda rng: dict(
+                    field=rng.standard_normal((3, 4, 5, 3)).astype(np.float32),
+                    spacing=(1.0, 0.5, 0.25))),
+                random_case("integer field, whole-number spacing", seed=18, make=lambda rng: dict(
+                    field=rng.integers(-5, 6, (4, 4, 3, 3)), spacing=(1, 2, 3))),
                 hidden_case("two samples along an axis", make=lambda rng: (lambda shape: dict(
                     field=rng.standard_normal(shape + (3,)), spacing=_distinct_spacings(rng)))(
                         tuple(np.where(np.arange(3) == rng.integers(0, 3), 2,
                                        rng.integers(3, 7, 3)).tolist()))),
+                hidden_case("float32 field, anisotropic", make=lambda rng: dict(
+                    field=rng.standard_normal(tuple(rng.integers(2, 6, 3)) + (3,)).astype(
+                        np.float32), spacing=_distinct_spacings(rng))),
             ],
             compare=compare.arrays(rtol=1e-9, atol=1e-12),
             points=1,
+            hint="float64 (np.asarray(field, dtype=np.float64)); spacing[a] along axis a; "
+                 "one-sided differences at the borders, as np.gradient",
         ),
         Task(
             "pole_is_inside(poles, samples, normals)",
@@ -148,8 +260,13 @@ ASSIGNMENT = Assignment(
                 case("one in, one out", poles=[[0, 0, 0], [0, 0, 3]],
                      samples=[[0, 0, 1], [0, 0, 1]], normals=[[0, 0, 1], [0, 0, 1]]),
                 random_case("sphere", seed=7, make=lambda rng: _sphere_poles(rng, 60)),
+                case("pole on the tangent plane: not inside", poles=[[1, 0, 1], [0, 2, 0]],
+                     samples=[[0, 0, 1], [0, 0, 0]], normals=[[0, 0, 1], [1, 0, 0]]),
+                random_case("whole numbers, some on the tangent plane", seed=19,
+                            make=_tangent_poles),
                 hidden_case("sphere, many", make=lambda rng: _sphere_poles(
                     rng, int(rng.integers(200, 400)))),
+                hidden_case("on the tangent plane", make=_tangent_poles),
             ],
             compare=compare.arrays(rtol=0, atol=0),
             points=1,

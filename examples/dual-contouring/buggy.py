@@ -1,19 +1,22 @@
 """A buggy submission of the "dual-contouring" assignment, with known mistakes.
 
-Expected score 2.3048 / 5 (= 1 + 4/7 + 2/5 + 1/3):
+Expected score 2.2938 / 5 (= 1 + 8/19 + 3/11 + 3/10 * 2):
 - cell_crossings: correct (1 point).
 - qef_vertex: solves the least-squares problem about the origin with
-  ``np.linalg.lstsq`` (no mass point, no truncation). Where the planes fix
-  the point (three or more independent normals) that is the same point, but
-  an edge or a flat piece gets the minimum-norm point instead of the mass
-  point's coordinate along the free directions: QEF_SCORE.
+  ``np.linalg.lstsq`` (no mass point, no truncation, NaN for a zero normal).
+  Where the planes fix the point (three or more independent normals) that is
+  the same point, but an edge, a flat piece, planes about the truncation
+  threshold or zero normals get another point: passes the 8 cases of well-fixed
+  planes ("three axis planes", "corner of a box", "four planes through a
+  point", the integer and float32 ones, "many noisy planes") of 19 (8/19 of 1
+  point).
 - surface_nets_vertex: returns the centre of the cell whenever the cell
   changes sign instead of the mean of its crossings; right only where the
-  two agree by symmetry ("opposite corners") and for "no sign change: NaN"
-  (2/5 of 1 point).
+  two agree by symmetry ("opposite corners") and where there is no crossing
+  ("no sign change: NaN", "all corners at the level: NaN"): 3/11 of 1 point.
 - dc_quads: never reverses the cycle of cells when the edge's lower end is
-  negative, so half of the quads face the wrong way; only the case without
-  quads passes (1/6 of 2 points).
+  negative, so half of the quads face the wrong way; only the 3 cases without
+  quads pass (3/10 of 2 points).
 """
 
 import numpy as np

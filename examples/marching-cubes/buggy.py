@@ -1,17 +1,18 @@
 """A buggy submission of the "marching-cubes" assignment, with known mistakes.
 
-Expected score 1.1429 / 5 (= 1/7 + 1/6 + 5/6 + 0):
+Expected score 0.9936 / 5 (= 1/12 + 1/13 + 5/6 + 0):
 - mc_case_index: numbers the corners in C order (corner v at offset
   ``(v >> 2, (v >> 1) & 1, v & 1)``, the order of ``mc_tables``) instead of
   VTK order; right only where the two orders agree on the result: only the cube whose
-  corners all equal the level passes (1/7 of 1 point).
+  corners all equal the level passes (1/12 of 1 point).
 - mc_edge_vertex: measures t from the wrong end (``t = (level - f1) /
   (f0 - f1)`` but still walks from p0); right only at the midpoint of an
   edge: only the case "midpoint"
-  passes (1/6 of 1 point).
+  passes (1/13 of 1 point).
 - face_saddle_decider: compares the saddle value with ``> level`` instead of
-  ``>= level``, so a saddle exactly at the level is separated: fails the case "saddle
-  exactly at the level: joined" only (5/6 of 1 point).
+  ``>= level``, so a saddle exactly at the level is separated: fails the cases "three
+  saddles exactly at the level: joined" and "saddle exactly at the level: joined"
+  only (10/12 = 5/6 of 1 point).
 - marching_cubes: right triangles, but every triangle gets its own copies of
   its three vertices, so nothing is connected: the Hausdorff distance, the
   area and manifoldness pass, the Euler characteristic, the number of

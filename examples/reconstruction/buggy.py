@@ -1,13 +1,13 @@
 """A buggy submission of the "reconstruction" assignment, with known mistakes.
 
-Expected score 2.3333 / 4 (= 2 + 1/3):
+Expected score 2.1429 / 4 (= 2 + 1/7):
 - pca_normal: takes the eigenvector of the LARGEST eigenvalue of the
   covariance (a direction in the plane, not its normal): fails every case
-  (0/4 of 1 point).
+  (0 of 1 point).
 - orient_towards: correct (1 point).
 - divergence: uses the spacing of axis 0 along every axis: passes only
   "x^2 + y^2 + z^2 components", whose spacing is the same along all axes
-  (1/3 of 1 point).
+  (1/7 of 1 point).
 - pole_is_inside: correct (1 point).
 """
 

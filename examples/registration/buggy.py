@@ -1,15 +1,17 @@
 """A buggy submission of the "registration" assignment, with known mistakes.
 
-Expected score 2.4667 / 6 (= 1.6 + 2/3 + 0.2 + 0):
-- rigid_fit: never corrects the sign of det(V Uᵀ), so a mirrored cloud gets a
-  reflection instead of a rotation: fails "mirror image: still a rotation"
-  (4/5 of 2 points).
+Expected score 1.9158 / 6 (= 2 * 8/12 + 2 * 1/7 + 2/13 + 1/7):
+- rigid_fit: never corrects the sign of det(V Uᵀ), so a mirrored or flat
+  (coplanar) cloud gets a reflection instead of a rotation: fails "mirror
+  image: still a rotation" and the coplanar cases, passes the other 8 of 12
+  cases (8/12 of 2 points).
 - icp_step: returns only the new fit, forgetting to compose it with the current
-  transform: passes only "identity start, 300 points" (1/3 of 2 points).
+  transform: passes only "identity start, 300 points" (1/7 of 2 points).
 - ransac_trials: uses p**2 instead of p**3 (pairs instead of triplets):
-  passes only "almost all inliers", where both give 1 (1/5 of 1 point).
+  passes only "almost all inliers" and "tiny confidence: at least 1", where
+  both give 1 (2/13 of 1 point).
 - compose_cycle: multiplies in the wrong order (T_1 @ T_2 @ ... @ T_k):
-  fails every case (0 of 1 point).
+  passes only "one view: the transform itself" (1/7 of 1 point).
 """
 
 import math

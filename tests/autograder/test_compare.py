@@ -8,6 +8,7 @@ import pytest
 
 from autograder import compare
 from autograder.compare import Outcome
+import volvis_ref as vr
 from volvis_ref.mesh import Mesh, Polylines
 
 pv = pytest.importorskip("pyvista")
@@ -572,7 +573,7 @@ def test_meshes_hausdorff_tolerance_edges(sphere):
     assert inside.passed and inside.error == pytest.approx(0.99 * tol, rel=0.02)
     outside = cmp((np.array(sphere.vertices) + [1.5 * tol, 0, 0], f), sphere, hidden=False)
     assert not outside.passed
-    assert outside.score == pytest.approx(5 / 6)
+    assert outside.score == pytest.approx(6 / 7)
     assert "too large" in outside.message and outside.tolerance == tol
 
 
@@ -581,7 +582,7 @@ def test_meshes_area_criterion(sphere):
     f = np.array(sphere.faces)
     assert cmp((np.array(sphere.vertices) * 1.004, f), sphere, hidden=False).passed  # +0.8%
     out = cmp((np.array(sphere.vertices) * 1.006, f), sphere, hidden=False)  # +1.2%
-    assert not out.passed and out.score == pytest.approx(5 / 6)
+    assert not out.passed and out.score == pytest.approx(6 / 7)
     assert "area" in out.message and "differs" in out.message
 
 
@@ -592,7 +593,7 @@ def test_meshes_topology_criteria(sphere):
     assert not out.passed
     assert "Euler characteristic = 1 (expected 2)" in out.message
     assert "boundary loops = 1 (expected 0)" in out.message
-    assert out.score == pytest.approx(4 / 6)
+    assert out.score == pytest.approx(5 / 7)
     assert compare.meshes(hausdorff_tol=1.0, area_rtol=0.5, topology=False)(
         holed, sphere, hidden=False).passed
     two = (np.concatenate([sphere.vertices, sphere.vertices + 10]),
@@ -600,6 +601,89 @@ def test_meshes_topology_criteria(sphere):
     out = compare.meshes(hausdorff_tol=100.0, area_rtol=1.5)(two, sphere, hidden=False)
     assert "connected components = 2 (expected 1)" in out.message
     assert "Euler characteristic = 4 (expected 2)" in out.message
+
+
+def test_meshes_reversed_winding_fails(sphere):
+    cmp = compare.meshes(hausdorff_tol=1e-9)
+    f = np.array(sphere.faces)
+    for hidden in (False, True):
+        out = cmp((np.array(sphere.vertices), f[:, ::-1].copy()), sphere, hidden=hidden)
+        assert not out.passed and out.score == pytest.approx(6 / 7)
+        assert (f"faces wound the wrong way: {sphere.n_faces} of {sphere.n_faces} faces point "
+                "inwards") in out.message
+        assert "(tolerance 1e-09): ok" in out.message and "Euler characteristic = 2: ok" in out.message
+    # the same without the orientation criterion (the old comparator's verdict)
+    assert compare.meshes(hausdorff_tol=1e-9, orientation=False)(
+        (np.array(sphere.vertices), f[:, ::-1].copy()), sphere, hidden=False).passed
+
+
+def test_meshes_half_flipped_winding_fails(sphere):
+    # a table that forgets to flip some cases: a part of the faces wound backwards
+    cmp = compare.meshes(hausdorff_tol=1e-9)
+    f = np.array(sphere.faces)
+    flip = sphere.vertices[f].mean(axis=1)[:, 2] > 0.3  # a cap
+    f[flip] = f[flip][:, ::-1]
+    out = cmp((np.array(sphere.vertices), f), sphere, hidden=False)
+    n_flip = int(flip.sum())
+    assert 0 < n_flip < sphere.n_faces
+    assert not out.passed and out.score == pytest.approx(6 / 7)
+    assert (f"faces wound the wrong way: {n_flip} of {sphere.n_faces} faces point inwards"
+            in out.message)
+    assert "not consistently oriented" in out.message
+    assert not Mesh(sphere.vertices, f).is_oriented()
+
+
+def test_meshes_orientation_checked_face_by_face(sphere):
+    # a single face flipped is enough to fail; its neighbours' edges are inconsistent
+    f = np.array(sphere.faces)
+    f[17] = f[17][::-1]
+    out = compare.meshes(hausdorff_tol=1e-9)((np.array(sphere.vertices), f), sphere, hidden=False)
+    assert not out.passed
+    assert f"1 of {sphere.n_faces} faces point inwards" in out.message
+    assert "3 edge(s) are traversed in the same direction" in out.message
+
+
+def test_meshes_correct_orientation_passes_in_any_vertex_and_face_order(sphere):
+    rng = np.random.default_rng(5)
+    perm = rng.permutation(sphere.n_vertices)
+    faces = np.argsort(perm)[np.array(sphere.faces)]
+    shift = rng.integers(0, 3, sphere.n_faces)  # rotate each face cyclically by its own amount
+    faces = np.stack([np.roll(row, s) for row, s in zip(faces, shift)])[
+        rng.permutation(sphere.n_faces)]
+    for hidden in (False, True):
+        out = compare.meshes(hausdorff_tol=1e-9)((np.array(sphere.vertices)[perm], faces),
+                                                  sphere, hidden=hidden)
+        assert out.passed and out.score == 1.0, out.message
+        assert f"orientation: {sphere.n_faces} faces wound like the reference's: ok" \
+            in out.message
+
+
+def test_meshes_orientation_of_an_open_surface():
+    # an open surface (no volume): the per-face check still tells the sides apart
+    grid = np.stack(np.meshgrid(np.arange(12.0), np.arange(11.0), np.arange(10.0),
+                                indexing="ij"), -1)
+    volume = -np.linalg.norm(grid - [0.3, -0.2, 0.1], axis=-1)
+    ref = vr.contour.marching_cubes(volume, -6.5, normals=False)
+    assert len(ref.boundary_loops()) == 1
+    cmp = compare.meshes(hausdorff_tol=1e-9)
+    v, f = np.array(ref.vertices), np.array(ref.faces)
+    assert cmp((v, f), ref, hidden=False).passed
+    out = cmp((v, f[:, ::-1].copy()), ref, hidden=False)
+    assert not out.passed and "faces wound the wrong way" in out.message
+
+
+def test_meshes_degenerate_faces_do_not_count_for_orientation(sphere):
+    # a zero-area face (repeated vertex) has no normal: it is neither right nor wrong
+    v, f = np.array(sphere.vertices), np.array(sphere.faces)
+    extra = np.concatenate([f, [[f[0, 0], f[0, 0], f[0, 1]]]])  # along an edge of face 0
+    out = compare.meshes(hausdorff_tol=1e-9, topology=False)((v, extra), sphere, hidden=False)
+    assert out.passed, out.message
+    assert f"orientation: {sphere.n_faces} faces wound like the reference's" in out.message
+
+
+def test_meshes_describe_mentions_orientation():
+    assert "oriented" in compare.meshes(hausdorff_tol=0.1).describe()
+    assert "oriented" not in compare.meshes(hausdorff_tol=0.1, orientation=False).describe()
 
 
 def test_meshes_empty_student(sphere):
@@ -735,3 +819,20 @@ def test_images_bad_student():
     assert not out.passed and "(5, 5, 3)" in out.message
     out = cmp((e * 255).astype(np.uint8), e, hidden=False)
     assert not out.passed and "[0, 1]" in out.message
+
+
+def test_meshes_misoriented_edge_count_agrees_with_is_oriented(sphere):
+    from autograder.compare import _misoriented_edges
+
+    rng = np.random.default_rng(11)
+    f = np.array(sphere.faces)
+    assert _misoriented_edges(sphere) == 0
+    for n_flip in (1, 5, 40):
+        g = f.copy()
+        flip = rng.choice(len(g), n_flip, replace=False)
+        g[flip] = g[flip][:, ::-1]
+        mesh = Mesh(sphere.vertices, g)
+        count = _misoriented_edges(mesh)
+        assert count > 0 and not mesh.is_oriented()
+        assert count <= 3 * n_flip
+    assert _misoriented_edges(Mesh(sphere.vertices, f[:, ::-1])) == 0  # reversed, but consistent

@@ -12,7 +12,7 @@ from autograder.grade import grade_submissions
 from autograder.secret import case_seed
 from tests.autograder.support import EXAMPLES
 
-BUGGY = {"mc_case_index": 1 / 7, "mc_edge_vertex": 1 / 6, "face_saddle_decider": 5 / 6,
+BUGGY = {"mc_case_index": 1 / 12, "mc_edge_vertex": 1 / 13, "face_saddle_decider": 5 / 6,
          "marching_cubes": 0.0}
 
 
@@ -118,3 +118,77 @@ def test_example_table_is_the_classic_table_in_vtk_numbering():
             for k in t:
                 a, b = VTK_EDGES[k]
                 assert ((idx >> int(a)) & 1) != ((idx >> int(b)) & 1)
+
+
+def _example_module():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("mc_correct_example",
+                                                  EXAMPLES / "marching-cubes" / "correct.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("name", list(VISIBLE_MESH_CASES))
+def test_wrong_windings_lose_the_case(name):
+    # a fully reversed winding, and a table that forgets to flip the complement cases
+    from autograder.assignments.marching_cubes import _marching_cubes
+
+    module = _example_module()
+    task = get_assignment("marching-cubes").task("marching_cubes")
+    make, level = VISIBLE_MESH_CASES[name]
+    volume = make()
+    expected = _marching_cubes(volume, level)
+    v, f = module.marching_cubes(volume, level)
+    assert task.compare((v, f), expected, hidden=False).passed
+    out = task.compare((v, f[:, ::-1].copy()), expected, hidden=False)
+    assert not out.passed and "faces wound the wrong way" in out.message
+    table = module.MC_TRIANGLES
+    module.MC_TRIANGLES = tuple(table[255 - i] if i > 127 else table[i] for i in range(256))
+    half = module.marching_cubes(volume, level)
+    out = task.compare(half, expected, hidden=False)
+    assert not out.passed and "faces wound the wrong way" in out.message
+    assert "not consistently oriented" in out.message
+
+
+def test_another_triangulation_keeps_its_orientation():
+    # the classic table and the reference's topological one triangulate some cubes of a
+    # tangle differently; the orientation is still the same
+    from autograder.assignments.marching_cubes import _random_tangle
+
+    case = _random_tangle(np.random.default_rng(3))
+    ref = vr.contour.marching_cubes(case["volume"], 0.0, normals=False)
+    classic = vr.contour.marching_cubes(case["volume"], 0.0, method="lorensen", normals=False)
+    tris = [{tuple(sorted(map(tuple, np.round(m.vertices[f], 9)))) for f in m.faces}
+            for m in (ref, classic)]
+    assert len(tris[0] - tris[1]) > 100  # many triangles differ
+    task = get_assignment("marching-cubes").task("marching_cubes")
+    out = task.compare((np.array(classic.vertices), np.array(classic.faces)), ref, hidden=True)
+    assert out.passed, out.message
+
+
+def _visible_inputs(task_name):
+    task = get_assignment("marching-cubes").task(task_name)
+    return [c.build() for c in task.visible_cases()]
+
+
+@pytest.mark.parametrize("task_name", ["mc_case_index", "marching_cubes"])
+def test_visible_cases_have_grid_values_at_the_level_and_other_dtypes(task_name):
+    inputs = _visible_inputs(task_name)
+    assert any(np.any(np.asarray(i["volume"], dtype=np.float64) == i["level"]) for i in inputs)
+    dtypes = {i["volume"].dtype for i in inputs}
+    assert {np.dtype(np.uint8), np.dtype(np.float32), np.dtype(np.float64)} <= dtypes
+
+
+def test_float32_case_index_is_compared_in_float64():
+    # float32(level) == the value but the value < level: the comparison must be in float64
+    case = next(c for c in get_assignment("marching-cubes").task("mc_case_index").cases
+                if c.name == "float32 volume just below the level")
+    inputs = case.build()
+    volume, level = inputs["volume"], inputs["level"]
+    assert volume.dtype == np.float32
+    tie = volume == np.float32(level)
+    assert tie.any() and np.all(volume[tie].astype(np.float64) < level)
+    assert not np.array_equal(_mc_case_index(volume, level),
+                              _mc_case_index(volume, float(np.float32(level))))

@@ -1,11 +1,12 @@
 """Grading the "reconstruction" example submissions."""
 
+import numpy as np
 import pytest
 
 from autograder.grade import grade_submissions
 from tests.autograder.support import EXAMPLES
 
-BUGGY = {"pca_normal": 0.0, "orient_towards": 1.0, "divergence": 1 / 3, "pole_is_inside": 1.0}
+BUGGY = {"pca_normal": 0.0, "orient_towards": 1.0, "divergence": 1 / 7, "pole_is_inside": 1.0}
 
 
 @pytest.fixture(scope="module")
@@ -25,3 +26,66 @@ def test_buggy_example_gets_the_documented_scores(graded):
     _, buggy = graded
     assert {t.task: t.score for t in buggy.tasks} == pytest.approx(BUGGY)
     assert buggy.score == pytest.approx(sum(BUGGY.values()))
+
+
+def _inputs(task_name, course_secret):
+    from autograder.assignments import get_assignment
+    from autograder.secret import case_seed
+
+    task = get_assignment("reconstruction").task(task_name)
+    for c in task.cases:
+        seed = (case_seed(course_secret, "reconstruction", task.name, c.name, "alice")
+                if c.hidden else None)
+        yield c, c.build(seed)
+
+
+def test_cases_pass_fresh_writeable_float64_normals(course_secret):
+    # orient_towards writing into the caller's normals is caught only if it may write
+    # (and only where np.asarray(normals, float64) does not copy: float64 normals)
+    float64 = 0
+    for c, inputs in _inputs("orient_towards", course_secret):
+        for value in inputs.values():
+            if isinstance(value, np.ndarray):
+                assert value.flags.writeable and value.flags.owndata, c.name
+        float64 += inputs["normals"].dtype == np.float64
+    assert float64 >= 4
+
+
+def test_pca_cases_catch_wrong_sign_rules():
+    # the sign is that of the component of largest magnitude: other rules fail a visible case
+    from autograder.assignments import get_assignment
+
+    task = get_assignment("reconstruction").task("pca_normal")
+    visible = [c.build() for c in task.visible_cases()]
+    rules = {
+        "largest component": lambda n: n if n[np.argmax(n)] > 0 else -n,
+        "first component": lambda n: n if n[0] > 0 else -n,
+        "sum": lambda n: n if n.sum() > 0 else -n,
+        "none": lambda n: n,
+    }
+    for name, rule in rules.items():
+        def student(neighbours, rule=rule):
+            p = np.asarray(neighbours, dtype=np.float64)
+            c = p - p.mean(axis=0)
+            n = np.linalg.eigh(c.T @ c)[1][:, 0]
+            return rule(n / np.linalg.norm(n))
+        assert any(not task.compare(student(**inp), task.reference(**inp), hidden=False).passed
+                   for inp in visible), name
+
+
+def test_visible_cases_cover_documented_edges():
+    from autograder.assignments import get_assignment
+
+    a = get_assignment("reconstruction")
+    vis = {t.name: [c.build() for c in t.visible_cases()] for t in a.tasks}
+    assert {np.asarray(i["neighbours"]).dtype.kind for i in vis["pca_normal"]} >= {"i", "f"}
+    assert any(np.asarray(i["neighbours"]).dtype == np.float32 for i in vis["pca_normal"])
+    dots = [np.einsum("ij,ij->i", np.asarray(i["viewpoint"]) - i["points"], i["normals"])
+            for i in vis["orient_towards"]]
+    assert any(np.any(d == 0) for d in dots) and any(np.any(d < 0) for d in dots)
+    assert any(i["normals"].dtype.kind == "i" for i in vis["orient_towards"])
+    assert any(2 in i["field"].shape[:3] for i in vis["divergence"])
+    assert any(i["field"].dtype == np.float32 for i in vis["divergence"])
+    on_plane = [np.einsum("ij,ij->i", i["poles"] - i["samples"], i["normals"])
+                for i in vis["pole_is_inside"]]
+    assert any(np.any(d == 0) for d in on_plane)

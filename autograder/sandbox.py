@@ -1096,9 +1096,17 @@ def _run(source, function, cases, *, task, allowed, limits, mode) -> SandboxResu
         (root / "in" / "submission.py").write_text(source, encoding="utf-8")
         np.savez(root / "in" / "inputs.npz", **arrays)
         os.chmod(root, 0o711)
-        os.chmod(root / "in", 0o755)
-        for f in ("submission.py", "inputs.npz"):
-            os.chmod(root / "in" / f, 0o644)
+        if run_as is not None:
+            # readable by this sandbox's group alone: a classmate's sandbox running
+            # at the same time cannot read this submission or its inputs
+            for p, m in ((root / "in", 0o750), (root / "in" / "submission.py", 0o640),
+                         (root / "in" / "inputs.npz", 0o640)):
+                os.chown(p, 0, run_as)
+                os.chmod(p, m)
+        else:
+            os.chmod(root / "in", 0o755)
+            for f in ("submission.py", "inputs.npz"):
+                os.chmod(root / "in" / f, 0o644)
         if mode == "bwrap":
             base = Path("/sandbox")
             work = base / "work"

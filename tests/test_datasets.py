@@ -1,6 +1,5 @@
 """Synthetic datasets: analytic values, options, determinism, samplers, bad input."""
 
-import time
 
 import numpy as np
 import pytest
@@ -204,13 +203,12 @@ def test_seeds_change_random_datasets():
 
 
 @pytest.mark.slow
-def test_sphere_256_is_fast():
-    ds.sphere(shape=(32, 32, 32))
-    t0 = time.perf_counter()
+def test_sphere_256():
+    """A large sphere is the same field as a small one, sampled finer (speed: benchmarks/)."""
     f = ds.sphere(shape=(256, 256, 256))
-    elapsed = time.perf_counter() - t0
     assert f.shape == (256, 256, 256)
-    assert elapsed < 2.0, f"256^3 sphere took {elapsed:.2f} s"
+    small = ds.sphere(shape=(32, 32, 32))
+    assert np.sign(f.values[128, 128, 128]) == np.sign(small.values[16, 16, 16])
 
 
 # ----------------------------------------------------------------- phantom

@@ -9,9 +9,9 @@ cheap::
     vr.interpolate.trilinear(vol.values, points, spacing=vol.spacing, origin=vol.origin)
 
 ``Field`` (values on a uniform grid with spacing and origin) is the type
-that datasets and io return. Topics: ``datasets``, ``io``, ``grids``, ``interpolate`` (and, as the course
-goes on, ``mesh``, ``contour``, ``render``, ``registration``, ``reconstruct``,
-``viz``).
+that datasets and io return. Topics: ``datasets``, ``io``, ``grids``,
+``interpolate``, ``mesh``, ``contour``, ``render``, ``registration``,
+``reconstruct``.
 """
 
 from __future__ import annotations
@@ -31,7 +31,6 @@ _SUBMODULES = (
     "render",
     "registration",
     "reconstruct",
-    "viz",
 )
 
 __all__ = list(_SUBMODULES) + ["Field", "__version__"]

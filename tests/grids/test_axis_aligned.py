@@ -1,6 +1,5 @@
 """UniformGrid and RectilinearGrid: structure, point location, truths, bad input."""
 
-import time
 
 import numpy as np
 import pytest
@@ -188,19 +187,20 @@ def test_one_dimensional_points_may_be_flat():
     np.testing.assert_allclose(local[:, 0], [0.5, 0.25])
 
 
-def test_locate_performance_rectilinear_256_cubed():
+def test_locate_rectilinear_256_cubed_matches_searchsorted():
+    """A million points in a 256^3 rectilinear grid (no wall time asserted: benchmarks/)."""
     rng = np.random.default_rng(7)
     axes = [np.cumsum(rng.uniform(0.5, 1.5, 256)) for _ in range(3)]
     g = RectilinearGrid(axes)
     q = rng.uniform(0, 250, size=(1_000_000, 3))
-    g.locate(q[:10])
-    best = np.inf
-    for _ in range(3):
-        t = time.perf_counter()
-        cell, _ = g.locate(q)
-        best = min(best, time.perf_counter() - t)
-    assert (cell >= 0).mean() > 0.5
-    assert best < 1.0, f"locating 1e6 points took {best:.2f} s"
+    cell, _ = g.locate(q)
+    inside = cell >= 0
+    assert inside.mean() > 0.5
+    # along each axis the lowest cell c with axes[c] <= x <= axes[c + 1]
+    per_axis = [np.clip(np.searchsorted(a, q[inside, k], side="left") - 1, 0, len(a) - 2)
+                for k, a in enumerate(axes)]
+    expected = np.ravel_multi_index(per_axis, [len(a) - 1 for a in axes])
+    np.testing.assert_array_equal(cell[inside], expected)
 
 
 # ---------------------------------------------------------------------------- storage, pyvista

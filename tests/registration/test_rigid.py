@@ -143,3 +143,17 @@ def test_helpers_compose_and_invert():
         apply_transform(np.eye(3), p)
     with pytest.raises(ValueError, match="zero vector"):
         rotation_about([0, 0, 0], 10)
+
+
+@pytest.mark.parametrize("degrees", [1e-9, 1e-6, 1e-3, 0.5, 45.0, 90.0, 179.0, 179.9999,
+                                     180.0 - 1e-7])
+def test_rotation_angle_is_exact_for_tiny_and_near_half_turns(degrees):
+    """Rodrigues' matrix about a tilted axis, built from the angle itself: the angle comes back
+    to 1e-9 relative, where arccos of the trace alone returned 0 for 1e-6 degrees."""
+    axis = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
+    theta = np.radians(degrees)
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                  [-axis[1], axis[0], 0.0]])
+    r = np.eye(3) + np.sin(theta) * k + (1.0 - np.cos(theta)) * (k @ k)
+    assert rotation_angle(r) == pytest.approx(degrees, rel=1e-9)
+    assert rotation_angle(np.eye(3)) == 0.0

@@ -200,13 +200,19 @@ def compose(*transforms) -> np.ndarray:
 def rotation_angle(rotation) -> float:
     """The angle in degrees of a rotation matrix (``(3, 3)``, or a ``(4, 4)`` transform).
 
-    ``arccos((trace R - 1) / 2)``, with the argument clipped to [-1, 1].
+    ``atan2(sin, cos)`` with ``cos = (trace R - 1) / 2`` and ``sin`` the length
+    of the axial vector of ``(R - Rᵀ) / 2``: exact to rounding for tiny angles
+    and near 180° alike, where ``arccos`` of the trace alone loses every digit
+    (a rotation of 1e-6° would come out as 0).
     """
     r = as_array(rotation, name="rotation", ndim=2)
     if r.shape not in ((3, 3), (4, 4)):
         raise ValueError(f"rotation must have shape (3, 3) or (4, 4), got {describe(r)}")
-    c = (np.trace(r[:3, :3]) - 1.0) / 2.0
-    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+    m = r[:3, :3]
+    c = (m[0, 0] + m[1, 1] + m[2, 2] - 1.0) / 2.0
+    s = 0.5 * np.sqrt((m[2, 1] - m[1, 2]) ** 2 + (m[0, 2] - m[2, 0]) ** 2
+                      + (m[1, 0] - m[0, 1]) ** 2)
+    return float(np.degrees(np.arctan2(s, c)))
 
 
 def transform_error(estimate, truth) -> tuple[float, float]:

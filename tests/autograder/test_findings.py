@@ -111,11 +111,13 @@ def grade_cli(args: list[str], env: dict, timeout: float, prefix: tuple = ()
               ) -> tuple[subprocess.CompletedProcess, int]:
     """Run ``volvis-grade ARGS`` in a fresh process (under ``prefix``, e.g. ``unshare``);
     returns it and its peak resident bytes."""
-    code = ("import resource, sys\n"
+    # VmHWM is the peak of this process's own memory since exec; ru_maxrss would
+    # also count the pytest worker it was forked from (Linux keeps it across exec)
+    code = ("import re, sys\n"
             "from autograder.cli import grade_main\n"
             "rc = grade_main(sys.argv[1:])\n"
-            "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,"
-            " file=sys.stderr)\n"
+            "hwm = re.search(r'VmHWM:\\s*(\\d+)', open('/proc/self/status').read()).group(1)\n"
+            "print('MAXRSS', hwm, file=sys.stderr)\n"
             "sys.exit(rc)\n")
     proc = subprocess.run([*prefix, sys.executable, "-c", code, *args], capture_output=True,
                           text=True, env=env, timeout=timeout, cwd=str(ROOT))

@@ -383,22 +383,6 @@ def _package_paths(names: Sequence[str]) -> dict[str, str]:
     return found
 
 
-def _readable_by_others(path: str) -> bool:
-    """Whether a user with no relation to the owner can reach and read ``path``."""
-    path = os.path.realpath(path)
-    parts = Path(path).parents
-    for d in parts:
-        try:
-            if not os.stat(d).st_mode & stat.S_IXOTH:
-                return False
-        except OSError:
-            return False
-    try:
-        return bool(os.stat(path).st_mode & stat.S_IROTH)
-    except OSError:
-        return False
-
-
 def _traversable(path: str) -> bool:
     """Whether a user with no relation to the owner can enter ``path``."""
     path = os.path.realpath(path)
@@ -409,6 +393,17 @@ def _traversable(path: str) -> bool:
         except OSError:
             return False
     return True
+
+
+def _readable_by_others(path: str) -> bool:
+    """Whether a user with no relation to the owner can reach and read ``path``."""
+    path = os.path.realpath(path)
+    if not _traversable(os.path.dirname(path)):
+        return False
+    try:
+        return bool(os.stat(path).st_mode & stat.S_IROTH)
+    except OSError:
+        return False
 
 
 def _job_base() -> str | None:

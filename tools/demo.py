@@ -57,13 +57,25 @@ def grade_examples() -> list[tuple[str, str, float, float]]:
     if not examples.is_dir():
         return rows
     grader = Path(sys.executable).with_name("volvis-grade")
+    # a course secret of the demo's own (a real course keeps one outside the
+    # repository: volvis-grade secret init PATH); made once, mode 0600
+    secret = BUILD / "demo-course-secret"
+    if not secret.exists():
+        BUILD.mkdir(parents=True, exist_ok=True)
+        subprocess.run([str(grader), "secret", "init", str(secret)], check=True,
+                       stdout=subprocess.DEVNULL)
+    from autograder import sandbox
+
+    options = ["--secret", str(secret)]
+    if sandbox.available_mode() == "rlimits":
+        options.append("--allow-weak-sandbox")  # the examples are the course's own code
     for folder in sorted(p for p in examples.iterdir() if p.is_dir()):
         files = sorted(f for f in folder.iterdir() if f.suffix in (".py", ".ipynb"))
         if not files:
             continue
         out = BUILD / "grades" / folder.name
         subprocess.run([str(grader), *map(str, files), "--assignment", folder.name,
-                        "--out", str(out), "--quiet"], check=True)
+                        "--out", str(out), "--quiet", *options], check=True)
         for f in files:
             res = json.loads((out / f.stem / "results.json").read_text())
             max_score = sum(t.get("max_score", 0) for t in res.get("tests", []))

@@ -28,6 +28,8 @@ error_model
 
 from __future__ import annotations
 
+import os
+
 import numba
 
 __all__ = ["FASTMATH", "kernel", "parallel_kernel", "exact_kernel", "prange"]
@@ -49,3 +51,10 @@ exact_kernel = numba.njit(fastmath=False, **_COMMON)
 parallel_kernel = numba.njit(fastmath=set(FASTMATH), parallel=True, **_COMMON)
 
 prange = numba.prange
+
+# Threads: OpenMP first, TBB last. numba's default order tries TBB first, and
+# wheels such as Open3D's bundle an old libtbb: imported before the first
+# parallel kernel runs, it makes numba warn and fall back. A user's own choice
+# (NUMBA_THREADING_LAYER or its _PRIORITY) is left alone.
+if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.environ):
+    numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]

@@ -168,7 +168,7 @@ def test_bad_input():
         dual_contouring(np.zeros((1, 3)), 0.5)
     with pytest.raises(ValueError, match="level must not be NaN"):
         dual_contouring(f, np.nan)
-    with pytest.raises(TypeError, match="image"):
+    with pytest.raises(TypeError, match="volume"):
         dual_contouring([["x"] * 3] * 3, 0.5)
     with pytest.raises(ValueError, match="gradient must have shape"):
         dual_contouring(f, 0.5, gradient=np.zeros((3, 3, 3)))

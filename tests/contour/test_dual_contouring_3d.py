@@ -322,8 +322,11 @@ def test_bad_input():
         dual_contouring(f, 0.5, mask=np.ones((3, 3, 3)))
     with pytest.raises(TypeError, match="return_quads"):
         dual_contouring(f, 0.5, return_quads=1)
-    with pytest.raises(ValueError, match="grid is only supported for 2D"):
+    with pytest.raises(TypeError, match="grid must be a volvis_ref.grids.UniformGrid"):
         dual_contouring(f, 0.5, grid=object())
+    from volvis_ref.grids import RectilinearGrid
+    with pytest.raises(ValueError, match="needs equally spaced samples"):
+        dual_contouring(f, 0.5, grid=RectilinearGrid([[0.0, 1.0, 3.0]] * 3))
     with pytest.raises(ValueError, match="decider is only used for 2D"):
         dual_contouring(f, 0.5, decider="asymptotic")
     with pytest.raises(ValueError, match="return_quads is for 3D"):

@@ -472,7 +472,7 @@ def test_bad_options():
         marching_squares(f, 0.5, grid=grid, spacing=(1, 1))
     with pytest.raises(ValueError, match="grid has shape"):
         marching_squares(np.zeros((4, 3)), 0.5, grid=grid)
-    with pytest.raises(ValueError, match="two-dimensional"):
+    with pytest.raises(ValueError, match="grid has shape"):
         marching_squares(f, 0.5, grid=RectilinearGrid([np.arange(3.0)]))
     with pytest.raises(TypeError, match="grid"):
         marching_squares(f, 0.5, grid="grid")

@@ -347,4 +347,4 @@ def test_float32_volume_is_not_copied(monkeypatch):
     vol = np.zeros((4, 4, 4), dtype=np.float32)
     lin.trilinear(vol, [[1.0, 1.0, 1.0]])
     # the kernel reads the caller's buffer itself, through a read-only view
-    assert seen["values"].base is vol and not seen["values"].flags.writeable
+    assert np.shares_memory(seen["values"], vol) and not seen["values"].flags.writeable

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_choice, as_scalar, as_vector, describe
+from volvis_ref._geometry import resolve
+from volvis_ref._validate import as_array, as_choice, as_scalar, describe
 from volvis_ref.contour._ms_kernels import DECIDERS, _dc_points, _join
-from volvis_ref.contour.marching_squares import _edge_graph, _levels, _polylines, _prepare
+from volvis_ref.contour.marching_squares import (_as_mask, _edge_graph, _levels, _polylines,
+                                                 _prepare)
+from volvis_ref.field import Field
 
 __all__ = ["dual_contouring"]
 
@@ -22,8 +25,8 @@ def dual_contouring(volume, level, *, gradient=None, spacing=None, origin=None, 
 
     Parameters
     ----------
-    volume : (ni, nj, nk) or (ni, nj) array_like of float
-        Samples at grid points, indexed ``[i, j, k]``, at least 2 along every
+    volume : (ni, nj, nk) or (ni, nj) array_like of float, or Field
+        Samples at grid points (a Field brings its own spacing and origin), indexed ``[i, j, k]``, at least 2 along every
         axis; NaN marks missing samples, infinity is rejected. A 2D image
         gives the 2D result (:class:`~volvis_ref.mesh.Polylines`, see Notes).
     level : float or sequence of float
@@ -41,9 +44,10 @@ def dual_contouring(volume, level, *, gradient=None, spacing=None, origin=None, 
         the crossings) and a given one has shape ``(ni, nj, 2)``. A zero or
         NaN gradient gives no plane (the crossing still counts for the mass
         point).
-    spacing, origin : (3,) array_like of float, optional
-        Uniform grid geometry: grid point ``[i, j, k]`` is at
-        ``origin + [i, j, k] * spacing``; default spacing 1, origin 0.
+    spacing, origin : float or (3,) array_like of float, optional
+        Grid point ``[i, j, k]`` is at ``origin + [i, j, k] * spacing``;
+        default: the Field's, or spacing 1 and origin 0. With a Field, an
+        explicit value must agree with the field's (else ``ValueError``).
     mask : array_like of bool, the shape of ``volume``, optional
         True where samples may be used; a False sample is treated as NaN.
     svd_tol : float
@@ -51,8 +55,9 @@ def dual_contouring(volume, level, *, gradient=None, spacing=None, origin=None, 
         ``svd_tol`` times the largest are dropped (see Notes). Default 0.1.
     return_quads : bool
         3D only: also return the quads, ``(mesh, quads)``.
-    grid : volvis_ref.grids.RectilinearGrid, optional
-        2D only: non-uniform axes instead of ``spacing``/``origin``.
+    grid : volvis_ref.grids.UniformGrid or RectilinearGrid, optional
+        Where the samples sit, instead of ``spacing``/``origin``; a
+        RectilinearGrid (non-uniform axes) in 2D only.
     decider : {"asymptotic", "midpoint", "low", "high"}, optional
         2D only: how saddle cells link their segments while the polylines
         are joined (default ``"asymptotic"``), as in
@@ -154,21 +159,18 @@ def dual_contouring(volume, level, *, gradient=None, spacing=None, origin=None, 
                                    origin=origin, grid=grid,
                                    decider="asymptotic" if decider is None else decider,
                                    mask=mask, svd_tol=svd_tol)
-    if grid is not None:
-        raise ValueError("grid is only supported for 2D images; give spacing and origin "
-                         "for a 3D volume")
     if decider is not None:
         raise ValueError("decider is only used for 2D images (3D dual contouring has "
                          "no case table)")
     return _dual_mesh(volume, level, gradient=gradient, spacing=spacing, origin=origin,
-                      mask=mask, svd_tol=svd_tol, return_quads=return_quads, qef=True,
-                      smooth=0)
+                      grid=grid, mask=mask, svd_tol=svd_tol, return_quads=return_quads,
+                      qef=True, smooth=0, func="dual_contouring")
 
 
 def _ndim(value) -> int:
-    """The number of dimensions of an array_like (3 when it cannot be told, so
-    that validation reports the problem)."""
-    if isinstance(value, np.ndarray):
+    """The number of dimensions of an array_like or Field (3 when it cannot be
+    told, so that validation reports the problem)."""
+    if isinstance(value, (np.ndarray, Field)):
         return value.ndim
     try:
         return int(np.ndim(value))
@@ -182,27 +184,17 @@ def _flag(value, *, name: str) -> bool:
     return bool(value)
 
 
-def _prepare_3d(volume, *, spacing, origin, mask):
+def _prepare_3d(volume, *, spacing, origin, grid, mask, func):
     """Validated ``(values, spacing, origin, valid, use_valid)`` for the kernels."""
     ndim = _ndim(volume)
     if ndim not in (2, 3):
         raise ValueError(f"volume must have 3 dimensions (or 2 for an image, dual "
                          f"contouring only), got {describe(np.asarray(volume))}")
     # infinity is rejected by the first kernel (one pass instead of several)
-    values = as_array(volume, name="volume", ndim=3, dtype=np.float64, finite=False,
-                      min_size=2)
-    sp = as_vector((1.0, 1.0, 1.0) if spacing is None else spacing, 3, name="spacing",
-                   positive=True)
-    org = as_vector((0.0, 0.0, 0.0) if origin is None else origin, 3, name="origin")
-    if mask is None:
-        return values, sp, org, np.ones((1, 1, 1), dtype=np.bool_), False
-    valid = np.asarray(mask)
-    if valid.dtype != np.bool_:
-        raise TypeError(f"mask must be an array of bool, got {describe(valid)}")
-    if valid.shape != values.shape:
-        raise ValueError(f"mask must have the shape of volume {values.shape}, got "
-                         f"{describe(valid)}")
-    return values, sp, org, np.ascontiguousarray(valid), True
+    samples = resolve(volume, ndim=3, name="volume", spacing=spacing, origin=origin, grid=grid,
+                      dtype=np.float64, func=func)
+    valid, use_valid = _as_mask(mask, samples.shape, "volume")
+    return samples.values, samples.spacing, samples.origin, valid, use_valid
 
 
 def _prepare_gradient(gradient, shape):
@@ -217,13 +209,13 @@ def _prepare_gradient(gradient, shape):
     return grad, 1, None
 
 
-def _dual_mesh(volume, level, *, gradient, spacing, origin, mask, svd_tol, return_quads,
-               qef, smooth):
+def _dual_mesh(volume, level, *, gradient, spacing, origin, grid, mask, svd_tol, return_quads,
+               qef, smooth, func):
     """The shared pipeline of :func:`dual_contouring` (3D) and :func:`surface_nets`."""
     from volvis_ref.contour import _dc_kernels as K
 
     values, sp, org, valid, use_valid = _prepare_3d(volume, spacing=spacing, origin=origin,
-                                                    mask=mask)
+                                                    grid=grid, mask=mask, func=func)
     levels, many = _levels(level)
     tol = as_scalar(svd_tol, name="svd_tol")
     if not 0.0 < tol < 1.0:
@@ -330,7 +322,8 @@ def _dual_contouring_2d(image, level, *, gradient, spacing, origin, grid, decide
         raise TypeError("gradient must be an (ni, nj, 2) array for a 2D image (a function "
                         "is accepted in 3D only)")
     values, ax0, ax1, valid, use_valid = _prepare(image, spacing=spacing, origin=origin,
-                                                  grid=grid, mask=mask)
+                                                  grid=grid, mask=mask, name="volume",
+                                                  func="dual_contouring")
     code = DECIDERS[as_choice(decider, tuple(DECIDERS), name="decider")]
     tol = as_scalar(svd_tol, name="svd_tol")
     if not 0.0 < tol < 1.0:

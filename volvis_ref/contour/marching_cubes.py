@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_choice, as_scalar, as_vector, describe
+from volvis_ref._geometry import resolve
+from volvis_ref._validate import as_choice, as_scalar, describe
 
 __all__ = ["marching_cubes", "MarchingCubesMemoryError"]
 
@@ -137,24 +138,27 @@ def _trusted_mesh(vertices, faces, normals):
     return Mesh._from_kernel(vertices, faces, normals)
 
 
-def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 0.0),
-                   method="topological", normals=True, mask=None):
+def marching_cubes(volume, level, *, spacing=None, origin=None, method="topological",
+                   normals=True, mask=None, grid=None):
     """Isosurface of a 3D scalar field by marching cubes.
 
     Parameters
     ----------
-    volume : (ni, nj, nk) array_like of float
+    volume : (ni, nj, nk) array_like of float, or Field
         Samples at grid points, indexed ``[i, j, k]``, at least 2 along each
-        axis. float32 and float64 are read as they are (not copied);
-        integers and booleans are converted to float64. NaN marks missing
-        samples (see Notes); infinity is rejected.
+        axis. float32 and float64 are read as they are (not copied, in C or
+        Fortran order); integers and booleans are converted to float64. NaN
+        marks missing samples (see Notes); infinity is rejected. A
+        :class:`~volvis_ref.field.Field` brings its own spacing and origin.
     level : float
         The isovalue; finite.
-    spacing : (3,) array_like of float
+    spacing : float or (3,) array_like of float, optional
         Grid spacing along ``i, j, k``, positive (a scalar is used for all
-        three).
-    origin : (3,) array_like of float
-        Physical position of ``volume[0, 0, 0]``.
+        three). Default: the Field's, or 1.
+    origin : float or (3,) array_like of float, optional
+        Physical position of ``volume[0, 0, 0]``. Default: the Field's, or 0.
+        With a Field, an explicit spacing or origin must agree with the
+        field's (else ``ValueError`` naming both).
     method : {"topological", "asymptotic", "lorensen"}
         How ambiguous cubes are triangulated, see Notes.
     normals : bool
@@ -165,6 +169,8 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
         cube (cube ``(i, j, k)`` has corners ``(i..i+1, j..j+1, k..k+1)``), a
         cube is skipped when its flag is False. Cubes are never skipped
         otherwise.
+    grid : volvis_ref.grids.UniformGrid, optional
+        Where the samples sit, instead of ``spacing``/``origin``.
 
     Returns
     -------
@@ -230,6 +236,14 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
 
     The output depends only on the input, not on the number of threads.
 
+    *Memory layout.* A Fortran-ordered volume (what nibabel returns) is not
+    copied: it is contoured as its transpose, a C-ordered view, with the axes
+    reversed, and the vertices, normals and face winding are turned back to
+    the caller's axis order. The crossing points on the grid edges and the
+    topology are the same as for the C-ordered copy; a cell whose surface
+    polygon can be split into triangles in several ways may be split
+    differently, so areas agree to a fraction of a percent, not bit for bit.
+
     References
     ----------
     .. [1] W. E. Lorensen and H. E. Cline, "Marching cubes: a high
@@ -250,15 +264,18 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
     from volvis_ref.contour import _mc_kernels as K
     from volvis_ref.contour import mc_tables as T
 
-    # infinity is rejected by the first kernel (one pass over the data instead of two)
-    vol = as_array(volume, name="volume", ndim=3, dtype=None, finite=False, min_size=2)
+    # infinity is rejected by the first kernel (one pass over the data instead of two);
+    # a Fortran-ordered volume is contoured as its transpose (a view), axes reversed
+    samples = resolve(volume, ndim=3, name="volume", spacing=spacing, origin=origin, grid=grid,
+                      fortran=True, func="marching_cubes")
+    vol, sp, org = samples.values, samples.spacing, samples.origin
     level = as_scalar(level, name="level")
-    sp = as_vector(spacing, 3, name="spacing", positive=True)
-    org = as_vector(origin, 3, name="origin")
     method = as_choice(method, _METHODS, name="method")
     if not isinstance(normals, (bool, np.bool_)):
         raise TypeError(f"normals must be a bool, got {describe(normals)}")
-    mask_kind, mask_arr = _as_mask(mask, vol.shape)
+    mask_kind, mask_arr = _as_mask(mask, vol.shape[::-1] if samples.transposed else vol.shape)
+    if samples.transposed and mask is not None:
+        mask_arr = np.ascontiguousarray(mask_arr.T)
     flat = _flat_tables()
     ni, nj, nk = vol.shape
     # pass 1 leaves: one bit per non-empty cube; per point its bipolar-edge bits
@@ -289,6 +306,7 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
                 ebits.view(np.uint64), rows, crows)
     if n_inf.any():
         first = tuple(int(x) for x in np.argwhere(np.isinf(vol))[0])
+        first = first[::-1] if samples.transposed else first
         raise ValueError(f"volume contains infinite values (first at index {first})")
     per_slice = n_edges.sum(axis=1)
     vert_start = np.zeros(ni + 1, dtype=np.int64)
@@ -324,5 +342,16 @@ def marching_cubes(volume, level, *, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 
     elif nf == 0:
         verts = np.empty((0, 3))
         nrms = np.empty((0, 3))
+    if samples.transposed:
+        # back to the caller's axis order, in place (swap axes 0 and 2); reversing the
+        # axes mirrors space, so the faces' winding is reversed too (swap two corners),
+        # and they still point from inside to outside
+        verts = np.ascontiguousarray(verts)
+        nrms = np.ascontiguousarray(nrms)
+        faces = np.ascontiguousarray(faces)
+        for arr, (a, b) in ((verts, (0, 2)), (nrms, (0, 2)), (faces, (1, 2))):
+            col = arr[:, a].copy()
+            arr[:, a] = arr[:, b]
+            arr[:, b] = col
     return _trusted_mesh(np.ascontiguousarray(verts), np.ascontiguousarray(faces),
                          np.ascontiguousarray(nrms) if normals else None)

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import numbers
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_choice, as_scalar, as_vector, describe
+from volvis_ref._geometry import RECTILINEAR, resolve
+from volvis_ref._validate import as_choice, as_scalar, describe
 from volvis_ref.contour import tables
 from volvis_ref.contour._ms_kernels import DECIDERS, WORD, _count_bipolar, _join, _ms_cells
 
@@ -29,43 +29,36 @@ def _levels(level):
     return out, True
 
 
-def _prepare(image, *, spacing, origin, grid, mask):
-    """Validated ``(values, ax0, ax1, valid, use_valid)`` for the 2D kernels."""
+def _prepare(image, *, spacing, origin, grid, mask, name="image", func="marching_squares"):
+    """Validated ``(values, ax0, ax1, valid, use_valid)`` for the 2D kernels.
+
+    ``image`` may be a Field; where its samples sit is decided by
+    :func:`volvis_ref._geometry.resolve` (uniform or rectilinear grids).
+    """
     # Infinity is rejected by the first kernel (one pass instead of several).
-    values = as_array(image, name="image", ndim=2, dtype=np.float64, finite=False, min_size=2)
+    samples = resolve(image, ndim=2, name=name, spacing=spacing, origin=origin, grid=grid,
+                      dtype=np.float64, rectilinear=True, func=func)
+    values = samples.values
     shape = values.shape
-    if grid is not None:
-        if spacing is not None or origin is not None:
-            raise ValueError("give either grid or spacing/origin, not both")
-        axes = getattr(grid, "axes", None)
-        if axes is None or isinstance(grid, (str, bytes)):
-            raise TypeError(f"grid must be a 2D RectilinearGrid (an object with .axes), "
-                            f"got {describe(grid)}")
-        if len(axes) != 2:
-            raise ValueError(f"grid must be two-dimensional, got {len(axes)} axes")
-        ax0 = np.ascontiguousarray(axes[0], dtype=np.float64)
-        ax1 = np.ascontiguousarray(axes[1], dtype=np.float64)
-        if (ax0.shape[0], ax1.shape[0]) != shape:
-            raise ValueError(f"grid has shape {(ax0.shape[0], ax1.shape[0])} but image has "
-                             f"shape {shape}")
+    if samples.kind == RECTILINEAR:
+        ax0, ax1 = samples.axes
     else:
-        sp = as_vector((1.0, 1.0) if spacing is None else spacing, 2, name="spacing",
-                       positive=True)
-        org = as_vector((0.0, 0.0) if origin is None else origin, 2, name="origin")
-        ax0 = org[0] + np.arange(shape[0], dtype=np.float64) * sp[0]
-        ax1 = org[1] + np.arange(shape[1], dtype=np.float64) * sp[1]
-    if mask is None:
-        valid = np.ones((1, 1), dtype=np.bool_)
-        use_valid = False
-    else:
-        valid = np.asarray(mask)
-        if valid.dtype != np.bool_:
-            raise TypeError(f"mask must be an array of bool, got {describe(valid)}")
-        if valid.shape != shape:
-            raise ValueError(f"mask must have the shape of image {shape}, got {describe(valid)}")
-        valid = np.ascontiguousarray(valid)
-        use_valid = True
+        ax0 = samples.origin[0] + np.arange(shape[0], dtype=np.float64) * samples.spacing[0]
+        ax1 = samples.origin[1] + np.arange(shape[1], dtype=np.float64) * samples.spacing[1]
+    valid, use_valid = _as_mask(mask, shape, name)
     return values, ax0, ax1, valid, use_valid
+
+
+def _as_mask(mask, shape, name):
+    """``(valid, use_valid)``: a bool array of ``shape`` (one flag per grid point)."""
+    if mask is None:
+        return np.ones((1,) * len(shape), dtype=np.bool_), False
+    valid = np.asarray(mask)
+    if valid.dtype != np.bool_:
+        raise TypeError(f"mask must be an array of bool, got {describe(valid)}")
+    if valid.shape != shape:
+        raise ValueError(f"mask must have the shape of {name} {shape}, got {describe(valid)}")
+    return np.ascontiguousarray(valid), True
 
 
 def _edge_graph(values, level, ax0, ax1, valid, use_valid, decider_code):
@@ -109,19 +102,22 @@ def marching_squares(image, level, *, spacing=None, origin=None, grid=None,
 
     Parameters
     ----------
-    image : (ni, nj) array_like of float
-        Samples at grid points, indexed ``[i, j]``, at least 2 x 2. Integers
+    image : (ni, nj) array_like of float, or Field
+        Samples at grid points (a Field brings its own spacing and origin), indexed ``[i, j]``, at least 2 x 2. Integers
         and booleans are converted to float64. NaN marks missing samples
         (see Notes); infinity is rejected.
     level : float or sequence of float
         Isovalue, or several isovalues (then a list of results, one per
         level, in the same order). Must be finite.
-    spacing : (2,) array_like of float, optional
-        Grid spacing along ``i`` and ``j``, positive; default ``(1, 1)``.
-    origin : (2,) array_like of float, optional
-        Physical position of ``image[0, 0]``; default ``(0, 0)``.
-    grid : volvis_ref.grids.RectilinearGrid, optional
-        A 2D grid with one axis per image axis, for non-uniform spacing.
+    spacing : float or (2,) array_like of float, optional
+        Grid spacing along ``i`` and ``j``, positive; default: the Field's,
+        or ``(1, 1)``.
+    origin : float or (2,) array_like of float, optional
+        Physical position of ``image[0, 0]``; default: the Field's, or
+        ``(0, 0)``. With a Field, an explicit spacing or origin must agree
+        with the field's (else ``ValueError`` naming both).
+    grid : volvis_ref.grids.UniformGrid or RectilinearGrid, optional
+        A 2D grid with one axis per image axis (for non-uniform spacing).
         Grid point ``(i, j)`` is at ``(grid.axes[0][i], grid.axes[1][j])``.
         Not allowed together with ``spacing`` or ``origin``.
     decider : {"asymptotic", "midpoint", "low", "high"}

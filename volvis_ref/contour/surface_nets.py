@@ -9,7 +9,7 @@ __all__ = ["surface_nets"]
 
 
 def surface_nets(volume, level, *, spacing=None, origin=None, mask=None, smooth=0,
-                 return_quads=False):
+                 return_quads=False, grid=None):
     """Isosurface of a 3D field by surface nets.
 
     The topology of :func:`~volvis_ref.contour.dual_contouring` (one vertex
@@ -19,14 +19,15 @@ def surface_nets(volume, level, *, spacing=None, origin=None, mask=None, smooth=
 
     Parameters
     ----------
-    volume : (ni, nj, nk) array_like of float
-        Samples at grid points, indexed ``[i, j, k]``, at least 2 along every
+    volume : (ni, nj, nk) array_like of float, or Field
+        Samples at grid points (a Field brings its own spacing and origin), indexed ``[i, j, k]``, at least 2 along every
         axis; NaN marks missing samples, infinity is rejected.
     level : float or sequence of float
         Isovalue(s), finite; with a sequence, a list of results.
-    spacing, origin : (3,) array_like of float, optional
+    spacing, origin : float or (3,) array_like of float, optional
         Grid point ``[i, j, k]`` is at ``origin + [i, j, k] * spacing``;
-        default spacing 1, origin 0.
+        default: the Field's, or spacing 1 and origin 0. With a Field, an
+        explicit value must agree with the field's (else ``ValueError``).
     mask : (ni, nj, nk) array_like of bool, optional
         True where samples may be used; a False sample is treated as NaN.
     smooth : int, >= 0
@@ -34,6 +35,8 @@ def surface_nets(volume, level, *, spacing=None, origin=None, mask=None, smooth=
         vertex moves to the mean of its neighbours along the quads' sides
         (positions of the previous iteration), then is clamped to its cell
         [2]_. Default 0: the mass points.
+    grid : volvis_ref.grids.UniformGrid, optional
+        Where the samples sit, instead of ``spacing``/``origin``.
     return_quads : bool
         Also return the (q, 4) int64 quads, ``(mesh, quads)``.
 
@@ -71,5 +74,6 @@ def surface_nets(volume, level, *, spacing=None, origin=None, mask=None, smooth=
     array([0.8333, 0.8333, 0.8333])
     """
     n_iter = as_int(smooth, name="smooth", low=0)
-    return _dual_mesh(volume, level, gradient=None, spacing=spacing, origin=origin, mask=mask,
-                      svd_tol=0.1, return_quads=return_quads, qef=False, smooth=n_iter)
+    return _dual_mesh(volume, level, gradient=None, spacing=spacing, origin=origin, grid=grid,
+                      mask=mask, svd_tol=0.1, return_quads=return_quads, qef=False,
+                      smooth=n_iter, func="surface_nets")

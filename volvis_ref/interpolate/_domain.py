@@ -20,50 +20,17 @@ import numbers
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_scalar, as_vector, describe
+from volvis_ref import _geometry
+from volvis_ref._validate import as_array, as_scalar, describe
 
-#: Points at most this many cell widths outside the first or last grid line
-#: are snapped onto it (the same tolerance as ``volvis_ref.grids``), so a
-#: point computed as ``origin + (n - 1) * spacing`` is inside despite rounding.
-TOLERANCE = 1e-9
+#: The grid tolerance and the geometry kinds: one definition for the whole
+#: library, in :mod:`volvis_ref._geometry`.
+TOLERANCE = _geometry.TOLERANCE
+UNIFORM = _geometry.UNIFORM
+RECTILINEAR = _geometry.RECTILINEAR
 
 #: An empty float64 array handed to kernels in place of unused axis arrays.
 NO_AXIS = np.empty(0, dtype=np.float64)
-
-#: Geometry kinds passed to the kernels.
-UNIFORM = 0
-RECTILINEAR = 1
-
-
-class Geometry:
-    """Where the samples of ``values`` sit: uniform or rectilinear.
-
-    Attributes
-    ----------
-    kind : int
-        ``UNIFORM`` or ``RECTILINEAR``.
-    origin, spacing, inv_spacing : (d,) float64
-        Uniform geometry (``origin`` and ``spacing`` also filled for a
-        rectilinear grid with the first coordinate and the mean step, for
-        information only).
-    axes : tuple of d (n_a,) float64
-        Coordinates of the grid lines (rectilinear only; empty arrays for
-        uniform geometry).
-    """
-
-    __slots__ = ("kind", "origin", "spacing", "inv_spacing", "axes")
-
-    def __init__(self, kind, origin, spacing, axes):
-        self.kind = kind
-        self.origin = origin
-        self.spacing = spacing
-        self.inv_spacing = 1.0 / spacing
-        self.axes = axes
-
-    def padded_axes(self):
-        """The axis arrays padded to three entries with ``NO_AXIS``."""
-        axes = tuple(self.axes) if self.kind == RECTILINEAR else ()
-        return axes + (NO_AXIS,) * (3 - len(axes))
 
 
 def as_values(values, ndim, *, name="values", min_size=2):
@@ -108,51 +75,6 @@ def as_fill(fill_value):
     return as_scalar(fill_value, name="fill_value", allow_nan=True)
 
 
-def _grid_types():
-    from volvis_ref.grids import RectilinearGrid, UniformGrid
-
-    return UniformGrid, RectilinearGrid
-
-
-def as_geometry(shape, spacing, origin, grid, *, allow_rectilinear=True, func="this function"):
-    """Resolve ``spacing``/``origin`` or ``grid`` into a :class:`Geometry`.
-
-    ``spacing`` and ``origin`` are ``None`` when the caller did not pass them
-    (meaning 1 and 0). Passing ``grid`` together with either is an error.
-    """
-    d = len(shape)
-    if grid is None:
-        sp = np.ones(d) if spacing is None else as_vector(spacing, d, name="spacing",
-                                                          positive=True)
-        org = np.zeros(d) if origin is None else as_vector(origin, d, name="origin")
-        return Geometry(UNIFORM, org, sp, ())
-    given = [n for n, v in (("spacing", spacing), ("origin", origin)) if v is not None]
-    if given:
-        raise ValueError(f"pass either grid or {' and '.join(given)}, not both: grid "
-                         f"already defines the sample positions (got grid and {', '.join(given)})")
-    UniformGrid, RectilinearGrid = _grid_types()
-    if isinstance(grid, UniformGrid):
-        kind = UNIFORM
-    elif isinstance(grid, RectilinearGrid):
-        if not allow_rectilinear:
-            raise ValueError(f"{func} needs equally spaced samples: grid must be a UniformGrid, "
-                             f"got a RectilinearGrid")
-        kind = RECTILINEAR
-    else:
-        raise TypeError(f"grid must be a volvis_ref.grids.UniformGrid or RectilinearGrid, "
-                        f"got {describe(grid)}")
-    if tuple(grid.shape) != tuple(shape):
-        raise ValueError(f"grid has shape {tuple(grid.shape)} but values has shape "
-                         f"{tuple(shape)}; they must match")
-    if kind == UNIFORM:
-        return Geometry(UNIFORM, np.array(grid.origin, dtype=np.float64),
-                        np.array(grid.spacing, dtype=np.float64), ())
-    axes = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in grid.axes)
-    org = np.array([a[0] for a in axes])
-    sp = np.array([(a[-1] - a[0]) / (len(a) - 1) for a in axes])
-    return Geometry(RECTILINEAR, org, sp, axes)
-
-
 def as_power(power):
     return as_scalar(power, name="power", positive=True)
 
@@ -171,9 +93,11 @@ def as_optional_k(k, m):
 COMMON_DOC = """
     spacing : float or (d,) float, optional, keyword-only
         Distance between neighbouring samples along each axis, positive;
-        ``None`` means 1.
+        ``None`` means the Field's, or 1.
     origin : float or (d,) float, optional, keyword-only
-        Physical position of the first sample; ``None`` means 0.
+        Physical position of the first sample; ``None`` means the Field's,
+        or 0. With a Field, an explicit spacing or origin must agree with the
+        field's (else ``ValueError`` naming both).
     grid : UniformGrid or RectilinearGrid, optional, keyword-only
         Where the samples sit, instead of ``spacing``/``origin`` (passing both
         is an error). Its ``shape`` must equal ``values.shape``.
@@ -188,13 +112,19 @@ def with_common_doc(fn):
 
 
 def prepare(values, points, ndim, spacing, origin, grid, fill_value, *, min_size=2,
-            allow_rectilinear=True, func="this function"):
-    """Validate the arguments of a grid interpolator: ``(values, points, Geometry, fill)``."""
-    vals = as_values(values, ndim, min_size=min_size)
-    pts = as_query_points(points, vals.ndim)
-    geom = as_geometry(vals.shape, spacing, origin, grid, allow_rectilinear=allow_rectilinear,
-                       func=func)
-    return vals, pts, geom, as_fill(fill_value)
+            allow_rectilinear=True, func="this function", fortran=False):
+    """Validate the arguments of a grid interpolator: ``(Samples, points, fill)``.
+
+    ``values`` may be a :class:`~volvis_ref.field.Field` (its geometry is
+    used; an explicit one must agree with it). With ``fortran``, a
+    Fortran-ordered array is passed on as its transposed view (see
+    :mod:`volvis_ref._geometry`); the caller handles ``Samples.transposed``.
+    """
+    samples = _geometry.resolve(values, ndim=ndim, name="values", spacing=spacing,
+                                origin=origin, grid=grid, min_size=min_size,
+                                rectilinear=allow_rectilinear, func=func, fortran=fortran)
+    pts = as_query_points(points, len(samples.shape))
+    return samples, pts, as_fill(fill_value)
 
 
 def finish(result, pts, name="points"):

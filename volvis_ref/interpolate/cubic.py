@@ -306,8 +306,9 @@ def cubic(values, points, *, kind="catmull-rom", spacing=None, origin=None, grid
     array([2.25, 6.25])
     """
     code = KINDS.index(as_choice(kind, KINDS, name="kind"))
-    vals, pts, geom, fill = prepare(values, points, (1, 2, 3), spacing, origin, grid,
+    geom, pts, fill = prepare(values, points, (1, 2, 3), spacing, origin, grid,
                                     fill_value, allow_rectilinear=False, func="cubic")
+    vals = geom.values
     if vals.ndim == 3:
         # points sorted by slab when that saves cache misses (see _slabs)
         def run(visit):

@@ -15,20 +15,19 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import parallel_kernel, prange
+from volvis_ref._geometry import resolve
 from volvis_ref.interpolate._domain import (
     RECTILINEAR,
     UNIFORM,
     as_fill,
-    as_geometry,
     as_query_points,
-    as_values,
     finish,
 )
 from volvis_ref.interpolate.linear import (
     _bilinear_kernel,
     _linear_kernel,
     _trilinear_kernel,
-    _trilinear_uniform_kernel,
+    trilinear_uniform,
 )
 
 __all__ = ["gradient"]
@@ -145,9 +144,10 @@ def gradient(values, *, spacing=None, origin=None, grid=None, points=None, fill_
     >>> gradient([0.0, 1.0, 4.0, 9.0], spacing=0.5)[:, 0]
     array([ 2.,  4.,  8., 10.])
     """
-    vals = as_values(values, (1, 2, 3), min_size=2)
+    geom = resolve(values, ndim=(1, 2, 3), name="values", spacing=spacing, origin=origin,
+                   grid=grid, rectilinear=True, func="gradient")
+    vals = geom.values
     d = vals.ndim
-    geom = as_geometry(vals.shape, spacing, origin, grid)
     pts = None if points is None else as_query_points(points, d)
     fill = as_fill(fill_value)
     vol = vals.reshape(vals.shape + (1,) * (3 - d))
@@ -160,8 +160,7 @@ def gradient(values, *, spacing=None, origin=None, grid=None, points=None, fill_
     for a in range(d):
         comp = np.ascontiguousarray(field[..., a])
         if d == 3 and geom.kind == UNIFORM:
-            result = _trilinear_uniform_kernel(comp, pts, geom.origin, geom.inv_spacing, fill,
-                                               np.empty(pts.shape[0]))
+            result = trilinear_uniform(comp, pts, geom.origin, geom.inv_spacing, fill)
         elif d == 3:
             result = _trilinear_kernel(comp, pts, RECTILINEAR, geom.origin, geom.inv_spacing,
                                        a0, a1, a2, fill)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import kernel, parallel_kernel, prange
-from volvis_ref.interpolate._axis import U1, axis_cell, not_finite
+from volvis_ref.interpolate._axis import axis_cell, not_finite
 from volvis_ref.interpolate._domain import TOLERANCE, UNIFORM, finish, prepare, with_common_doc
 from volvis_ref.interpolate._prefetch import prefetch
 
@@ -121,7 +121,8 @@ def _trilinear_kernel(values, points, kind, origin, inv_spacing, axis0, axis1, a
 
 
 @parallel_kernel
-def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
+def _trilinear_uniform_kernel(flat, n0, n1, n2, strides, ahead_strides, points, origin,
+                              inv_spacing, fill, out):
     """Trilinear interpolation of 3D ``values`` on a uniform grid, tuned for many points.
 
     Work is split into chunks of ``_CHUNK`` points (one ``prange`` iteration
@@ -138,7 +139,18 @@ def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
 
     Parameters
     ----------
-    values : (n0, n1, n2) float32 or float64, C-contiguous
+    flat : (n0 * n1 * n2,) float32 or float64
+        The samples in memory order: sample ``(i, j, k)`` is
+        ``flat[i * strides[0] + j * strides[1] + k * strides[2]]``, so a C- or
+        a Fortran-ordered volume is read in place (``values.ravel(order="K")``).
+    n0, n1, n2 : int
+        The volume's shape.
+    strides : (3,) int64
+        Element strides of the three axes.
+    ahead_strides : (2,) int64
+        The two largest strides: the corners are prefetched in pairs along
+        the axis of stride 1, at ``base``, ``base + a``, ``base + b`` and
+        ``base + a + b``.
     points : (n, 3) float64, C-contiguous, physical coordinates
     origin, inv_spacing : (3,) float64
     fill : float
@@ -155,13 +167,15 @@ def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
         Number of points with a non-finite coordinate.
     """
     n = points.shape[0]
-    n0, n1, n2 = values.shape
-    flat = values.ravel()
     q = points.ravel()
-    s0 = n1 * n2
-    s1 = n2
+    s0 = strides[0]
+    s1 = strides[1]
+    s2 = strides[2]
     us0 = np.uint64(s0)
     us1 = np.uint64(s1)
+    us2 = np.uint64(s2)
+    pa = ahead_strides[0]
+    pb = ahead_strides[1]
     m0 = n0 - 1.0
     m1 = n1 - 1.0
     m2 = n2 - 1.0
@@ -196,21 +210,21 @@ def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
             wi[e] = u - i
             wj[e] = v - j
             wk[e] = w - k
-            base[e] = (i * s0 + j * s1 + k) if inside else -1
+            base[e] = (i * s0 + j * s1 + k * s2) if inside else -1
         for e in range(min(_AHEAD, m)):
             ahead = base[e]
             prefetch(flat, ahead)
-            prefetch(flat, ahead + s1)
-            prefetch(flat, ahead + s0)
-            prefetch(flat, ahead + s0 + s1)
+            prefetch(flat, ahead + pa)
+            prefetch(flat, ahead + pb)
+            prefetch(flat, ahead + pa + pb)
         bad = 0
         for e in range(m):
             if e + _AHEAD < m:
                 ahead = base[e + _AHEAD]
                 prefetch(flat, ahead)
-                prefetch(flat, ahead + s1)
-                prefetch(flat, ahead + s0)
-                prefetch(flat, ahead + s0 + s1)
+                prefetch(flat, ahead + pa)
+                prefetch(flat, ahead + pb)
+                prefetch(flat, ahead + pa + pb)
             b = base[e]
             if b < 0:
                 row = 3 * (start + e)
@@ -225,13 +239,27 @@ def _trilinear_uniform_kernel(values, points, origin, inv_spacing, fill, out):
             row01 = row00 + us1
             row10 = row00 + us0
             row11 = row10 + us1
-            c00 = _lerp(flat[row00], flat[row00 + U1], r)
-            c01 = _lerp(flat[row01], flat[row01 + U1], r)
-            c10 = _lerp(flat[row10], flat[row10 + U1], r)
-            c11 = _lerp(flat[row11], flat[row11 + U1], r)
+            c00 = _lerp(flat[row00], flat[row00 + us2], r)
+            c01 = _lerp(flat[row01], flat[row01 + us2], r)
+            c10 = _lerp(flat[row10], flat[row10 + us2], r)
+            c11 = _lerp(flat[row11], flat[row11 + us2], r)
             out[start + e] = _lerp(_lerp(c00, c01, s), _lerp(c10, c11, s), t)
         bad_per_chunk[c] = bad
     return out, bad_per_chunk.sum()
+
+
+def trilinear_uniform(vals, pts, origin, inv_spacing, fill):
+    """Run :func:`_trilinear_uniform_kernel` on a C- or Fortran-ordered volume in place.
+
+    ``vals`` (n0, n1, n2) float32/float64, C- or F-contiguous; ``pts`` (n, 3)
+    C-contiguous float64. Returns the kernel's ``(out, nbad)``.
+    """
+    item = vals.itemsize
+    strides = np.array([st // item for st in vals.strides], dtype=np.int64)
+    ahead = np.sort(strides)[1:][::-1].copy()
+    n0, n1, n2 = vals.shape
+    return _trilinear_uniform_kernel(vals.ravel(order="K"), n0, n1, n2, strides, ahead, pts,
+                                     origin, inv_spacing, fill, np.empty(pts.shape[0]))
 
 
 # --------------------------------------------------------------------------- public
@@ -278,7 +306,8 @@ def linear(values, points, *, spacing=None, origin=None, grid=None, fill_value=n
     >>> linear([0.0, 10.0, 20.0], [0.25, 1.5, 3.0])
     array([ 2.5, 15. ,  nan])
     """
-    vals, pts, geom, fill = prepare(values, points, 1, spacing, origin, grid, fill_value)
+    geom, pts, fill = prepare(values, points, 1, spacing, origin, grid, fill_value)
+    vals = geom.values
     ax0 = geom.padded_axes()[0]
     return finish(_linear_kernel(vals, pts, geom.kind, geom.origin, geom.inv_spacing, ax0,
                                   fill), pts)
@@ -318,7 +347,8 @@ def bilinear(values, points, *, spacing=None, origin=None, grid=None, fill_value
     --------
     linear, trilinear
     """
-    vals, pts, geom, fill = prepare(values, points, 2, spacing, origin, grid, fill_value)
+    geom, pts, fill = prepare(values, points, 2, spacing, origin, grid, fill_value)
+    vals = geom.values
     ax0, ax1, _ = geom.padded_axes()
     return finish(_bilinear_kernel(vals, pts, geom.kind, geom.origin, geom.inv_spacing, ax0,
                                     ax1, fill), pts)
@@ -372,11 +402,20 @@ def trilinear(values, points, *, spacing=None, origin=None, grid=None, fill_valu
     >>> trilinear(vol, [[0.5, 0.5, 0.5], [1.0, 1.0, 1.0]])
     array([3.5, 7. ])
     """
-    vals, pts, geom, fill = prepare(values, points, 3, spacing, origin, grid, fill_value)
+    geom, pts, fill = prepare(values, points, 3, spacing, origin, grid, fill_value,
+                              fortran=True)
+    vals = geom.values
     if geom.kind == UNIFORM:
-        out = np.empty(pts.shape[0])
-        return finish(_trilinear_uniform_kernel(vals, pts, geom.origin, geom.inv_spacing,
-                                                 fill, out), pts)
+        if geom.transposed:
+            # a Fortran-ordered volume, read in place: its transpose with the axes reversed
+            vals = vals.T
+            origin, inv = geom.origin[::-1].copy(), geom.inv_spacing[::-1].copy()
+        else:
+            origin, inv = geom.origin, geom.inv_spacing
+        return finish(trilinear_uniform(vals, pts, origin, inv, fill), pts)
+    if geom.transposed:   # rectilinear: the general kernel reads C order
+        geom = prepare(values, points, 3, spacing, origin, grid, fill_value)[0]
+        vals = geom.values
     ax0, ax1, ax2 = geom.padded_axes()
     return finish(_trilinear_kernel(vals, pts, geom.kind, geom.origin, geom.inv_spacing, ax0,
                                      ax1, ax2, fill), pts)

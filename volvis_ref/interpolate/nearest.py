@@ -118,8 +118,9 @@ def nearest(values, points, *, spacing=None, origin=None, grid=None, fill_value=
     >>> nearest([0.0, 10.0, 20.0], [0.49, 0.5, 2.0, 2.2])
     array([ 0., 10., 20., nan])
     """
-    vals, pts, geom, fill = prepare(values, points, (1, 2, 3), spacing, origin, grid,
+    geom, pts, fill = prepare(values, points, (1, 2, 3), spacing, origin, grid,
                                     fill_value, min_size=1)
+    vals = geom.values
     a0, a1, a2 = geom.padded_axes()
     args = (geom.kind, geom.origin, geom.inv_spacing)
     if vals.ndim == 1:

@@ -33,7 +33,8 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import parallel_kernel, prange
-from volvis_ref._validate import as_int, as_vector, as_volume, describe
+from volvis_ref._geometry import TOLERANCE, resolve
+from volvis_ref._validate import as_int, describe
 
 __all__ = ["render_slices"]
 
@@ -89,7 +90,8 @@ def _slice_stack_kernel(vol, axis, order, origin, spacing, ray_o, ray_d, lut, lo
                 continue
             u = (ray_o[p, b] + t * ray_d[p, b] - origin[b]) / spacing[b]
             v = (ray_o[p, c] + t * ray_d[p, c] - origin[c]) / spacing[c]
-            if u < -1e-9 or u > nb - 1 + 1e-9 or v < -1e-9 or v > nc - 1 + 1e-9:
+            if (u < -TOLERANCE or u > nb - 1 + TOLERANCE or v < -TOLERANCE
+                    or v > nc - 1 + TOLERANCE):
                 continue
             u = min(max(u, 0.0), nb - 1.0)
             v = min(max(v, 0.0), nc - 1.0)
@@ -149,12 +151,12 @@ def _as_background(background) -> np.ndarray:
 
 
 def render_slices(volume, camera, *, transfer_function, spacing=None, origin=None,
-                  axis=None, lut_size: int = 1024, background=(0.0, 0.0, 0.0, 0.0)):
+                  axis=None, lut_size: int = 1024, background=(0.0, 0.0, 0.0, 0.0), grid=None):
     """Render a volume by compositing its axis-aligned slices back to front.
 
     Parameters
     ----------
-    volume : (n0, n1, n2) array_like of float
+    volume : (n0, n1, n2) array_like of float, or Field
         Samples indexed ``[i, j, k]``; NaN samples are transparent.
     camera : volvis_ref.render.Camera
         Any object with ``rays() -> (origins (H*W, 3), directions (H*W, 3))``,
@@ -163,7 +165,10 @@ def render_slices(volume, camera, *, transfer_function, spacing=None, origin=Non
         Anything with ``ndim == 1``, ``reference_step`` and
         ``to_lut(n) -> (lut (n, 4), lo, hi)``.
     spacing, origin : float or (3,) float, optional, keyword-only
-        Grid geometry (defaults 1 and 0).
+        Grid geometry (defaults: the Field's, or 1 and 0; with a Field, an
+        explicit value must agree with the field's).
+    grid : volvis_ref.grids.UniformGrid, optional, keyword-only
+        Where the samples sit, instead of ``spacing``/``origin``.
     axis : {0, 1, 2}, optional, keyword-only
         The slicing axis; default the axis along which ``camera.direction``
         has its largest component (the slices most perpendicular to the view).
@@ -198,10 +203,9 @@ def render_slices(volume, camera, *, transfer_function, spacing=None, origin=Non
     ValueError, TypeError
         Bad volume, geometry, camera, transfer function or background.
     """
-    vol = as_volume(volume, name="volume")
-    spacing = np.ones(3) if spacing is None else as_vector(spacing, 3, name="spacing",
-                                                            positive=True)
-    origin = np.zeros(3) if origin is None else as_vector(origin, 3, name="origin")
+    samples = resolve(volume, ndim=3, name="volume", spacing=spacing, origin=origin, grid=grid,
+                      finite=True, allow_nan=True, func="render_slices")
+    vol, spacing, origin = samples.values, samples.spacing, samples.origin
     for attr in ("rays", "image_size", "direction"):
         if not hasattr(camera, attr):
             raise TypeError(f"camera must be a volvis_ref.render.Camera, got {describe(camera)}")

@@ -61,7 +61,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_choice, as_rng, as_scalar, as_vector, describe
+from volvis_ref._geometry import resolve
+from volvis_ref._validate import as_choice, as_rng, as_scalar, as_vector, describe
 from volvis_ref.render import _raycast_kernels as _k
 from volvis_ref.render.camera import Camera
 
@@ -148,13 +149,18 @@ def _as_shading(shading, *, default: bool):
     return shading._arrays()
 
 
-def _as_values(volume):
-    """Samples as a C-contiguous float32/float64 array (small integers become float32)."""
-    arr = as_array(volume, name="volume", ndim=3, dtype=None, finite=False, min_size=2)
-    src = np.asarray(volume)
-    if src.dtype.kind in "biu" and src.dtype.itemsize <= 2:
-        arr = np.ascontiguousarray(src, dtype=np.float32)
-    return arr
+def _as_samples(volume, spacing, origin, grid):
+    """The volume and its geometry (:func:`volvis_ref._geometry.resolve`).
+
+    Samples as a C-contiguous float32/float64 array; small integers (8 and 16
+    bits, as CT and MRI scans store them) become float32. A Fortran-ordered
+    array is read as its transposed view (``Samples.transposed``).
+    """
+    src = getattr(volume, "values", volume)
+    kind = getattr(getattr(src, "dtype", None), "kind", "")
+    small_int = kind in ("b", "i", "u") and src.dtype.itemsize <= 2
+    return resolve(volume, ndim=3, name="volume", spacing=spacing, origin=origin, grid=grid,
+                   dtype=np.float32 if small_int else None, fortran=True, func="raycast")
 
 
 def _camera_array(camera) -> np.ndarray:
@@ -248,7 +254,7 @@ def _coarsen(blocks, fill, reduce):
 def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.5, spacing=None,
             origin=None, level=None, shading=None, early_termination=0.99,
             empty_space_skipping=True, jitter=False, rng=None, background=(0.0, 0.0, 0.0, 0.0),
-            output="rgba") -> np.ndarray:
+            output="rgba", grid=None) -> np.ndarray:
     """Render a volume by casting one ray per pixel.
 
     Parameters
@@ -283,10 +289,13 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
     step : float, keyword-only
         Distance between samples along a ray, **in units of the smallest
         voxel spacing** ``min(spacing)`` (0.5 = two samples per voxel), positive.
-    spacing : (3,) array_like of float, optional, keyword-only
+    spacing : float or (3,) array_like of float, optional, keyword-only
         Default: the Field's, or 1.
-    origin : (3,) array_like of float, optional, keyword-only
-        Default: the Field's, or 0.
+    origin : float or (3,) array_like of float, optional, keyword-only
+        Default: the Field's, or 0. With a Field, an explicit spacing or
+        origin must agree with the field's (else ``ValueError`` naming both).
+    grid : volvis_ref.grids.UniformGrid, optional, keyword-only
+        Where the samples sit, instead of ``spacing``/``origin``.
     level : float, keyword-only
         The isovalue of ``first_hit`` (required there, ignored elsewhere):
         samples with ``value >= level`` are inside.
@@ -336,24 +345,13 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
     >>> float(raycast(vol, cam, mode="mip", output="scalar")[8, 8])
     1.0
     """
-    from volvis_ref.field import Field
-
-    field_spacing = field_origin = None
-    if isinstance(volume, Field):
-        if volume.ndim != 3:
-            raise ValueError(f"volume must be a 3D field, got a {volume.ndim}D Field")
-        field_spacing, field_origin = volume.spacing, volume.origin
-        volume = volume.values
-    values = _as_values(volume)
+    samples = _as_samples(volume, spacing, origin, grid)
+    values, sp, org = samples.values, samples.spacing, samples.origin
     if not isinstance(camera, Camera):
         raise TypeError(f"camera must be a volvis_ref.render.Camera, got {describe(camera)}")
     mode = as_choice(mode, MODES, name="mode")
     output = as_choice(output, _OUTPUTS, name="output")
     step = as_scalar(step, name="step", positive=True)
-    sp = spacing if spacing is not None else (field_spacing if field_spacing is not None else 1.0)
-    org = origin if origin is not None else (field_origin if field_origin is not None else 0.0)
-    sp = as_vector(sp, 3, name="spacing", positive=True)
-    org = as_vector(org, 3, name="origin")
     if mode == "first_hit":
         if level is None:
             raise ValueError("level must be given for mode 'first_hit'")
@@ -366,6 +364,13 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
     if np.any(bg < 0.0) or np.any(bg > 1.0):
         raise ValueError(f"background must hold RGBA values in [0, 1], got {bg.tolist()}")
     shade, light = _as_shading(shading, default=(mode == "first_hit"))
+    cam = _camera_array(camera)
+    if samples.transposed:
+        # a Fortran-ordered volume is read as its transpose: every world-space vector
+        # the kernels see (eye, view, right, up, light) gets its axes reversed too
+        for a in range(0, 12, 3):
+            cam[a:a + 3] = cam[a:a + 3][::-1].copy()
+        light = light[::-1].copy()
 
     bmin, bmax, nbad = _k.brick_ranges(values)
     if nbad:
@@ -381,7 +386,6 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
     gscale = _scale(glo, ghi, lut.shape[1])
     dstep = step * float(sp.min())
 
-    cam = _camera_array(camera)
     h, w = camera.image_size
     npix = h * w
     if jitter:

@@ -22,8 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from volvis_ref._geometry import TOLERANCE, resolve
 from volvis_ref._validate import (
-    as_choice, as_int, as_scalar, as_shape, as_vector, as_volume,
+    as_choice, as_int, as_scalar, as_shape, as_vector,
 )
 
 __all__ = ["Slice", "slice_volume", "mpr"]
@@ -97,11 +98,11 @@ class Slice:
         return (-0.5 * du, (w - 0.5) * du, (h - 0.5) * dv, -0.5 * dv)
 
 
-def _geometry(vol, spacing, origin):
-    spacing = np.ones(3) if spacing is None else as_vector(spacing, 3, name="spacing",
-                                                            positive=True)
-    origin = np.zeros(3) if origin is None else as_vector(origin, 3, name="origin")
-    return spacing, origin
+def _samples(volume, spacing, origin, grid, func):
+    """``(values, spacing, origin)``: see :func:`volvis_ref._geometry.resolve`."""
+    samples = resolve(volume, ndim=3, name="volume", spacing=spacing, origin=origin, grid=grid,
+                      finite=True, allow_nan=True, func=func)
+    return samples.values, samples.spacing, samples.origin
 
 
 def _unit(v, name):
@@ -126,7 +127,7 @@ def _axis_geometry(axis, position, spacing, origin):
 def _axis_slice(vol, axis, position, spacing, origin, name):
     """The plane ``index = position`` (index units) perpendicular to ``axis``."""
     n = vol.shape[axis]
-    if not (-1e-9 <= position <= n - 1 + 1e-9):
+    if not (-TOLERANCE <= position <= n - 1 + TOLERANCE):
         raise ValueError(f"{name} is outside the volume: index {position:g} along axis {axis} "
                          f"(valid 0 to {n - 1})")
     position = min(max(position, 0.0), n - 1.0)
@@ -146,15 +147,16 @@ def _axis_slice(vol, axis, position, spacing, origin, name):
 
 def slice_volume(volume, *, spacing=None, origin=None, axis=None, index=None, point=None,
                  normal=None, up=None, size=None, resolution=None, order="linear",
-                 fill_value=np.nan) -> Slice:
+                 fill_value=np.nan, grid=None) -> Slice:
     """A planar slice of a volume, axis-aligned or oblique.
 
     Parameters
     ----------
-    volume : (n0, n1, n2) array_like of float
+    volume : (n0, n1, n2) array_like of float, or Field
         Samples indexed ``[i, j, k]`` at ``origin + (i, j, k) * spacing``.
     spacing, origin : float or (3,) float, optional, keyword-only
-        Grid geometry (defaults 1 and 0).
+        Grid geometry (defaults: the Field's, or 1 and 0; with a Field, an
+        explicit value must agree with the field's).
     axis : {0, 1, 2}, optional, keyword-only
         An axis-aligned slice perpendicular to this axis. The image is
         ``volume`` with that axis removed: ``image[a, b]`` with ``a``, ``b``
@@ -188,6 +190,8 @@ def slice_volume(volume, *, spacing=None, origin=None, axis=None, index=None, po
         With ``normal``: the interpolation (:mod:`volvis_ref.interpolate`).
     fill_value : float, keyword-only
         With ``normal``: the value of pixels outside the volume (default NaN).
+    grid : volvis_ref.grids.UniformGrid, optional, keyword-only
+        Where the samples sit, instead of ``spacing``/``origin``.
 
     Returns
     -------
@@ -217,8 +221,7 @@ def slice_volume(volume, *, spacing=None, origin=None, axis=None, index=None, po
     >>> np.array_equal(s.image, v[:, 2, :])
     True
     """
-    vol = as_volume(volume, name="volume")
-    spacing, origin = _geometry(vol, spacing, origin)
+    vol, spacing, origin = _samples(volume, spacing, origin, grid, "slice_volume")
     if (axis is None) == (normal is None):
         raise ValueError("give exactly one of axis (an axis-aligned slice) and normal "
                          "(an oblique slice)")
@@ -287,16 +290,18 @@ def slice_volume(volume, *, spacing=None, origin=None, axis=None, index=None, po
                  n_vec, None, None)
 
 
-def mpr(volume, point=None, *, spacing=None, origin=None) -> tuple[Slice, Slice, Slice]:
+def mpr(volume, point=None, *, spacing=None, origin=None, grid=None) -> tuple[Slice, Slice, Slice]:
     """Multi-planar reformatting: the three axis-aligned slices through a point.
 
     Parameters
     ----------
-    volume : (n0, n1, n2) array_like of float
+    volume : (n0, n1, n2) array_like of float, or Field
     point : (3,) float, optional
         Physical point the three planes pass through; default the centre of
         the volume.
     spacing, origin : float or (3,) float, optional, keyword-only
+        As :func:`slice_volume`.
+    grid : volvis_ref.grids.UniformGrid, optional, keyword-only
 
     Returns
     -------
@@ -305,8 +310,7 @@ def mpr(volume, point=None, *, spacing=None, origin=None) -> tuple[Slice, Slice,
         ``axis=a, point=point`` (exact grid samples when the point lies on
         grid planes, linear blends of the two nearest planes otherwise).
     """
-    vol = as_volume(volume, name="volume")
-    spacing, origin = _geometry(vol, spacing, origin)
+    vol, spacing, origin = _samples(volume, spacing, origin, grid, "mpr")
     if point is None:
         p = origin + 0.5 * (np.asarray(vol.shape) - 1) * spacing
     else:

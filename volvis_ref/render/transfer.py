@@ -42,8 +42,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from volvis_ref._geometry import resolve
 from volvis_ref._validate import (
-    as_array, as_choice, as_int, as_scalar, as_shape, as_volume, as_vector, describe,
+    as_array, as_choice, as_int, as_scalar, as_shape, as_vector, describe,
 )
 
 __all__ = [
@@ -645,11 +646,12 @@ def joint_histogram(volume, *, spacing=None, bins=(128, 64), value_range=None,
 
     Parameters
     ----------
-    volume : (n0, n1, n2) array_like of float
+    volume : (n0, n1, n2) array_like of float, or Field
         Samples with NaN are skipped (and so are the samples whose gradient
         is NaN because a neighbour is).
     spacing : float or (3,) float, optional, keyword-only
-        Grid spacing (default 1): gradients are in value units per length.
+        Grid spacing (default: the Field's, or 1): gradients are in value
+        units per length.
     bins : int or (2,) int, keyword-only
         Bins along value and gradient magnitude.
     value_range, gradient_range : (2,) float, optional, keyword-only
@@ -670,11 +672,13 @@ def joint_histogram(volume, *, spacing=None, bins=(128, 64), value_range=None,
     """
     from volvis_ref.interpolate import gradient
 
-    vol = as_volume(volume, name="volume")
+    samples = resolve(volume, ndim=3, name="volume", spacing=spacing, finite=True,
+                      allow_nan=True, func="joint_histogram")
+    vol = samples.values
     nb = as_shape(bins, name="bins", ndim=(1, 2), min_size=1)
     if len(nb) == 1:
         nb = nb * 2
-    g = gradient(vol, spacing=spacing)
+    g = gradient(vol, spacing=samples.spacing)
     gm = np.sqrt(np.sum(g * g, axis=-1)).ravel()
     v = vol.astype(np.float64).ravel()
     ok = np.isfinite(v) & np.isfinite(gm)

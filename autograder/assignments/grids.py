@@ -87,7 +87,7 @@ def _first_grid_line_and_nan(rng):
 
 
 def _on_interior_grid_lines(rng):
-    """Points on interior grid lines (they belong to the cell below), on the first and
+    """Points on interior grid lines (they start the cell above), on the first and
     last lines, and outside on either side, on axes of different lengths."""
     axes = _random_axes(rng, [int(rng.integers(4, 8)), int(rng.integers(3, 6))])
     n = int(rng.integers(8, 16))
@@ -149,7 +149,7 @@ ASSIGNMENT = Assignment(
             cases=[
                 case("1D, inside", axes=[np.array([0.0, 1.0, 3.0, 6.0])],
                      points=[[0.5], [1.5], [5.0], [0.0]]),
-                case("on interior grid lines: the cell below",
+                case("on interior grid lines: the cell above",
                      axes=[np.array([0.0, 1.0, 3.0, 6.0])],
                      points=[[1.0], [3.0], [6.0], [0.0], [2.0]]),
                 case("2D on grid lines, outside on either side", axes=_NONUNIFORM,
@@ -171,8 +171,10 @@ ASSIGNMENT = Assignment(
             ],
             compare=tuple_of(compare.arrays(rtol=0.0, atol=0.0),
                              compare.arrays(rtol=1e-9, atol=1e-12)),
-            hint="np.searchsorted per axis; clip the cell index to [0, n - 2] so the last "
-                 "grid line belongs to the last cell; a row is outside if any coordinate is",
+            hint="np.searchsorted(axis, x, side='right') - 1 per axis (a point on an interior "
+                 "grid line starts the cell above it); clip the cell index to [0, n - 2] so "
+                 "the last grid line belongs to the last cell; a row is outside if any "
+                 "coordinate is",
         ),
         Task(
             "barycentric(triangles, points)",

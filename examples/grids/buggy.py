@@ -4,10 +4,11 @@ Expected score 3.0556 / 5:
 - uniform_points: x/y swapped, Fortran order (first index fastest): passes only
   the 1D case (1/6 of 1 point).
 - quad_cells: correct (1 point).
-- locate_rectilinear: uses side="left" without clipping, so a point on the
-  first grid line is "outside"; fails the five cases with a point on the first
-  grid line ("1D, inside", "on interior grid lines: the cell below", "2D on grid
-  lines, outside on either side", "first grid line and NaN", "interior grid lines,
+- locate_rectilinear: uses side="left" (a point on an interior grid line goes
+  to the cell below it, not above) and does not clip, so a point on the first
+  grid line is "outside"; fails the five cases with a point on a grid line
+  ("1D, inside", "on interior grid lines: the cell above", "2D on grid lines,
+  outside on either side", "first grid line and NaN", "interior grid lines,
   outside on either side") (4/9 of 2 points).
 - barycentric: correct (1 point).
 Total 1/6 + 1 + 8/9 + 1 = 3.0556."""
@@ -37,7 +38,7 @@ def locate_rectilinear(axes, points):
     outside = np.zeros(n, dtype=bool)
     for a, axis in enumerate(axes):
         x = points[:, a]
-        c = np.searchsorted(axis, x, side="left") - 1  # BUG: x == axis[0] gives -1
+        c = np.searchsorted(axis, x, side="left") - 1  # BUGS: the cell below; axis[0] gives -1
         c = np.minimum(c, len(axis) - 2)
         bad = (c < 0) | ~(x <= axis[-1])
         c = np.where(bad, 0, c)

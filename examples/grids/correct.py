@@ -26,8 +26,8 @@ def locate_rectilinear(axes, points):
     outside = np.zeros(n, dtype=bool)
     for a, axis in enumerate(axes):
         x = points[:, a]
-        # side="left": a point on an interior grid line belongs to the cell below it
-        c = np.clip(np.searchsorted(axis, x, side="left") - 1, 0, len(axis) - 2)
+        # side="right": a point on an interior grid line starts the cell above it
+        c = np.clip(np.searchsorted(axis, x, side="right") - 1, 0, len(axis) - 2)
         cell[:, a] = c
         local[:, a] = (x - axis[c]) / (axis[c + 1] - axis[c])
         outside |= ~((x >= axis[0]) & (x <= axis[-1]))

@@ -190,10 +190,10 @@ BUGS = {
                                     "f = np.asarray(front_rgba)"),
                            "b = np.asarray(back_rgba, dtype=np.float64)",
                            "b = np.asarray(back_rgba)")),
-    "locate_rectilinear interior grid line to the cell above": (
+    "locate_rectilinear interior grid line to the cell below": (
         "grids", "locate_rectilinear",
-        lambda s: _replace(s, 'searchsorted(axis, x, side="left")',
-                           'searchsorted(axis, x, side="right")')),
+        lambda s: _replace(s, 'searchsorted(axis, x, side="right")',
+                           'searchsorted(axis, x, side="left")')),
     "uniform_points without float64": (
         "grids", "uniform_points", lambda s: _replace(s, ".astype(np.float64)\n", "\n")),
     "lerp f0 + t (f1 - f0) at large magnitudes": (

@@ -120,10 +120,11 @@ def test_uniform_locate_matches_naive_and_rectilinear(shape):
 
 
 def test_tie_rules():
+    # the cell rule of volvis_ref._geometry: an interior grid line starts the cell above it
     g = RectilinearGrid([[0.0, 1.0, 3.0]])
     cell, local = g.locate([[1.0], [3.0], [0.0], [3.0 + 1e-12], [-1e-12], [3.1], [np.nan]])
-    np.testing.assert_array_equal(cell, [0, 1, 0, 1, 0, -1, -1])
-    np.testing.assert_array_equal(local[:5, 0], [1.0, 1.0, 0.0, 1.0, 0.0])
+    np.testing.assert_array_equal(cell, [1, 1, 0, 1, 0, -1, -1])
+    np.testing.assert_array_equal(local[:5, 0], [0.0, 1.0, 0.0, 1.0, 0.0])
     assert np.isnan(local[5:]).all()
 
 
@@ -196,8 +197,8 @@ def test_locate_rectilinear_256_cubed_matches_searchsorted():
     cell, _ = g.locate(q)
     inside = cell >= 0
     assert inside.mean() > 0.5
-    # along each axis the lowest cell c with axes[c] <= x <= axes[c + 1]
-    per_axis = [np.clip(np.searchsorted(a, q[inside, k], side="left") - 1, 0, len(a) - 2)
+    # along each axis the highest cell c with axes[c] <= x (half-open cells, the last closed)
+    per_axis = [np.clip(np.searchsorted(a, q[inside, k], side="right") - 1, 0, len(a) - 2)
                 for k, a in enumerate(axes)]
     expected = np.ravel_multi_index(per_axis, [len(a) - 1 for a in axes])
     np.testing.assert_array_equal(cell[inside], expected)

@@ -60,7 +60,7 @@ def test_unwarped_lattice_agrees_with_rectilinear(shape):
     want_cell, want_local = rect.locate(q)
     np.testing.assert_array_equal(cell, want_cell)
     np.testing.assert_allclose(local, want_local, atol=1e-9)
-    # grid points: both take the lowest-index cell
+    # grid points: both take the highest-index cell (the cell above the grid line)
     cell, _ = g.locate(rect.points)
     np.testing.assert_array_equal(cell, naive_locate_axis_aligned(axes, rect.points)[0])
 

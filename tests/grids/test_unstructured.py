@@ -49,18 +49,19 @@ def test_local_coordinates_reproduce_point(cell_type):
     np.testing.assert_allclose(back, q[ok], rtol=0, atol=1e-9)
 
 
-def test_shared_face_goes_to_lowest_cell():
+def test_shared_face_goes_to_highest_cell():
     points = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     cells = np.array([[0, 1, 2], [0, 2, 3]])
     on_diagonal = np.array([[0.5, 0.5], [0.25, 0.25]])
     for order in ([0, 1], [1, 0]):
         g = UnstructuredGrid(points, cells[order], "triangle")
         cell, local = g.locate(on_diagonal)
-        np.testing.assert_array_equal(cell, [0, 0])
+        np.testing.assert_array_equal(cell, [1, 1])
     g = UnstructuredGrid(points, cells, "triangle")
     cell, local = g.locate([[1.0, 1.0], [1.0 + 1e-12, 0.5], [1.0 + 1e-6, 0.5], [2.0, 2.0]])
-    np.testing.assert_array_equal(cell, [0, 0, -1, -1])
-    np.testing.assert_allclose(local[0], [0.0, 1.0])
+    np.testing.assert_array_equal(cell, [1, 0, -1, -1])
+    # (1, 1) is vertex 1 of cell 1 = (0, 2, 3): barycentric (l1, l2) = (1, 0)
+    np.testing.assert_allclose(local[0], [1.0, 0.0])
 
 
 def test_barycentric_convention():

@@ -43,8 +43,8 @@ def naive_locate_axis_aligned(axes, points, tol=TOLERANCE):
     """Scan every cell of the grid spanned by ``axes`` for every point.
 
     A point within ``tol`` first/last cell widths outside the first/last grid
-    line is first moved onto it; then the first cell (C order) whose closed
-    box holds the point wins.
+    line is first moved onto it; then the last cell (C order) whose closed
+    box holds the point wins (the highest-index rule of volvis_ref._geometry).
     """
     axes = [np.asarray(a, dtype=np.float64) for a in axes]
     d = len(axes)
@@ -64,7 +64,7 @@ def naive_locate_axis_aligned(axes, points, tol=TOLERANCE):
         inside = np.all((lo <= x) & (x <= hi), axis=1)
         hits = np.flatnonzero(inside)
         if hits.size:
-            c = hits[0]
+            c = hits[-1]
             cell[p] = c
             local[p] = np.clip((x - lo[c]) / (hi[c] - lo[c]), 0.0, 1.0)
     return cell, local
@@ -150,7 +150,7 @@ def naive_locate_in_cells(points, cells, cell_type, queries, tol=TOLERANCE):
             inside = converged & np.all((coords >= -tol) & (coords <= 1.0 + tol), axis=1)
         hits = np.flatnonzero(inside)
         if hits.size:
-            c = hits[0]
+            c = hits[-1]
             cell[p] = c
             if cell_type in ("triangle", "tetra"):
                 lam = np.maximum(coords[c], 0.0)

@@ -13,7 +13,9 @@ order of the index), ``cells`` ((m, c) int64, VTK corner order), ``bounds``
 ((d, 2)), ``geometry_nbytes``/``topology_nbytes`` and ``to_pyvista()``; all but
 scattered points have ``locate(points) -> (cell_id, local)``, with the tie rule
 and tolerance (``TOLERANCE``) described in :mod:`volvis_ref.grids._locate`: a point
-belongs to the lowest-id cell that contains it, boundary included.
+belongs to the highest-id cell that contains it, boundary included (on
+axis-aligned grids: half-open cells, a point on an interior grid line is in the
+cell above it, as in the interpolators; see :mod:`volvis_ref._geometry`).
 """
 
 from volvis_ref.grids._locate import TOLERANCE

@@ -9,15 +9,21 @@ Two families:
   the cells listed in its bin, with barycentric coordinates for simplices and
   Newton's method on the bilinear/trilinear map for quads and hexahedra.
 
-The tie rule is the same everywhere: a point belongs to the *lowest-index*
-cell that contains it, so a point on a face shared by two cells goes to the
-one with the smaller id, and a point on the upper boundary is inside. Bins
-list their cells in increasing order, so the first accepted candidate is the
-lowest-index one.
+The tie rule is the same everywhere, and it is the cell rule of
+:mod:`volvis_ref._geometry` that the interpolators use too: a point belongs
+to the *highest-index* cell that contains it, so a point on a face shared by
+two cells goes to the one with the larger id, and a point on the upper
+boundary is inside. On an axis-aligned grid that is ``max{c : x_c <= x}``
+clamped to ``[0, n - 2]`` along each axis (half-open cells
+``[x_c, x_{c+1})``, the last one closed: a point on an interior grid line is
+in the cell above it), which is the same cell a structured grid of the same
+lattice gives. Bins list their cells in increasing order and are scanned
+from the end, so the first accepted candidate is the highest-index one.
 
 Tolerance
 ---------
-``TOLERANCE = 1e-9``, in the cell's own parametric units:
+``TOLERANCE = 1e-9`` (:data:`volvis_ref._geometry.TOLERANCE`), in the cell's
+own parametric units:
 
 * axis-aligned grids compare coordinates with grid lines exactly; only a
   point at most ``TOLERANCE`` times the width of the first (last) cell
@@ -36,10 +42,12 @@ import math
 
 import numpy as np
 
+from volvis_ref import _geometry
 from volvis_ref._jit import kernel, parallel_kernel, prange
 
-#: Relative tolerance of point location (see the module docstring).
-TOLERANCE = 1e-9
+#: Relative tolerance of point location (see the module docstring): the
+#: library's one grid tolerance.
+TOLERANCE = _geometry.TOLERANCE
 
 #: Cell kinds understood by the kernels.
 TRIANGLE, QUAD, TETRA, HEXAHEDRON = 0, 1, 2, 3
@@ -56,13 +64,13 @@ _NEWTON_ACCEPT = 1e-10
 
 
 @kernel
-def _lower_bound(axes, start, n, x):
-    """Number of entries of ``axes[start:start + n]`` that are ``< x``."""
+def _upper_bound(axes, start, n, x):
+    """Number of entries of ``axes[start:start + n]`` that are ``<= x``."""
     lo = 0
     hi = n
     while lo < hi:
         mid = (lo + hi) >> 1
-        if axes[start + mid] < x:
+        if axes[start + mid] <= x:
             lo = mid + 1
         else:
             hi = mid
@@ -122,9 +130,8 @@ def _locate_rectilinear(axes, offsets, points, tol, cell_out, local_out):
 
     Notes
     -----
-    Along each axis the cell is the lowest ``c`` with
-    ``axes[c] <= x <= axes[c + 1]``, i.e. ``(count of lines < x) - 1``
-    clipped to ``[0, n - 2]``.
+    Along each axis the cell is the highest ``c`` with ``axes[c] <= x``,
+    i.e. ``(count of lines <= x) - 1`` clipped to ``[0, n - 2]``.
     """
     n_points, d = points.shape
     for p in prange(n_points):
@@ -138,7 +145,7 @@ def _locate_rectilinear(axes, offsets, points, tol, cell_out, local_out):
                 flat = -1
                 break
             if status == 0:
-                c = _lower_bound(axes, start, n, x) - 1
+                c = _upper_bound(axes, start, n, x) - 1
                 if c < 0:
                     c = 0
                 elif c > n - 2:
@@ -181,9 +188,9 @@ def _locate_uniform(origin, spacing, axes, offsets, points, tol, cell_out, local
                     c = n - 2
                 else:
                     c = int(g)
-                while c > 0 and axes[start + c] >= x:
+                while c > 0 and axes[start + c] > x:
                     c -= 1
-                while c < n - 2 and axes[start + c + 1] < x:
+                while c < n - 2 and axes[start + c + 1] <= x:
                     c += 1
                 t = _local_in_interval(axes, start, c, x)
             flat = flat * (n - 1) + c
@@ -553,7 +560,7 @@ def _locate_in_cells(points, cells, kind, grid_lo, bin_size, n_bins, start, entr
     tol : float
         Parametric/barycentric tolerance.
     cell_out : (q,) int64
-        Written: lowest id of a cell containing the point, or -1.
+        Written: highest id of a cell containing the point, or -1.
     local_out : (q, d) float64
         Written: local coordinates (parametric, or barycentric of vertices
         1..d), NaN rows outside.
@@ -576,7 +583,7 @@ def _locate_in_cells(points, cells, kind, grid_lo, bin_size, n_bins, start, entr
         if inside:
             q = queries[p]
             row = local_out[p]
-            for e in range(start[b], start[b + 1]):
+            for e in range(start[b + 1] - 1, start[b] - 1, -1):
                 c = entries[e]
                 if _in_cell(points, cells, kind, c, q, tol, row):
                     cell_out[p] = c

@@ -131,10 +131,12 @@ class RectilinearGrid(LatticeGrid):
 
         Notes
         -----
-        Along each axis a point belongs to the lowest cell ``c`` with
-        ``axes[c] <= x <= axes[c + 1]`` (exact comparisons): a point on an
-        interior grid line goes to the cell below it (local coordinate 1),
-        a point on the last grid line is inside. Points at most
+        Along each axis a point belongs to the highest cell ``c`` with
+        ``axes[c] <= x`` (exact comparisons; the cell rule of
+        :mod:`volvis_ref._geometry`, shared with the interpolators): a point
+        on an interior grid line goes to the cell above it (local
+        coordinate 0), a point on the last grid line is inside (last cell,
+        local coordinate 1). Points at most
         ``TOLERANCE = 1e-9`` times the first/last cell width outside the first
         or last grid line are snapped onto it. Cost: ``O(d log n)`` per point,
         in parallel over points.

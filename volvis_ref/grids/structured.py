@@ -132,7 +132,8 @@ class StructuredGrid(LatticeGrid):
         Returns
         -------
         cell_id : (n,) int64
-            Lowest id of a cell that contains the point, -1 outside the grid.
+            Highest id of a cell that contains the point, -1 outside the grid
+            (on a point of a shared face: the cell above it in C order).
         local : (n, d) float64
             Parametric coordinates ``(r, s[, t])`` in ``[0, 1]`` along
             ``i, j[, k]``: the point is the bilinear (trilinear) interpolation

@@ -170,7 +170,7 @@ class UnstructuredGrid(Grid):
         Returns
         -------
         cell_id : (n,) int64
-            Lowest id of a cell that contains the point, -1 if none does.
+            Highest id of a cell that contains the point, -1 if none does.
         local : (n, d) float64
             Triangles/tetrahedra: the barycentric coordinates
             ``(lambda_1, ..., lambda_d)`` of vertices 1..d (``lambda_0 = 1 -

@@ -26,6 +26,9 @@ __all__ = ["Field"]
 
 _UNSET = object()
 
+#: Field-data array of a VTK image that records the dimension of a padded 1D/2D field.
+NDIM_KEY = "volvis_ndim"
+
 
 def _read_only(arr: np.ndarray) -> np.ndarray:
     arr.flags.writeable = False
@@ -212,6 +215,136 @@ class Field:
                                      origin=tuple(self._origin))
         return self._grid
 
+    # -------------------------------------------------------------- pyvista
+    def to_pyvista(self):
+        """The field as a ``pyvista.ImageData`` with the same geometry.
+
+        Our axis ``i`` is VTK's x, ``j`` is y and ``k`` is z, with no flip:
+        the sample ``values[i, j, k]`` is the VTK point at ``origin + (i, j,
+        k) * spacing``. VTK orders points with x fastest, so the samples are
+        flattened in Fortran order. A 1D or 2D field is padded with axes of
+        one point (spacing 1, origin 0), and its dimension is kept in the
+        field-data array ``"volvis_ndim"`` (as the ``.vti`` files of
+        :mod:`volvis_ref.io` do) so that :meth:`from_pyvista` gives it back.
+
+        Returns
+        -------
+        pyvista.ImageData
+            ``dimensions`` the field's shape (padded to 3), its ``spacing``
+            and ``origin``, identity direction matrix, and one point-data
+            array of the samples (a copy, in the field's dtype), named after
+            the field or ``"values"`` for an unnamed one and set as the
+            active scalars. ``labels``, ``level`` and ``function`` are not
+            carried.
+
+        See Also
+        --------
+        from_pyvista, volvis_ref.io.save_volume
+        """
+        import pyvista as pv
+
+        pad = 3 - self.ndim
+        dims = self.shape + (1,) * pad
+        values = self._values
+        if values.dtype.byteorder not in "=|":
+            values = values.astype(values.dtype.newbyteorder("="))
+        image = pv.ImageData(dimensions=dims,
+                             spacing=tuple(self._spacing.tolist()) + (1.0,) * pad,
+                             origin=tuple(self._origin.tolist()) + (0.0,) * pad)
+        key = self._name or "values"
+        image.point_data[key] = values.reshape(dims).flatten(order="F")
+        image.point_data.active_scalars_name = key
+        image.field_data[NDIM_KEY] = np.array([self.ndim], dtype=np.int64)
+        return image
+
+    @classmethod
+    def from_pyvista(cls, dataset, *, scalars: str | None = None) -> Field:
+        """A field from a ``pyvista.ImageData`` or a uniform ``RectilinearGrid``.
+
+        The inverse of :meth:`to_pyvista`: the VTK point ``(x, y, z)`` index
+        ``(i, j, k)`` (x fastest in VTK's point order) becomes
+        ``values[i, j, k]``, and ``spacing`` and ``origin`` are the grid's.
+
+        Parameters
+        ----------
+        dataset : pyvista.ImageData or pyvista.RectilinearGrid
+            A plain VTK ``vtkImageData``/``vtkRectilinearGrid`` is wrapped.
+            An image must have the identity direction matrix (no rotation)
+            and positive spacing; its extent may start anywhere (the Field's
+            origin is the position of its first point); a rectilinear grid must have increasing,
+            uniformly spaced coordinates along each axis (to ``1e-6`` of the
+            spacing, plus the rounding error of the coordinates' dtype).
+        scalars : str, optional
+            The name of the point-data array to take. Default: the active
+            scalars, or the only point-data array if there is exactly one.
+            The array must hold one component per point.
+
+        Returns
+        -------
+        Field
+            Three-dimensional, unless the dataset carries the field-data
+            array ``"volvis_ndim"`` written by :meth:`to_pyvista` (then the
+            padded axes are dropped again). float32 and float64 samples keep
+            their dtype, integers become float64. Named after the array,
+            except that ``"values"`` gives an unnamed field. The samples are
+            copied.
+
+        Raises
+        ------
+        TypeError
+            ``dataset`` is neither an image nor a rectilinear grid, or
+            ``scalars`` is not a string.
+        ValueError
+            A rotated image (direction matrix not the identity), non-uniform
+            or decreasing coordinates, no suitable point-data array, an
+            array with several components per point, or infinite samples.
+        """
+        import pyvista as pv
+        from vtkmodules.vtkCommonDataModel import vtkImageData, vtkRectilinearGrid
+
+        if isinstance(dataset, (vtkImageData, vtkRectilinearGrid)) and not isinstance(
+                dataset, pv.DataSet):
+            dataset = pv.wrap(dataset)
+        if isinstance(dataset, pv.ImageData):
+            # VTK < 9.2 images have no direction matrix: they are never rotated
+            direction = np.asarray(getattr(dataset, "direction_matrix", np.eye(3)),
+                                   dtype=np.float64)
+            if not np.allclose(direction, np.eye(3), rtol=0.0, atol=1e-12):
+                raise ValueError("dataset must have the identity direction matrix (a Field "
+                                 f"is not rotated), got {direction.tolist()}")
+            dims = tuple(int(d) for d in dataset.dimensions)
+            spacing = np.array(dataset.spacing, dtype=np.float64)
+            # the first point sits at origin + extent_min * spacing
+            first_index = np.array(dataset.extent[::2], dtype=np.float64)
+            origin = np.array(dataset.origin, dtype=np.float64) + first_index * spacing
+            if np.any(spacing <= 0):
+                raise ValueError(f"dataset must have positive spacing, got {spacing.tolist()}")
+        elif isinstance(dataset, pv.RectilinearGrid):
+            axes = [np.asarray(c) for c in (dataset.x, dataset.y, dataset.z)]
+            dims = tuple(int(c.shape[0]) for c in axes)
+            spacing, origin = np.ones(3), np.zeros(3)
+            for a, (label, coords) in enumerate(zip("xyz", axes)):
+                origin[a], spacing[a] = _uniform_axis(coords, name=f"dataset.{label}")
+        else:
+            raise TypeError("dataset must be a pyvista.ImageData or pyvista.RectilinearGrid, "
+                            f"got {describe(dataset)}")
+        key = _pick_point_array(dataset, scalars)
+        flat = np.asarray(dataset.point_data[key])
+        if flat.ndim != 1:
+            raise ValueError(
+                f"the point array {key!r} of dataset has {flat.shape[1]} components per "
+                "point; a Field holds one scalar per point (pick another array with scalars=)")
+        values = flat.reshape(dims, order="F")
+        ndim = 3
+        if NDIM_KEY in dataset.field_data.keys():
+            ndim = int(np.asarray(dataset.field_data[NDIM_KEY]).ravel()[0])
+            if ndim not in (1, 2, 3) or any(d != 1 for d in dims[ndim:]):
+                raise ValueError(f"dataset has an inconsistent {NDIM_KEY!r} {ndim} for "
+                                 f"dimensions {dims}")
+            values = values.reshape(dims[:ndim], order="F")
+        return cls(values, spacing=spacing[:ndim], origin=origin[:ndim],
+                   name="" if key == "values" else key)
+
     # -------------------------------------------------------------- helpers
     def replace(self, *, values=_UNSET, spacing=_UNSET, origin=_UNSET, name=_UNSET,
                 function=_UNSET, level=_UNSET, labels=_UNSET) -> Field:
@@ -260,3 +393,44 @@ class Field:
             parts.append("labels=...")
         return f"Field({', '.join(parts)})"
 
+
+def _uniform_axis(coords: np.ndarray, *, name: str) -> tuple[float, float]:
+    """``(origin, spacing)`` of increasing, uniformly spaced coordinates."""
+    x = np.asarray(coords, dtype=np.float64)
+    n = x.shape[0]
+    if n == 0 or not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} must hold finite coordinates, got {describe(x)}")
+    if n == 1:
+        return float(x[0]), 1.0
+    step = (x[-1] - x[0]) / (n - 1)
+    if step <= 0:
+        raise ValueError(f"{name} must be increasing, got {x[0]} ... {x[-1]}")
+    eps = np.finfo(coords.dtype).eps if np.asarray(coords).dtype.kind == "f" else 0.0
+    deviation = np.abs(x - (x[0] + step * np.arange(n))).max()
+    if deviation > 1e-6 * step + 4.0 * eps * np.abs(x).max():
+        raise ValueError(f"{name} must be uniformly spaced (a Field is a uniform grid); "
+                         f"it is {deviation:.3g} away from a spacing of {step:.6g}")
+    return float(x[0]), float(step)
+
+
+def _pick_point_array(dataset, scalars) -> str:
+    """The name of the point-data array :meth:`Field.from_pyvista` reads."""
+    names = list(dataset.point_data.keys())
+    if scalars is not None:
+        if not isinstance(scalars, str):
+            raise TypeError(f"scalars must be a str or None, got {describe(scalars)}")
+        if scalars not in names:
+            where = (" (it is cell data; a Field holds point samples)"
+                     if scalars in dataset.cell_data.keys() else "")
+            raise ValueError(f"scalars: dataset has no point array {scalars!r}{where}; "
+                             f"its point arrays are {names}")
+        return scalars
+    active = dataset.point_data.active_scalars_name
+    if active is not None:
+        return active
+    if len(names) == 1:
+        return names[0]
+    if not names:
+        raise ValueError("dataset has no point-data array (cell data is not supported)")
+    raise ValueError(f"dataset has several point arrays {names} and no active scalars; "
+                     "choose one with scalars=")

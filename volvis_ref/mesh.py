@@ -874,6 +874,34 @@ class Mesh:
         normals = None if self._normals is None else self._normals[used]
         return Mesh(v[used], new_index[faces], normals=normals)
 
+    # ------------------------------------------------------------------- files
+    def save(self, path, *, binary: bool = True):
+        """Write the mesh to a ``.ply``, ``.obj``, ``.stl`` or ``.vtp`` file.
+
+        The extension chooses the format; see :func:`volvis_ref._mesh_io.save_mesh`
+        for what each format keeps (STL drops normals and vertex sharing, PLY
+        and STL store float32, OBJ and VTP keep float64 vertices). ``binary`` selects
+        binary or text PLY, STL and VTP; OBJ is always text. Returns the
+        ``pathlib.Path`` written.
+        """
+        from volvis_ref._mesh_io import save_mesh
+
+        return save_mesh(path, self, binary=binary)
+
+    @classmethod
+    def load(cls, path) -> "Mesh":
+        """Read a mesh from a ``.ply``, ``.obj``, ``.stl`` or ``.vtp`` file.
+
+        float64 vertices, int64 faces, normals where the file has them;
+        polygons are triangulated and an STL file's equal corners are merged
+        (see :func:`volvis_ref._mesh_io.load_mesh`). Raises ``ValueError``
+        for an unknown extension or an unreadable file and
+        ``FileNotFoundError`` for a missing one.
+        """
+        from volvis_ref._mesh_io import load_mesh
+
+        return load_mesh(path)
+
     # ----------------------------------------------------------------- pyvista
     def to_pyvista(self):
         """A ``pyvista.PolyData`` with the same points and triangles.

@@ -357,3 +357,19 @@ def test_raycast_renders_a_fortran_volume_in_place(mode):
     assert want[..., 3].max() > 0.1
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
     assert _peak(lambda: raycast(f, cam, **kw)) < _peak(lambda: raycast(c, cam, **kw)) + 0.5 * f.nbytes
+
+
+@pytest.mark.parametrize("ext", [".npy", ".nrrd", ".vti", ".nii.gz"])
+def test_save_volume_field_equals_explicit_geometry(tmp_path, ext):
+    values = (V3 * 100).astype(np.int16)
+    field = Field(values, spacing=SP3, origin=OR3)
+    a = vr.io.save_volume(tmp_path / f"field{ext}", field)
+    b = vr.io.save_volume(tmp_path / f"explicit{ext}", values, spacing=SP3, origin=OR3)
+    fa, fb = vr.io.load_volume(a), vr.io.load_volume(b)
+    np.testing.assert_array_equal(fa.values, fb.values)
+    np.testing.assert_allclose(fa.spacing, SP3, rtol=1e-6)
+    np.testing.assert_allclose(fa.origin, fb.origin, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(fa.origin, OR3, rtol=0, atol=1e-6)
+    with pytest.raises(ValueError, match="spacing=.*conflicts with the spacing"):
+        vr.io.save_volume(tmp_path / f"bad{ext}", field, spacing=1.0)
+    assert not (tmp_path / f"bad{ext}").exists()

@@ -1,4 +1,8 @@
-"""Volume I/O: .npy (+ sidecar), .raw + JSON header, .vti through PyVista."""
+"""Volume I/O: the formats save_volume writes, round trips and bad input.
+
+Format-specific readers (NIfTI, NRRD, MetaImage, VTK, DICOM, TIFF) are tested
+against files written by their own libraries in tests/io/.
+"""
 
 import json
 import tempfile
@@ -12,9 +16,10 @@ from hypothesis.extra import numpy as hnp
 
 from volvis_ref import datasets
 from volvis_ref.field import Field
-from volvis_ref.io import SUPPORTED_EXTENSIONS, load_volume, save_volume
+from volvis_ref.io import SUPPORTED_EXTENSIONS, WRITABLE_EXTENSIONS, load_volume, save_volume
 
-FORMATS = [".npy", ".raw", ".vti"]
+FORMATS = [".npy", ".raw", ".vti", ".nrrd", ".nii", ".nii.gz"]
+NIFTI = (".nii", ".nii.gz")
 DTYPES = [np.float32, np.float64, np.int16, np.uint8, np.int32, np.uint16, np.int64]
 
 
@@ -25,6 +30,14 @@ def _data(shape=(3, 4, 5), dtype=np.float64, seed=0):
     info = np.iinfo(dtype)
     return rng.integers(max(info.min, -30000), min(info.max, 30000), size=shape,
                         endpoint=True).astype(dtype)
+
+
+def _assert_geometry(ext, actual, expected):
+    """Exact, except that NIfTI-1 stores its affine in float32."""
+    expected = np.asarray(expected, dtype=np.float64)
+    if ext in NIFTI:
+        expected = expected.astype(np.float32).astype(np.float64)
+    np.testing.assert_array_equal(actual, expected)
 
 
 def _physical(points):
@@ -40,7 +53,8 @@ def test_round_trip_dtypes(tmp_path, ext, dtype):
     a = _data(dtype=dtype)
     path = save_volume(tmp_path / f"v{ext}", a, spacing=(0.5, 1.0, 2.0), origin=(-1.0, 0.0, 3.5))
     f = load_volume(path)
-    assert f.dtype == (a.dtype if a.dtype.kind == "f" else np.float64)
+    # float64 stays; float32 and integers that float32 holds exactly become float32
+    assert f.dtype == (np.float64 if a.dtype == np.float64 else np.float32)
     np.testing.assert_array_equal(f.values, a)
     np.testing.assert_array_equal(f.spacing, [0.5, 1.0, 2.0])
     np.testing.assert_array_equal(f.origin, [-1.0, 0.0, 3.5])
@@ -57,8 +71,8 @@ def test_round_trip_shapes(tmp_path, ext, shape):
     f = load_volume(save_volume(tmp_path / f"v{ext}", a, spacing=spacing, origin=origin))
     assert f.shape == shape
     np.testing.assert_array_equal(f.values, a)
-    np.testing.assert_array_equal(f.spacing, spacing)
-    np.testing.assert_array_equal(f.origin, origin)
+    _assert_geometry(ext, f.spacing, spacing)
+    _assert_geometry(ext, f.origin, origin)
 
 
 @pytest.mark.parametrize("ext", FORMATS)
@@ -66,12 +80,16 @@ def test_round_trip_field_keeps_geometry_and_name(tmp_path, ext):
     f = datasets.sphere(shape=(6, 7, 8), spacing=(0.1, 0.2, 0.3))
     g = load_volume(save_volume(tmp_path / f"s{ext}", f))
     np.testing.assert_array_equal(g.values, f.values)
-    np.testing.assert_array_equal(g.spacing, f.spacing)
-    np.testing.assert_array_equal(g.origin, f.origin)
-    assert g.name == "sphere" and g.dtype == np.float32
-    h = load_volume(save_volume(tmp_path / f"t{ext}", f, spacing=(1, 1, 1)))
-    np.testing.assert_array_equal(h.spacing, [1, 1, 1])
-    np.testing.assert_array_equal(h.origin, f.origin)
+    _assert_geometry(ext, g.spacing, f.spacing)
+    _assert_geometry(ext, g.origin, f.origin)
+    assert g.name == ("s" if ext in NIFTI else "sphere") and g.dtype == np.float32
+    # an explicit geometry that contradicts the Field is refused (one geometry model);
+    # to store another one, change the field
+    with pytest.raises(ValueError, match="spacing=.*conflicts with the spacing"):
+        save_volume(tmp_path / f"t{ext}", f, spacing=(1, 1, 1))
+    h = load_volume(save_volume(tmp_path / f"t{ext}", f.replace(spacing=(1, 1, 1))))
+    _assert_geometry(ext, h.spacing, [1, 1, 1])
+    _assert_geometry(ext, h.origin, f.origin)
 
 
 @pytest.mark.parametrize("ext", FORMATS)
@@ -268,17 +286,39 @@ def test_missing_raw_header(tmp_path):
         load_volume(tmp_path / "a.raw", header=tmp_path / "nope.json")
 
 
-@pytest.mark.parametrize("name", ["v.nii", "v.txt", "v", "v.vtk"])
+@pytest.mark.parametrize("name", ["v.txt", "v", "v.gz", "v.dcm", "v.nii.bz2"])
 def test_unknown_extension(tmp_path, name):
     (tmp_path / name).write_bytes(b"x")
-    with pytest.raises(ValueError, match=r"\.npy, \.raw, \.vti") as info:
+    with pytest.raises(ValueError, match=r"\.npy, \.raw, \.vti, \.vtk, \.nii, \.nii\.gz, "
+                       r"\.nrrd, \.nhdr, \.mha, \.mhd, \.tif, \.tiff \(or a folder") as info:
         load_volume(tmp_path / name)
     assert name in str(info.value)
     before = sorted(p.name for p in tmp_path.iterdir())
     with pytest.raises(ValueError, match="supported"):
         save_volume(tmp_path / ("out_" + name), np.zeros((2, 2)))
     assert sorted(p.name for p in tmp_path.iterdir()) == before
-    assert SUPPORTED_EXTENSIONS == (".npy", ".raw", ".vti")
+    assert SUPPORTED_EXTENSIONS == (".npy", ".raw", ".vti", ".vtk", ".nii", ".nii.gz", ".nrrd",
+                                    ".nhdr", ".mha", ".mhd", ".tif", ".tiff")
+
+
+@pytest.mark.parametrize("ext", [".vtk", ".mha", ".mhd", ".nhdr", ".tif", ".tiff"])
+def test_save_refuses_read_only_formats(tmp_path, ext):
+    with pytest.raises(ValueError, match=r"writing; supported extensions are \.npy, \.raw, "
+                       r"\.vti, \.nrrd, \.nii, \.nii\.gz$"):
+        save_volume(tmp_path / f"x{ext}", np.zeros((2, 2, 2)))
+    assert list(tmp_path.iterdir()) == []
+    assert WRITABLE_EXTENSIONS == (".npy", ".raw", ".vti", ".nrrd", ".nii", ".nii.gz")
+
+
+def test_nii_gz_is_one_extension(tmp_path):
+    a = _data(dtype=np.float32)
+    path = save_volume(tmp_path / "brain.scan.nii.gz", a, spacing=(1, 2, 3))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["brain.scan.nii.gz"]
+    assert (tmp_path / "brain.scan.nii.gz").read_bytes()[:2] == b"\x1f\x8b"  # gzip
+    f = load_volume(path)
+    assert f.name == "brain.scan"
+    np.testing.assert_array_equal(f.values, a)
+    np.testing.assert_array_equal(f.spacing, [1, 2, 3])
 
 
 @pytest.mark.parametrize("size, word", [(119, "truncated"), (121, "too long"), (0, "truncated")])

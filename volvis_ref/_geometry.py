@@ -59,8 +59,8 @@ import numpy as np
 
 from volvis_ref._validate import as_array, as_vector, describe
 
-__all__ = ["TOLERANCE", "UNIFORM", "RECTILINEAR", "Samples", "resolve", "geometry_of",
-           "same_geometry"]
+__all__ = ["TOLERANCE", "UNIFORM", "RECTILINEAR", "Samples", "resolve", "place",
+           "geometry_of", "same_geometry"]
 
 #: Grid tolerance in cell widths (see the module docstring).
 TOLERANCE = 1e-9
@@ -210,6 +210,63 @@ def _values(arr, *, name, ndim, dtype, finite, allow_nan, min_size):
     return out
 
 
+def _place(field, shape, spacing, origin, grid, *, name, rectilinear, func):
+    """``(kind, origin, spacing, axes)`` of ``shape`` samples (of ``field``, if given)."""
+    d = len(shape)
+
+    given_sp = None if spacing is None else as_vector(spacing, d, name="spacing", positive=True)
+    given_org = None if origin is None else as_vector(origin, d, name="origin")
+    if grid is not None:
+        given = [n for n, v in (("spacing", spacing), ("origin", origin)) if v is not None]
+        if given:
+            raise ValueError(f"pass either grid or {' and '.join(given)}, not both: grid "
+                             f"already defines the sample positions (got grid and "
+                             f"{', '.join(given)})")
+        kind, org, sp, axes = geometry_of(grid, shape, rectilinear=rectilinear, func=func,
+                                          name=name)
+        if field is not None:
+            shell = np.broadcast_to(np.float64(0.0), shape)      # shape only, no data
+            own = Samples(shell, UNIFORM, field.origin, field.spacing)
+            other = Samples(shell, kind, org, sp, axes)
+            if not same_geometry(own, other):
+                raise ValueError(f"grid {grid!r} does not describe the grid of the Field "
+                                 f"{name} (spacing {_fmt(field.spacing)}, origin "
+                                 f"{_fmt(field.origin)}); pass one or the other")
+    else:
+        kind, axes = UNIFORM, ()
+        if field is not None:
+            sp, org = field.spacing, field.origin
+            if given_sp is not None and not _agree(given_sp, sp, sp):
+                raise ValueError(f"spacing={_fmt(given_sp)} conflicts with the spacing "
+                                 f"{_fmt(sp)} of the Field passed as {name}; pass one or "
+                                 f"the other (or make them agree)")
+            if given_org is not None and not _agree(given_org, org, sp):
+                raise ValueError(f"origin={_fmt(given_org)} conflicts with the origin "
+                                 f"{_fmt(org)} of the Field passed as {name}; pass one or "
+                                 f"the other (or make them agree)")
+        else:
+            sp = np.ones(d) if given_sp is None else given_sp
+            org = np.zeros(d) if given_org is None else given_org
+    return kind, org, sp, axes
+
+
+def place(data, *, spacing=None, origin=None, grid=None, name="values", rectilinear=False,
+          func="this function") -> Samples:
+    """Where the samples of ``data`` (an array or a Field) sit, without converting them.
+
+    For functions that keep the caller's dtype (``io.save_volume`` writes
+    uint8 as uint8): the same rules as :func:`resolve`, and ``Samples.values``
+    is ``data``'s own array (not validated, not copied).
+    """
+    from volvis_ref.field import Field
+
+    field = data if isinstance(data, Field) else None
+    values = field.values if field is not None else np.asarray(data)
+    kind, org, sp, axes = _place(field, values.shape, spacing, origin, grid, name=name,
+                                 rectilinear=rectilinear, func=func)
+    return Samples(values, kind, org, sp, axes, field=field)
+
+
 def resolve(data, *, ndim, name="values", spacing=None, origin=None, grid=None, dtype=None,
             finite=False, allow_nan=True, min_size=2, rectilinear=False, fortran=False,
             func="this function") -> Samples:
@@ -262,40 +319,8 @@ def resolve(data, *, ndim, name="values", spacing=None, origin=None, grid=None, 
     values = _values(arr, name=name, ndim=ndim, dtype=dtype, finite=finite,
                      allow_nan=allow_nan, min_size=min_size)
     shape = values.shape[::-1] if transposed else values.shape
-    d = len(shape)
-
-    given_sp = None if spacing is None else as_vector(spacing, d, name="spacing", positive=True)
-    given_org = None if origin is None else as_vector(origin, d, name="origin")
-    if grid is not None:
-        given = [n for n, v in (("spacing", spacing), ("origin", origin)) if v is not None]
-        if given:
-            raise ValueError(f"pass either grid or {' and '.join(given)}, not both: grid "
-                             f"already defines the sample positions (got grid and "
-                             f"{', '.join(given)})")
-        kind, org, sp, axes = geometry_of(grid, shape, rectilinear=rectilinear, func=func,
-                                          name=name)
-        if field is not None:
-            own = Samples(values, UNIFORM, field.origin, field.spacing)
-            other = Samples(values, kind, org, sp, axes)
-            if not same_geometry(own, other):
-                raise ValueError(f"grid {grid!r} does not describe the grid of the Field "
-                                 f"{name} (spacing {_fmt(field.spacing)}, origin "
-                                 f"{_fmt(field.origin)}); pass one or the other")
-    else:
-        kind, axes = UNIFORM, ()
-        if field is not None:
-            sp, org = field.spacing, field.origin
-            if given_sp is not None and not _agree(given_sp, sp, sp):
-                raise ValueError(f"spacing={_fmt(given_sp)} conflicts with the spacing "
-                                 f"{_fmt(sp)} of the Field passed as {name}; pass one or "
-                                 f"the other (or make them agree)")
-            if given_org is not None and not _agree(given_org, org, sp):
-                raise ValueError(f"origin={_fmt(given_org)} conflicts with the origin "
-                                 f"{_fmt(org)} of the Field passed as {name}; pass one or "
-                                 f"the other (or make them agree)")
-        else:
-            sp = np.ones(d) if given_sp is None else given_sp
-            org = np.zeros(d) if given_org is None else given_org
+    kind, org, sp, axes = _place(field, shape, spacing, origin, grid, name=name,
+                                 rectilinear=rectilinear, func=func)
     if transposed:
         sp, org, axes = np.asarray(sp)[::-1], np.asarray(org)[::-1], tuple(axes)[::-1]
     return Samples(values, kind, org, sp, axes, field=field, transposed=transposed)

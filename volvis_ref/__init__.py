@@ -6,12 +6,13 @@ cheap::
 
     import volvis_ref as vr
     vol = vr.datasets.sphere(shape=(64, 64, 64))
-    vr.interpolate.trilinear(vol.values, points, spacing=vol.spacing, origin=vol.origin)
+    vr.interpolate.trilinear(vol, points)      # a Field brings its spacing and origin
 
 ``Field`` (values on a uniform grid with spacing and origin) is the type
-that datasets and io return. Topics: ``datasets``, ``io``, ``grids``,
-``interpolate``, ``mesh``, ``contour``, ``render``, ``registration``,
-``reconstruct``.
+that datasets and io return; every function that takes samples on a grid
+accepts one (see ``volvis_ref._geometry``). Topics: ``datasets``, ``io``,
+``grids``, ``interpolate``, ``mesh``, ``contour``, ``render``,
+``registration``, ``reconstruct``, ``interop`` (pyvista and Open3D).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ _SUBMODULES = (
     "render",
     "registration",
     "reconstruct",
+    "interop",
 )
 
 __all__ = list(_SUBMODULES) + ["Field", "__version__"]

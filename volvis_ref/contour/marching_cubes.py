@@ -240,9 +240,13 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     copied: it is contoured as its transpose, a C-ordered view, with the axes
     reversed, and the vertices, normals and face winding are turned back to
     the caller's axis order. The crossing points on the grid edges and the
-    topology are the same as for the C-ordered copy; a cell whose surface
-    polygon can be split into triangles in several ways may be split
-    differently, so areas agree to a fraction of a percent, not bit for bit.
+    topology are the same as for the C-ordered copy, except in cubes where a
+    saddle of the interpolant lies exactly at the level (a tie, not rare with
+    integer data), which the topological method may resolve the other way; a
+    cube whose surface polygon can be split into triangles in several ways
+    may be split differently, so areas agree to a fraction of a percent, not
+    bit for bit. On the MNI head at level 80: 4 of 152,540 vertices differ,
+    the area by 1e-6.
 
     References
     ----------

@@ -1,4 +1,4 @@
-"""Synthetic datasets: analytic values, options, determinism, samplers, bad input."""
+"""Datasets: analytic values, options, determinism, samplers, bad input; the shipped MRI."""
 
 
 import numpy as np
@@ -386,3 +386,138 @@ def test_dataset_values_are_read_only():
     f = ds.sphere(shape=(4, 4, 4))
     with pytest.raises(ValueError):
         f.values[0, 0, 0] = 1.0
+
+
+# ----------------------------------------------------------------- the real MRI
+def _mni_nibabel():
+    nib = pytest.importorskip("nibabel")
+    return nib.load(str(ds.MNI152_PATH))
+
+
+def test_mni152_geometry_and_values_equal_nibabels():
+    img = _mni_nibabel()
+    f = ds.mni152()
+    raw = np.asanyarray(img.dataobj)
+    assert raw.dtype == np.uint8 and f.shape == raw.shape == (197, 233, 189)
+    assert f.dtype == np.float32 and f.values.flags.c_contiguous and not f.values.flags.writeable
+    np.testing.assert_array_equal(f.values, raw)
+    np.testing.assert_array_equal(f.spacing, img.header.get_zooms()[:3])
+    np.testing.assert_array_equal(f.origin, img.affine[:3, 3])
+    np.testing.assert_array_equal(f.origin, [-98.0, -134.0, -72.0])
+    assert f.name == "MNI ICBM152 2009a T1" and f.function is None
+    assert f.level == ds.MNI152_BRAIN_LEVEL
+    assert (f.values.min(), f.values.max()) == (0.0, 255.0)
+
+
+def test_mni152_sample_positions_are_nibabels_world_coordinates():
+    nib = pytest.importorskip("nibabel")
+    img = _mni_nibabel()
+    f = ds.mni152()
+    ijk = np.random.default_rng(5).integers(0, f.shape, size=(50, 3))
+    np.testing.assert_array_equal(f.origin + ijk * f.spacing,
+                                  nib.affines.apply_affine(img.affine, ijk))
+    # RAS+: the first axis runs from the subject's left to right, and so on
+    assert nib.aff2axcodes(img.affine) == ("R", "A", "S")
+
+
+def test_mni152_float64_and_cached():
+    f32, f64 = ds.mni152(), ds.mni152(dtype=np.float64)
+    assert f64.dtype == np.float64
+    np.testing.assert_array_equal(f64.values, f32.values)
+    assert ds.mni152() is f32 and ds.mni152(dtype="float64") is f64
+    with pytest.raises(ValueError):
+        f32.values[100, 100, 100] = 0.0
+    with pytest.raises(ValueError):   # the shared, cached samples cannot be made writable
+        f32.values.flags.writeable = True
+    with pytest.raises(ValueError, match="dtype"):
+        ds.mni152(dtype=np.int16)
+
+
+def test_mni152_needs_no_network(monkeypatch):
+    import socket
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("mni152 tried to open a network connection")
+
+    monkeypatch.setattr(socket.socket, "connect", refuse)
+    monkeypatch.setattr(socket, "create_connection", refuse)
+    monkeypatch.setattr(socket, "getaddrinfo", refuse)
+    ds._load_nifti.cache_clear()
+    f = ds.mni152()
+    assert f.shape == (197, 233, 189)
+
+
+def test_mni152_level_gives_a_closed_brain_surface():
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from volvis_ref.contour import marching_cubes
+
+    f = ds.mni152()
+    mesh = marching_cubes(f.values, f.level, spacing=f.spacing, origin=f.origin, normals=False)
+    assert mesh.n_faces > 300_000
+    assert mesh.boundary_loops() == []
+    # one surface holds nearly every triangle (the rest are small islands)
+    faces = mesh.faces
+    rows = np.concatenate([faces[:, 0], faces[:, 1]])
+    cols = np.concatenate([faces[:, 1], faces[:, 2]])
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(mesh.n_vertices,) * 2)
+    _, label = connected_components(graph, directed=False)
+    assert np.bincount(label[faces[:, 0]]).max() > 0.95 * mesh.n_faces
+    # the enclosed volume is the volume of the voxels at or above the level (1 mm^3 each)
+    inside = np.count_nonzero(f.values >= f.level)
+    assert abs(mesh.volume() - inside) < 0.01 * inside
+    # and it is a brain: about 1.1 to 1.8 litres, within the MNI bounding box
+    assert 1.1e6 < mesh.volume() < 1.8e6
+    lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+    assert np.all(lo >= f.bounds[:, 0]) and np.all(hi <= f.bounds[:, 1])
+    assert hi[0] - lo[0] > 120 and hi[1] - lo[1] > 150   # left-right and front-back in mm
+
+
+def _write_nifti(path, affine, shape=(4, 5, 6), zooms=None):
+    nib = pytest.importorskip("nibabel")
+    data = np.arange(np.prod(shape), dtype=np.int16).reshape(shape)
+    img = nib.Nifti1Image(data, affine)
+    if zooms is not None:
+        img.header.set_zooms(zooms)
+    nib.save(img, str(path))
+    return data
+
+
+def test_nifti_reader_axis_aligned_file(tmp_path):
+    affine = np.diag([0.5, 2.0, 3.0, 1.0])
+    affine[:3, 3] = [10.0, -20.0, 5.5]
+    data = _write_nifti(tmp_path / "a.nii.gz", affine)
+    f = ds._load_nifti(str(tmp_path / "a.nii.gz"), "<f8", name="a", level=None)
+    np.testing.assert_array_equal(f.values, data)
+    np.testing.assert_array_equal(f.spacing, [0.5, 2.0, 3.0])
+    np.testing.assert_array_equal(f.origin, [10.0, -20.0, 5.5])
+    assert f.dtype == np.float64 and f.values.flags.c_contiguous
+
+
+@pytest.mark.parametrize("linear", [
+    [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],     # axes swapped
+    [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],    # LAS: first axis flipped
+    [[0.9, -0.1, 0.0], [0.1, 0.9, 0.0], [0.0, 0.0, 1.0]],    # rotated
+], ids=["swapped", "flipped", "rotated"])
+def test_nifti_reader_refuses_non_diagonal_affines(tmp_path, linear):
+    affine = np.eye(4)
+    affine[:3, :3] = linear
+    _write_nifti(tmp_path / "b.nii", affine)
+    with pytest.raises(ValueError, match="axis-aligned"):
+        ds._load_nifti(str(tmp_path / "b.nii"), "<f4", name="b", level=None)
+
+
+def test_nifti_reader_refuses_4d_and_zoom_mismatch(tmp_path):
+    _write_nifti(tmp_path / "c.nii", np.eye(4), shape=(3, 3, 3, 2))
+    with pytest.raises(ValueError, match="3D"):
+        ds._load_nifti(str(tmp_path / "c.nii"), "<f4", name="c", level=None)
+    # an sform of 1 mm voxels in a header whose pixdim says 2 mm
+    nib = pytest.importorskip("nibabel")
+    _write_nifti(tmp_path / "d.nii", np.eye(4), shape=(3, 3, 3))
+    header = nib.load(str(tmp_path / "d.nii")).header.copy()
+    header["pixdim"][1:4] = 2.0
+    nib.save(nib.Nifti1Image(np.zeros((3, 3, 3), np.int16), None, header=header),
+             str(tmp_path / "e.nii"))
+    with pytest.raises(ValueError, match="voxel sizes"):
+        ds._load_nifti(str(tmp_path / "e.nii"), "<f4", name="e", level=None)

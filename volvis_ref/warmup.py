@@ -100,6 +100,11 @@ def _render():
             R.raycast(ct.values, camera, mode=mode)
     R.raycast(ct.values, camera, transfer_function=tf, shading=R.Shading(), jitter=True, rng=0)
     R.render_slices(ct.values, camera, transfer_function=tf)
+    R.texture_slices(ct.values, camera, transfer_function=tf)
+    R.splat(ct.values, camera, transfer_function=tf)
+    parallel = R.Camera((40.0, 30.0, 20.0), (8.0, 8.0, 8.0), (0.0, 0.0, 1.0),
+                        projection="parallel", parallel_scale=12.0, image_size=(16, 16))
+    R.shear_warp(ct.values, parallel, transfer_function=tf)
     R.slice_volume(ct.values, axis=0, index=8)
     R.histogram(ct.values)
     R.joint_histogram(ct.values)

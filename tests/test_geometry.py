@@ -20,7 +20,8 @@ from volvis_ref.field import Field
 from volvis_ref.grids import RectilinearGrid, StructuredGrid, UniformGrid
 from volvis_ref.mesh import Mesh, Polylines
 from volvis_ref.interpolate import bilinear, cubic, gradient, linear, nearest, trilinear
-from volvis_ref.render import Camera, TransferFunction1D, mpr, raycast, slice_volume
+from volvis_ref.render import (Camera, TransferFunction1D, mpr, raycast, shear_warp, slice_volume,
+                               splat, texture_slices)
 from volvis_ref.render.object_order import render_slices
 from volvis_ref.render.transfer import joint_histogram
 
@@ -88,6 +89,8 @@ P2 = _points(SP2, OR2, V2.shape)
 P1 = _points(SP2[:1], OR2[:1], (V2.shape[0],))
 TF = TransferFunction1D([-1.0, 0.0, 1.0], [[0, 0, 0], [1, 0.5, 0], [1, 1, 1]], [0.0, 0.1, 0.6])
 CAM = _camera(V3, SP3, OR3)
+PARALLEL = Camera(CAM.position, CAM.position + CAM.direction, CAM.up, projection="parallel",
+                  parallel_scale=4.0, image_size=(24, 20))
 
 # name -> (call(data, **geometry), values, spacing, origin)
 CALLS = {
@@ -116,6 +119,11 @@ CALLS = {
     "mpr": (lambda d, **g: mpr(d, **g), V3, SP3, OR3),
     "render_slices": (lambda d, **g: render_slices(d, CAM, transfer_function=TF, **g), V3,
                       SP3, OR3),
+    "texture_slices": (lambda d, **g: texture_slices(d, CAM, transfer_function=TF, **g), V3,
+                       SP3, OR3),
+    "splat": (lambda d, **g: splat(d, CAM, transfer_function=TF, **g), V3, SP3, OR3),
+    "shear_warp": (lambda d, **g: shear_warp(d, PARALLEL, transfer_function=TF, **g), V3, SP3,
+                   OR3),
 }
 
 

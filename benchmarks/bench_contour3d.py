@@ -1,38 +1,55 @@
 """Marching cubes against scikit-image, VTK Flying Edges and PyMCubes.
 
-Problems: the 256^3 float32 gyroid ``sin(6x)cos(6y) + sin(6y)cos(6z) +
-sin(6z)cos(6x)`` on ``[-1, 1]^3`` at level 0 (``vr.datasets.gyroid``; its
-formula is checked against a direct evaluation), and a 256^3 sphere
-(signed distance, radius 0.8).
+Problems:
+
+* the 256^3 float32 gyroid ``sin(6x)cos(6y) + sin(6y)cos(6z) +
+  sin(6z)cos(6x)`` on ``[-1, 1]^3`` at level 0 (``vr.datasets.gyroid``; its
+  formula is checked against a direct evaluation), and a 256^3 sphere
+  (signed distance, radius 0.8);
+* a real MRI: the MNI ICBM152 2009a T1 template (``vr.datasets.mni152()``,
+  197 x 233 x 189, uint8 intensities as float32, 0 outside the brain) at
+  isovalues 40, 80 and 150 (many small components, noise, plateaus where
+  samples equal the level exactly).
 
 Anchors, in the same process on the same data:
 
-* ``skimage.measure.marching_cubes`` (Lewiner, with normals);
-  target: ``topological`` at most 0.33 x its time;
+* ``skimage.measure.marching_cubes`` (Lewiner, with normals), synthetic
+  problems; target: ``topological`` at most 0.33 x its time;
 * VTK Flying Edges (pyvista ``ImageData.contour([level],
   method="flying_edges")``, which interpolates the scalars but computes no
-  normals); targets: ``topological`` at most 1.0 x, ``lorensen`` at most
-  0.8 x;
+  normals), run with the fastest SMP backend this VTK build offers: every
+  available backend of ``vtkSMPTools`` ("Sequential", "STDThread", "TBB",
+  "OpenMP"; ``SetBackend`` says which exist), with as many threads as numba
+  uses, contours the MRI at its three levels in interleaved rounds, and the
+  one with the smallest median is set for every row (named in the anchor,
+  all medians in the notes). Targets: ``topological`` at most 1.0 x;
+  ``lorensen`` at most 0.8 x on the synthetic problems, 0.6 x on the MRI;
 * PyMCubes (``mcubes.marching_cubes``, no normals), no target.
 
 Ours is timed with its defaults (normals computed); a note gives the time
-without normals. Peak memory: each implementation runs once in a fresh
-subprocess; the peak resident set (``VmHWM``, reset after the imports and the
-warm-up) minus the resident set before the data were made, i.e. input,
-output and temporaries. Target for ours: at most 2 x (input + output).
-The load average is reported since the machine is shared.
+without normals. Peak memory (synthetic problems): each implementation runs
+once in a fresh subprocess; the peak resident set (``VmHWM``, reset after the
+imports and the warm-up) minus the resident set before the data were made,
+i.e. input, output and temporaries (VTK's with its default SMP backend).
+Target for ours: at most 2 x (input + output). Ours and the anchors are timed
+in interleaved rounds (one call of each per round, after one warm-up call
+each), so that they see the same load of the shared machine; the load average
+and the range of the runs are reported.
 """
 
 from __future__ import annotations
 
+import datetime
 import json
 import os
+import statistics
 import subprocess
 import sys
+import time
 
 import numpy as np
 
-from benchmarks._harness import Row, timeit
+from benchmarks._harness import Row, Timing, timeit
 
 _MEMORY = r"""
 import json, sys
@@ -145,10 +162,104 @@ def _mib(x) -> str:
     return f"{x / 2**20:.0f} MiB"
 
 
-def run(quick: bool = False) -> list[Row]:
+_BACKENDS = ("Sequential", "STDThread", "TBB", "OpenMP")
+
+
+def _vtk_backends() -> list[str]:
+    """The vtkSMPTools backends this VTK build has (``SetBackend`` returns
+    whether it worked; the warning VTK prints on stderr about a missing one
+    is discarded)."""
+    import vtk
+
+    smp = vtk.vtkSMPTools
+    before = smp.GetBackend()
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 2)
+            found = [name for name in _BACKENDS
+                     if smp.SetBackend(name) and smp.GetBackend() == name]
+            smp.SetBackend(before)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+    return found
+
+
+def _fastest_backend(grids_levels, *, threads: int, repeat: int):
+    """Pick the fastest vtkSMPTools backend for Flying Edges and leave it set.
+
+    Every available backend (with ``threads`` threads) contours every
+    ``(grid, level)`` of ``grids_levels`` once per round, the backends
+    interleaved round by round so that they see the same load of the shared
+    machine; the backend with the smallest median total wins. Returns
+    ``(name, threads, notes)``: its name, the number of threads it uses, a
+    note with every backend's median. The caller restores the previous
+    backend.
+    """
+    import vtk
+
+    smp = vtk.vtkSMPTools
+    names = _vtk_backends()
+    runs = {name: [] for name in names}
+    for r in range(repeat + 1):                   # round 0: warm-up
+        for name in names:
+            smp.SetBackend(name)
+            smp.Initialize(threads)
+            t0 = time.perf_counter()
+            for grid, level in grids_levels:
+                grid.contour([level], scalars="f", method="flying_edges")
+            if r:
+                runs[name].append(time.perf_counter() - t0)
+    medians = {name: statistics.median(v) for name, v in runs.items()}
+    best = min(medians, key=medians.get)
+    smp.SetBackend(best)
+    smp.Initialize(threads)
+    notes = ", ".join(f"{k} {v:.4f} s" for k, v in medians.items())
+    return best, (1 if best == "Sequential" else smp.GetEstimatedNumberOfThreads()), notes
+
+
+def _interleaved(fns: dict, *, repeat: int) -> dict:
+    """Like :func:`benchmarks._harness.timeit` for several functions at once:
+    one warm-up call each, then ``repeat`` rounds calling each once, so that
+    all of them see the same load of the shared machine."""
+    first = {}
+    for name, fn in fns.items():
+        t0 = time.perf_counter()
+        fn()
+        first[name] = time.perf_counter() - t0
+    runs = {name: [] for name in fns}
+    for _ in range(repeat):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            runs[name].append(time.perf_counter() - t0)
+    return {name: Timing(first=first[name], median=statistics.median(runs[name]),
+                         runs=tuple(runs[name])) for name in fns}
+
+
+def _flying_edges_grid(vol):
     import pyvista as pv
+
+    grid = pv.ImageData(dimensions=vol.shape)
+    grid.point_data["f"] = vol.ravel(order="F")
+    return grid
+
+
+def _thread_word(n: int) -> str:
+    return f"{n} thread" + ("" if n == 1 else "s")
+
+
+def _spread(t) -> str:
+    return f"{min(t.runs):.4f}-{max(t.runs):.4f}"
+
+
+def run(quick: bool = False) -> list[Row]:
+    import numba
     from skimage import measure
 
+    import volvis_ref as vr
     from volvis_ref.contour import marching_cubes
 
     try:
@@ -158,59 +269,109 @@ def run(quick: bool = False) -> list[Row]:
 
     n = 96 if quick else 256
     repeat = 3 if quick else 5
-    load = " / ".join(f"{x:.2f}" for x in os.getloadavg())
+    threads = int(numba.config.NUMBA_NUM_THREADS)
+    today = datetime.date.today().isoformat()    # RESULTS.md merges tables of several days
     rows = []
-    for problem in ("gyroid", "sphere"):
-        vol, level = _volume(problem, n)
-        label = f"{problem} {n}^3 float32, level 0"
-        topo = timeit(lambda: marching_cubes(vol, level), repeat=repeat)
-        lor = timeit(lambda: marching_cubes(vol, level, method="lorensen"), repeat=repeat)
-        bare = timeit(lambda: marching_cubes(vol, level, normals=False), repeat=repeat)
-        sk = timeit(lambda: measure.marching_cubes(vol, level), repeat=repeat)
-        grid = pv.ImageData(dimensions=vol.shape)
-        grid.point_data["f"] = vol.ravel(order="F")
-        fe = timeit(lambda: grid.contour([level], scalars="f", method="flying_edges"),
-                    repeat=repeat)
-        mesh = marching_cubes(vol, level)
-        fe_out = grid.contour([level], scalars="f", method="flying_edges")
-        v_sk, f_sk, _, _ = measure.marching_cubes(vol, level)
-        mem = {name: _peak_memory(name, problem, n)
-               for name in ("topological", "lorensen", "skimage", "vtk", "pymcubes")
-               if name != "pymcubes" or mcubes is not None}
 
-        def memnote(name):
-            m = mem.get(name)
-            if not m:
-                return "n/a"
-            return f"{_mib(m['peak'])} (input {_mib(m['input'])}, output {_mib(m['output'])})"
+    # the real MRI at three isovalues; Flying Edges on the SMP backend that is
+    # fastest on it, the same backend for every row
+    import vtk
 
-        ours_mem = mem.get("topological")
-        within = (None if not ours_mem else
-                  ours_mem["peak"] <= 2 * (ours_mem["input"] + ours_mem["output"]))
-        common = {"load average": load, "faces": mesh.n_faces, "vertices": mesh.n_vertices,
-                  "watertight": mesh.is_watertight() if problem == "sphere" else "n/a",
-                  "ours without normals (s)": f"{bare.median:.4f}",
-                  "lorensen (s)": f"{lor.median:.4f}",
-                  "peak ours": memnote("topological"),
-                  "peak <= 2 x (input + output)": within}
-        if problem == "gyroid":
-            common["gyroid formula checked"] = _check_gyroid()
-        rows.append(Row("contour3d", label + ", topological", "skimage.measure.marching_cubes",
-                        topo, sk, target=0.33,
-                        notes={**common, "skimage faces": len(f_sk),
-                               "peak skimage": memnote("skimage")}))
-        rows.append(Row("contour3d", label + ", topological", "VTK Flying Edges", topo, fe,
-                        target=1.0,
-                        notes={"VTK faces": int(fe_out.n_cells), "peak VTK": memnote("vtk"),
-                               "load average": load}))
-        rows.append(Row("contour3d", label + ", lorensen", "VTK Flying Edges", lor, fe,
-                        target=0.8, notes={"peak lorensen": memnote("lorensen"),
-                                           "load average": load}))
-        if mcubes is not None:
-            pm = timeit(lambda: mcubes.marching_cubes(vol, level), repeat=repeat)
-            rows.append(Row("contour3d", label + ", topological", "PyMCubes", topo, pm,
-                            notes={"peak PyMCubes": memnote("pymcubes"),
+    smp_before = vtk.vtkSMPTools.GetBackend()
+    mri = vr.datasets.mni152()
+    vol = np.ascontiguousarray(mri.values)
+    grid = _flying_edges_grid(vol)
+    mri_levels = (40.0, 80.0, 150.0)
+    mri_repeat = 3 if quick else 11
+    try:
+        backend, fe_threads, fe_notes = _fastest_backend(
+            [(grid, level) for level in mri_levels], threads=threads, repeat=mri_repeat)
+        anchor = f"VTK Flying Edges ({backend}, {_thread_word(fe_threads)})"
+        picked = (f"{backend} (fastest of vtkSMPTools' backends on the MNI152 rows, median "
+                  f"of {mri_repeat} interleaved rounds of the three levels: {fe_notes})")
+        for level in mri_levels:
+            load = " / ".join(f"{x:.2f}" for x in os.getloadavg())
+            label = (f"MNI152 T1 {'x'.join(map(str, vol.shape))} float32 (uint8 data), "
+                     f"level {level:g}")
+            t = _interleaved({
+                "topological": lambda: marching_cubes(vol, level),
+                "lorensen": lambda: marching_cubes(vol, level, method="lorensen"),
+                "no normals": lambda: marching_cubes(vol, level, normals=False),
+                "vtk": lambda: grid.contour([level], scalars="f", method="flying_edges")},
+                repeat=mri_repeat)
+            mesh = marching_cubes(vol, level)
+            fe_faces = int(grid.contour([level], scalars="f", method="flying_edges").n_cells)
+            common = {"VTK SMP backend": picked, "measured": today, "load average": load,
+                      "timed interleaved, runs": mri_repeat, "runs VTK (s)": _spread(t["vtk"])}
+            rows.append(Row("contour3d", label + ", topological", anchor, t["topological"],
+                            t["vtk"], target=1.0,
+                            notes={**common, "runs ours (s)": _spread(t["topological"]),
+                                   "faces": mesh.n_faces, "vertices": mesh.n_vertices,
+                                   "VTK faces": fe_faces,
+                                   "ours without normals (s)": f"{t['no normals'].median:.4f}"}))
+            rows.append(Row("contour3d", label + ", lorensen", anchor, t["lorensen"], t["vtk"],
+                            target=0.6,
+                            notes={**common, "runs ours (s)": _spread(t["lorensen"])}))
+
+        for problem in ("gyroid", "sphere"):
+            load = " / ".join(f"{x:.2f}" for x in os.getloadavg())
+            vol, level = _volume(problem, n)
+            label = f"{problem} {n}^3 float32, level 0"
+            grid = _flying_edges_grid(vol)
+            t = _interleaved({
+                "topological": lambda: marching_cubes(vol, level),
+                "lorensen": lambda: marching_cubes(vol, level, method="lorensen"),
+                "no normals": lambda: marching_cubes(vol, level, normals=False),
+                "skimage": lambda: measure.marching_cubes(vol, level),
+                "vtk": lambda: grid.contour([level], scalars="f", method="flying_edges")},
+                repeat=repeat)
+            fe_faces = int(grid.contour([level], scalars="f", method="flying_edges").n_cells)
+            topo, lor, fe = t["topological"], t["lorensen"], t["vtk"]
+            mesh = marching_cubes(vol, level)
+            v_sk, f_sk, _, _ = measure.marching_cubes(vol, level)
+            mem = {name: _peak_memory(name, problem, n)
+                   for name in ("topological", "lorensen", "skimage", "vtk", "pymcubes")
+                   if name != "pymcubes" or mcubes is not None}
+
+            def memnote(name):
+                m = mem.get(name)
+                if not m:
+                    return "n/a"
+                return (f"{_mib(m['peak'])} (input {_mib(m['input'])}, "
+                        f"output {_mib(m['output'])})")
+
+            ours_mem = mem.get("topological")
+            within = (None if not ours_mem else
+                      ours_mem["peak"] <= 2 * (ours_mem["input"] + ours_mem["output"]))
+            common = {"measured": today, "load average": load, "faces": mesh.n_faces,
+                      "vertices": mesh.n_vertices,
+                      "watertight": mesh.is_watertight() if problem == "sphere" else "n/a",
+                      "ours without normals (s)": f"{t['no normals'].median:.4f}",
+                      "lorensen (s)": f"{lor.median:.4f}",
+                      "peak ours": memnote("topological"),
+                      "peak <= 2 x (input + output)": within}
+            if problem == "gyroid":
+                common["gyroid formula checked"] = _check_gyroid()
+            rows.append(Row("contour3d", label + ", topological",
+                            "skimage.measure.marching_cubes", topo, t["skimage"], target=0.33,
+                            notes={**common, "skimage faces": len(f_sk),
+                                   "peak skimage": memnote("skimage")}))
+            rows.append(Row("contour3d", label + ", topological", anchor, topo, fe,
+                            target=1.0,
+                            notes={"VTK faces": fe_faces, "peak VTK": memnote("vtk"),
+                                   "VTK SMP backend": picked, "measured": today,
                                    "load average": load}))
+            rows.append(Row("contour3d", label + ", lorensen", anchor, lor, fe,
+                            target=0.8, notes={"peak lorensen": memnote("lorensen"),
+                                               "VTK SMP backend": picked, "measured": today,
+                                               "load average": load}))
+            if mcubes is not None:
+                pm = timeit(lambda: mcubes.marching_cubes(vol, level), repeat=repeat)
+                rows.append(Row("contour3d", label + ", topological", "PyMCubes", topo, pm,
+                                notes={"peak PyMCubes": memnote("pymcubes"),
+                                       "load average": load}))
+    finally:
+        vtk.vtkSMPTools.SetBackend(smp_before)
     return rows
 
 

@@ -49,6 +49,8 @@ def _marching_cubes():
         for method in ("lorensen", "asymptotic", "topological"):
             vr.contour.marching_cubes(ball.values, 0.0, method=method, spacing=ball.spacing,
                                       origin=ball.origin)
+    # a Fortran-ordered volume (nibabel's arrays) writes through reversed-column views
+    vr.contour.marching_cubes(np.asfortranarray(ball.values), 0.0)
 
 
 def _other_contouring():

@@ -328,11 +328,19 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     verts = _allocate((nv, 3), np.float64, "the vertices", total)
     nrms = _allocate((nv, 3) if normals else (0, 3), np.float64, "the normals", total)
     faces = _allocate((nf, 3), np.int64, "the faces", total)
+    # a Fortran-ordered volume runs on its transpose: the kernel then writes through
+    # reversed-column views, so vertices and normals land in the caller's axis order and
+    # every face's corners in reverse (reversing the axes mirrors space, reversing the
+    # winding turns the faces back outwards), with no pass over the output afterwards
+    if samples.transposed:
+        out_v, out_n, out_f = verts[:, ::-1], nrms[:, ::-1], faces[:, ::-1]
+    else:
+        out_v, out_n, out_f = verts, nrms, faces
     K._mc_write(vol, level, K.METHODS[method], cube_bits, cfgs, ebits, ebits.view(np.uint64),
                 rows, crows, sp, org, bool(normals), vert_start, n_edges, center_start,
                 face_start, flat["sub_base"], flat["cfg_base"], flat["needs_values"],
                 flat["tri_start"], flat["tri_count"], flat["tris"], flat["n_centers"],
-                flat["center_edges"], n_chunks, verts, nrms, faces)
+                flat["center_edges"], n_chunks, out_v, out_n, out_f)
     del cube_bits, cfgs, ebits
     if n_skipped.any() and nf:
         used = np.zeros(nv, dtype=bool)
@@ -346,16 +354,5 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     elif nf == 0:
         verts = np.empty((0, 3))
         nrms = np.empty((0, 3))
-    if samples.transposed:
-        # back to the caller's axis order, in place (swap axes 0 and 2); reversing the
-        # axes mirrors space, so the faces' winding is reversed too (swap two corners),
-        # and they still point from inside to outside
-        verts = np.ascontiguousarray(verts)
-        nrms = np.ascontiguousarray(nrms)
-        faces = np.ascontiguousarray(faces)
-        for arr, (a, b) in ((verts, (0, 2)), (nrms, (0, 2)), (faces, (1, 2))):
-            col = arr[:, a].copy()
-            arr[:, a] = arr[:, b]
-            arr[:, b] = col
     return _trusted_mesh(np.ascontiguousarray(verts), np.ascontiguousarray(faces),
                          np.ascontiguousarray(nrms) if normals else None)

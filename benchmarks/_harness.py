@@ -39,6 +39,25 @@ def timeit(fn, *, repeat: int = 5) -> Timing:
     return Timing(first=first, median=statistics.median(runs), runs=tuple(runs))
 
 
+def interleaved(fns: dict, *, repeat: int) -> dict:
+    """Like :func:`timeit` for several functions at once: one warm-up call
+    each, then ``repeat`` rounds calling each once, so that all of them see the
+    same load of a shared machine. Returns ``{name: Timing}``."""
+    first = {}
+    for name, fn in fns.items():
+        t0 = time.perf_counter()
+        fn()
+        first[name] = time.perf_counter() - t0
+    runs = {name: [] for name in fns}
+    for _ in range(repeat):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            runs[name].append(time.perf_counter() - t0)
+    return {name: Timing(first=first[name], median=statistics.median(runs[name]),
+                         runs=tuple(runs[name])) for name in fns}
+
+
 @dataclass
 class Row:
     """One line of a results table: ours against one anchor on one problem."""

@@ -49,7 +49,7 @@ import time
 
 import numpy as np
 
-from benchmarks._harness import Row, Timing, timeit
+from benchmarks._harness import Row, interleaved, timeit
 
 _MEMORY = r"""
 import json, sys
@@ -220,25 +220,6 @@ def _fastest_backend(grids_levels, *, threads: int, repeat: int):
     return best, (1 if best == "Sequential" else smp.GetEstimatedNumberOfThreads()), notes
 
 
-def _interleaved(fns: dict, *, repeat: int) -> dict:
-    """Like :func:`benchmarks._harness.timeit` for several functions at once:
-    one warm-up call each, then ``repeat`` rounds calling each once, so that
-    all of them see the same load of the shared machine."""
-    first = {}
-    for name, fn in fns.items():
-        t0 = time.perf_counter()
-        fn()
-        first[name] = time.perf_counter() - t0
-    runs = {name: [] for name in fns}
-    for _ in range(repeat):
-        for name, fn in fns.items():
-            t0 = time.perf_counter()
-            fn()
-            runs[name].append(time.perf_counter() - t0)
-    return {name: Timing(first=first[name], median=statistics.median(runs[name]),
-                         runs=tuple(runs[name])) for name in fns}
-
-
 def _flying_edges_grid(vol):
     import pyvista as pv
 
@@ -293,7 +274,7 @@ def run(quick: bool = False) -> list[Row]:
             load = " / ".join(f"{x:.2f}" for x in os.getloadavg())
             label = (f"MNI152 T1 {'x'.join(map(str, vol.shape))} float32 (uint8 data), "
                      f"level {level:g}")
-            t = _interleaved({
+            t = interleaved({
                 "topological": lambda: marching_cubes(vol, level),
                 "lorensen": lambda: marching_cubes(vol, level, method="lorensen"),
                 "no normals": lambda: marching_cubes(vol, level, normals=False),
@@ -318,7 +299,7 @@ def run(quick: bool = False) -> list[Row]:
             vol, level = _volume(problem, n)
             label = f"{problem} {n}^3 float32, level 0"
             grid = _flying_edges_grid(vol)
-            t = _interleaved({
+            t = interleaved({
                 "topological": lambda: marching_cubes(vol, level),
                 "lorensen": lambda: marching_cubes(vol, level, method="lorensen"),
                 "no normals": lambda: marching_cubes(vol, level, normals=False),

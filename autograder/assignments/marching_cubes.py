@@ -1,6 +1,7 @@
 """Assignment "marching-cubes" (lesson 04): the case index of every cube, the
-vertex on a bipolar edge, the asymptotic decider on an ambiguous face and a
-whole marching cubes with the classic table.
+vertex on a bipolar edge, the asymptotic decider on an ambiguous face, a
+whole marching cubes with the classic table, and one with the asymptotic
+decider that must be watertight where the classic table leaves holes.
 
 Unit spacing, origin 0; a grid point is positive when its value is
 ``>= level``. The eight corners of cube ``(i, j, k)`` are numbered in VTK
@@ -33,6 +34,18 @@ methods agree on them (:func:`unambiguous`). The comparator also checks the
 orientation: faces wound so that ``cross(v1 - v0, v2 - v0)`` points towards
 lower values, like the reference's (a reversed winding, or a table whose
 complemented cases are not flipped, fails).
+
+``marching_cubes_asymptotic(volume, level)`` is the same with the asymptotic
+decider on every ambiguous face, compared the same way with the
+``"asymptotic"`` method of ``volvis_ref.contour.marching_cubes``. Its cases
+are the opposite of the classic task's: smoothed noise, padded with a low
+value, drawn until the classic table leaves holes there
+(:func:`needs_the_decider`) while the decided surface is closed and the
+``"topological"`` method (which also resolves the inside of a cube) gives it
+the same topology, so any triangulation that makes the faces' decisions and
+adds no tunnel inside a cube gets the reference's topology. One visible and
+one hidden case hold grid values exactly at the level (uint8, whole-number
+level). The orientation is judged as a whole (:class:`ClosedMeshComparator`).
 
 Inputs are not always float64: cases give uint8 volumes (CT-like data, where
 ``f1 - f0`` wraps around unless converted), other integer dtypes and float32
@@ -393,6 +406,107 @@ def _float32_faces_off_the_level(rng):
     return dict(out, level=float(level))
 
 
+def needs_the_decider(volume, level) -> bool:
+    """Whether the classic table leaves holes that the asymptotic decider closes.
+
+    True when ``"lorensen"`` has boundary loops, ``"asymptotic"`` is closed
+    and manifold, and ``"topological"`` gives the same topology as
+    ``"asymptotic"`` (no interior ambiguity that changes it).
+    """
+    import volvis_ref as vr
+
+    mesh = {m: vr.contour.marching_cubes(volume, level, method=m, normals=False)
+            for m in ("lorensen", "asymptotic", "topological")}
+    decided = topology(mesh["asymptotic"])
+    return (len(mesh["lorensen"].boundary_loops()) > 0 and decided[2:] == (0, True)
+            and topology(mesh["topological"]) == decided)
+
+
+def _signed_volume(mesh) -> float:
+    tri = mesh.vertices[mesh.faces]
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum()) / 6.0
+
+
+class ClosedMeshComparator(compare.MeshComparator):
+    """The mesh comparator with the winding judged as a whole, for closed surfaces.
+
+    Two triangulations of the same skew polygon of a cube (the decided
+    cases have hexagons and larger polygons that cross a face twice) lie up
+    to about half a cell apart, and a few of one's triangles face against the
+    other's nearby. So the Hausdorff tolerance is larger, and the orientation
+    criterion is: consistently oriented (every edge of two faces traversed
+    once in each direction) and the enclosed volume ``sum det(v0, v1, v2) / 6``
+    of the same sign as the reference's (normals towards lower values: outwards
+    around the high regions). A reversed winding, or cases left unflipped,
+    fails it.
+    """
+
+    __slots__ = ()
+
+    def describe(self) -> str:
+        return super().describe().replace(
+            "the faces' normals cross(v1 - v0, v2 - v0) on the same side as the reference's "
+            "nearby", "enclosing the high values with normals cross(v1 - v0, v2 - v0) "
+            "pointing outwards, like the reference's")
+
+    @staticmethod
+    def _orientation(mesh, reference) -> tuple[bool, str]:
+        bad_edges = compare._misoriented_edges(mesh)
+        same_sign = _signed_volume(mesh) * _signed_volume(reference) > 0
+        if same_sign and not bad_edges:
+            return True, "orientation: consistent, normals outwards like the reference's: ok"
+        problems = []
+        if bad_edges:
+            problems.append(f"not consistently oriented: {bad_edges} edge(s) are traversed in "
+                            f"the same direction by both of their faces")
+        if not same_sign:
+            problems.append("the faces are wound inside out: cross(v1 - v0, v2 - v0) must point "
+                            "towards lower values")
+        return False, "orientation: " + "; ".join(problems)
+
+
+def _marching_cubes_asymptotic(volume, level):
+    import volvis_ref as vr
+
+    return vr.contour.marching_cubes(np.asarray(volume, dtype=np.float64), level,
+                                     method="asymptotic", normals=False)
+
+
+def _smoothed_noise(rng, size, sigma, level, dtype="float64"):
+    """Gaussian-smoothed noise, padded with a value below ``level``: many ambiguous faces."""
+    from scipy.ndimage import gaussian_filter
+
+    while True:
+        shape = tuple(int(n) for n in rng.integers(size, size + 4, 3))
+        noise = gaussian_filter(rng.normal(size=shape), sigma)
+        noise /= noise.std()
+        if dtype == "uint8":
+            volume = np.clip(np.round(128 + 60 * noise), 0, 255)
+            volume = np.pad(volume, 1, constant_values=0.0)
+            lvl = float(np.round(128 + 60 * level)) + 0.5
+        else:
+            volume = np.pad(noise, 1, constant_values=-10.0)
+            lvl = level
+        volume = volume.astype(dtype)
+        if needs_the_decider(volume.astype(np.float64), lvl):
+            return dict(volume=volume, level=lvl)
+
+
+def _noise_with_ties(rng):
+    """uint8 smoothed noise in a narrow range and a whole-number level: dozens of grid
+    points exactly at the level (inside, ``>= level``)."""
+    from scipy.ndimage import gaussian_filter
+
+    while True:
+        shape = tuple(int(n) for n in rng.integers(10, 14, 3))
+        noise = gaussian_filter(rng.normal(size=shape), 1.0)
+        noise /= noise.std()
+        volume = np.pad(np.clip(np.round(128 + 12 * noise), 0, 255), 1, constant_values=0.0)
+        level = float(np.round(128 + 12 * rng.uniform(-0.3, 0.3)))
+        if np.count_nonzero(volume == level) >= 10 and needs_the_decider(volume, level):
+            return dict(volume=volume.astype(np.uint8), level=level)
+
+
 _SINGLE = np.zeros((2, 2, 2))
 _SINGLE[1, 0, 0] = 1.0                      # corner 1 only: case 2
 _TOP = np.zeros((2, 2, 2))
@@ -402,7 +516,8 @@ _TIES = np.array([[[0.5, 0.0, 1.0], [0.5, 0.5, 0.0]], [[0.0, 0.5, 0.2], [1.0, 0.
 
 ASSIGNMENT = Assignment(
     "marching-cubes",
-    title="Marching cubes: case indices, edge vertices and the asymptotic decider",
+    title="Marching cubes: case indices, edge vertices, the asymptotic decider, watertight "
+          "surfaces",
     lesson="04",
     tasks=[
         Task(
@@ -520,6 +635,40 @@ ASSIGNMENT = Assignment(
                  "one vertex per bipolar grid edge, shared by the cubes around it (number "
                  "them once per axis), then the triangles of MC_TRIANGLES[case] of each cube, "
                  "as indices into the shared vertices",
+        ),
+        Task(
+            "marching_cubes_asymptotic(volume, level)",
+            reference=_marching_cubes_asymptotic,
+            points=2.0,
+            dtype=False,
+            time_limit=30.0,
+            cases=[
+                random_case("smoothed noise: the classic table leaves holes", seed=51,
+                            make=lambda rng: _smoothed_noise(rng, 10, 1.0, 0.0)),
+                random_case("finer noise, another level", seed=52,
+                            make=lambda rng: _smoothed_noise(rng, 12, 0.8, 0.3)),
+                random_case("uint8 noise (convert to float64 first)", seed=53,
+                            make=lambda rng: _smoothed_noise(rng, 10, 0.9, 0.2, "uint8")),
+                random_case("float32 noise", seed=54,
+                            make=lambda rng: _smoothed_noise(rng, 9, 1.0, -0.2, "float32")),
+                random_case("grid values exactly at the level (inside)", seed=55,
+                            make=_noise_with_ties),
+                hidden_case("smoothed noise", make=lambda rng: _smoothed_noise(
+                    rng, 11, float(rng.uniform(0.8, 1.2)), float(rng.uniform(-0.3, 0.3)))),
+                hidden_case("many ambiguous faces", make=lambda rng: _smoothed_noise(
+                    rng, 13, 0.7, float(rng.uniform(-0.2, 0.2)))),
+                hidden_case("uint8 noise, another level", make=lambda rng: _smoothed_noise(
+                    rng, 10, 1.0, float(rng.uniform(-0.3, 0.3)), "uint8")),
+                hidden_case("float32 noise, another level", make=lambda rng: _smoothed_noise(
+                    rng, 10, 0.9, float(rng.uniform(-0.3, 0.3)), "float32")),
+                hidden_case("values exactly at the level", make=_noise_with_ties),
+            ],
+            compare=ClosedMeshComparator(hausdorff_tol=0.6, area_rtol=0.02, topology=True),
+            hint="on every face with four bipolar edges decide with face_saddle_decider: "
+                 "joined, the segments cut off the two outside corners; separated, the two "
+                 "inside corners. Chain each cube's face segments into closed polygons (a "
+                 "polygon of six or more vertices crossing an ambiguous face: triangulate it "
+                 "around its centroid) and wind them as marching_cubes does",
         ),
     ],
 )

@@ -1,6 +1,17 @@
 """Assignment "volume-rendering" (lessons 06 and 07): ray-box intersection, trilinear
-sampling, the over operator, front-to-back compositing of one ray, and a
-piecewise-linear transfer function lookup.
+sampling, the over operator, front-to-back compositing of one ray, the
+projections along rays (first hit, maximum intensity, average), and transfer
+functions: a piecewise-linear lookup, a log histogram, a 2D transfer function
+of rectangles and opacity correction.
+
+The projections take the samples of ``n`` rays as an ``(n, m)`` array, NaN
+where a ray has left the volume (rays through a box have different lengths),
+and follow ``volvis_ref.render.raycast``'s modes: ``"mip"`` and ``"average"``
+are the maximum and the mean of a ray's samples, ``"first_hit"`` the ray
+parameter of the first sample at or above the level, placed between it and
+the sample before by linear interpolation (raycast refines the bracket by
+bisection first, on the trilinear field; here the samples are all there is).
+A ray without samples (or without a hit) gives NaN.
 
 Colours are straight (not premultiplied) RGB in [0, 1] with an opacity, in
 RGBA rows ``(..., 4)``; composited results are premultiplied (the seed
@@ -55,6 +66,140 @@ def _composite_ray(samples_rgba):
 def _tf_lookup(values, points, colors, opacities):
     tf = vr.render.TransferFunction1D(points, colors, opacities)
     return tf(np.asarray(values, dtype=np.float64))
+
+
+def _valid(samples):
+    s = np.asarray(samples, dtype=np.float64)
+    return s, ~np.isnan(s)
+
+
+def _ray_mip(samples):
+    s, ok = _valid(samples)
+    out = np.full(s.shape[0], np.nan)
+    some = ok.any(axis=1)
+    if s.shape[1]:
+        out[some] = np.where(ok, s, -np.inf).max(axis=1)[some]
+    return out
+
+
+def _ray_average(samples):
+    s, ok = _valid(samples)
+    count = ok.sum(axis=1)
+    total = np.where(ok, s, 0.0).sum(axis=1)
+    out = np.full(s.shape[0], np.nan)
+    out[count > 0] = total[count > 0] / count[count > 0]
+    return out
+
+
+def _ray_first_hit(samples, t, level):
+    s, _ = _valid(samples)
+    t = np.asarray(t, dtype=np.float64)
+    out = np.full(s.shape[0], np.nan)
+    for r in range(s.shape[0]):
+        above = np.flatnonzero(s[r] >= level)
+        if above.size == 0:
+            continue
+        k = above[0]
+        if k == 0:
+            out[r] = t[r, 0]
+        else:
+            f0, f1 = s[r, k - 1], s[r, k]
+            out[r] = t[r, k - 1] + (level - f0) / (f1 - f0) * (t[r, k] - t[r, k - 1])
+    return out
+
+
+def _log_histogram(values, bins, lo, hi):
+    counts, _ = vr.render.histogram(np.asarray(values, dtype=np.float64), int(bins),
+                                    value_range=(float(lo), float(hi)), log=True)
+    return counts
+
+
+def _tf2d_rectangles(values, gradients, boxes, colors, opacities):
+    v = np.asarray(values, dtype=np.float64)
+    g = np.asarray(gradients, dtype=np.float64)
+    weights = [vr.render.RectangleWidget((b[0], b[1]), (b[2], b[3]), c, a).weight(v, g)
+               for b, c, a in zip(np.asarray(boxes, dtype=np.float64),
+                                  np.asarray(colors, dtype=np.float64),
+                                  np.asarray(opacities, dtype=np.float64))]
+    w = np.array(weights).reshape(len(weights), v.size)
+    total = w.sum(axis=0)
+    out = np.zeros((v.size, 4))
+    some = total > 0
+    out[some, :3] = (w.T @ np.asarray(colors, dtype=np.float64))[some] / total[some, None]
+    out[:, 3] = np.minimum(1.0, total)
+    return out
+
+
+def _correct_opacity(alpha, step, reference_step):
+    return vr.render.correct_opacity(np.asarray(alpha, dtype=np.float64), step=float(step),
+                                     reference_step=float(reference_step))
+
+
+def _padded_rays(rng, n, m, *, low=0.0, high=1.0):
+    """n rays of up to m samples, NaN after each ray's exit (some rays empty)."""
+    s = rng.uniform(low, high, (n, m))
+    length = rng.integers(0, m + 1, n)
+    length[: max(1, n // 4)] = m
+    s[np.arange(m)[None, :] >= length[:, None]] = np.nan
+    return s[rng.permutation(n)]
+
+
+def _first_hit_rays(rng, n, m, level):
+    """Smooth rays (a bump along each) crossing the level between samples, or not."""
+    t0 = rng.uniform(0.0, 2.0, (n, 1))
+    dt = rng.uniform(0.1, 0.6, (n, 1))
+    t = t0 + dt * np.arange(m)[None, :]
+    centre = rng.uniform(0.2, 0.9, (n, 1)) * (t[:, -1:] - t0) + t0
+    height = level + rng.uniform(-1.0, 2.0, (n, 1))
+    s = height * np.exp(-((t - centre) / rng.uniform(0.5, 2.0, (n, 1))) ** 2)
+    cut = rng.integers(m // 2, m + 1, n)
+    gone = np.arange(m)[None, :] >= cut[:, None]
+    return dict(samples=np.where(gone, np.nan, s), t=np.where(gone, np.nan, t), level=level)
+
+
+def _float32_rays(rng, n, m, level):
+    """Smooth rays as float32 samples and ray parameters: float32 arithmetic loses digits."""
+    rays = _first_hit_rays(rng, n, m, level)
+    return dict(samples=rays["samples"].astype(np.float32), t=rays["t"].astype(np.float32),
+                level=level)
+
+
+def _first_hit_ties(rng):
+    """Samples exactly at the level (binary fractions): the hit is that sample's t."""
+    n, m = 6, 8
+    level = float(rng.integers(-8, 9)) / 4.0
+    s = level - rng.integers(1, 8, (n, m)) / 4.0
+    k = rng.integers(0, m - 1, n)
+    s[np.arange(n), k] = level
+    s[np.arange(n), k + 1] = level + 0.5
+    t = np.cumsum(rng.integers(1, 4, (n, m)) / 8.0, axis=1)
+    return dict(samples=s, t=t, level=level)
+
+
+def _skewed_volume(rng):
+    """Mostly air (-1000), a little tissue: counts over orders of magnitude."""
+    values = np.concatenate([np.full(int(rng.integers(500, 2000)), -1000.0),
+                             rng.normal(40.0, 30.0, int(rng.integers(50, 200)))])
+    return dict(values=values, bins=int(rng.integers(20, 60)), lo=-1100.0, hi=1100.0)
+
+
+def _random_boxes(rng, k):
+    v0 = rng.uniform(-100.0, 80.0, k)
+    g0 = rng.uniform(0.0, 20.0, k)
+    boxes = np.column_stack([v0, v0 + rng.uniform(5.0, 80.0, k),
+                             g0, g0 + rng.uniform(2.0, 30.0, k)])
+    return dict(boxes=boxes, colors=rng.random((k, 3)), opacities=rng.uniform(0.05, 0.9, k))
+
+
+def _tf2d_points(rng, n, boxes):
+    """Points inside, outside and on the borders of the boxes."""
+    b = boxes["boxes"]
+    pick = rng.integers(0, len(b), n)
+    v = rng.uniform(b[pick, 0] - 10, b[pick, 1] + 10)
+    g = rng.uniform(np.maximum(b[pick, 2] - 5, 0.0), b[pick, 3] + 5)
+    edge = rng.random(n) < 0.25
+    v[edge] = np.where(rng.random(int(edge.sum())) < 0.5, b[pick[edge], 0], b[pick[edge], 1])
+    return dict(boxes, values=v, gradients=g)
 
 
 def _rays_at_box(rng, n, lo, hi):
@@ -338,6 +483,170 @@ ASSIGNMENT = Assignment(
             ],
             compare=compare.arrays(rtol=1e-12, atol=1e-12),
             hint="per channel np.interp(values, points, channel); np.interp clamps outside",
+        ),
+        Task(
+            "ray_first_hit(samples, t, level)",
+            reference=_ray_first_hit,
+            cases=[
+                case("a crossing between two samples", samples=[[0.0, 0.5, 1.5, 2.0]],
+                     t=[[0.0, 1.0, 2.0, 3.0]], level=1.0),
+                case("inside at the first sample: its t", samples=[[2.0, 1.0, 0.0]],
+                     t=[[0.5, 1.0, 1.5]], level=1.0),
+                case("never reaches the level -> NaN", samples=[[0.0, 0.9, 0.2], [0.1, 0.2, 0.3]],
+                     t=[[0.0, 1.0, 2.0], [0.0, 0.5, 1.0]], level=1.0),
+                case("a sample exactly at the level (inside)", samples=[[0.0, 1.0, 3.0]],
+                     t=[[1.0, 1.25, 1.5]], level=1.0),
+                case("the first crossing, not the largest sample",
+                     samples=[[0.0, 2.0, 0.0, 9.0, 0.0]], t=[[0.0, 1.0, 2.0, 3.0, 4.0]],
+                     level=1.5),
+                case("rays of different lengths (NaN after the exit), falling values",
+                     samples=[[3.0, 1.0, np.nan, np.nan], [np.nan] * 4, [-1.0, 0.0, 2.0, np.nan]],
+                     t=[[2.0, 2.5, np.nan, np.nan], [np.nan] * 4, [0.0, 0.3, 0.6, np.nan]],
+                     level=1.0),
+                random_case("random smooth rays", seed=71,
+                            make=lambda rng: _first_hit_rays(rng, 20, 12, 0.5)),
+                random_case("float32 rays (interpolate in float64)", seed=79,
+                            make=lambda rng: _float32_rays(rng, 20, 12, 0.3)),
+                hidden_case("smooth rays, another level", make=lambda rng: _first_hit_rays(
+                    rng, int(rng.integers(20, 40)), int(rng.integers(8, 20)),
+                    float(rng.uniform(-1.0, 1.0)))),
+                hidden_case("samples exactly at the level", make=_first_hit_ties),
+                hidden_case("float32 rays", make=lambda rng: _float32_rays(
+                    rng, 15, 10, float(rng.uniform(-0.5, 0.5)))),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="per ray: k = the first index with samples >= level (NaN samples never are); "
+                 "k = 0 gives t[0]; else t[k-1] + (level - s[k-1]) / (s[k] - s[k-1]) * "
+                 "(t[k] - t[k-1]); no such k: NaN",
+        ),
+        Task(
+            "ray_mip(samples)",
+            reference=_ray_mip,
+            cases=[
+                case("one ray", samples=[[0.1, 0.5, 0.3]]),
+                case("rays of different lengths (NaN after the exit)",
+                     samples=[[1.0, 2.0, np.nan], [3.0, np.nan, np.nan], [0.5, 0.2, 0.9]]),
+                case("negative values, and a ray that misses -> NaN",
+                     samples=[[np.nan, np.nan], [-1.0, -2.0]]),
+                case("no samples at all (m = 0)", samples=np.zeros((3, 0))),
+                random_case("random rays", seed=72,
+                            make=lambda rng: dict(samples=_padded_rays(rng, 30, 16))),
+                hidden_case("negative values", make=lambda rng: dict(
+                    samples=_padded_rays(rng, 25, 20, low=-1000.0, high=-10.0))),
+                hidden_case("long rays", make=lambda rng: dict(
+                    samples=_padded_rays(rng, 10, int(rng.integers(100, 300)), high=255.0))),
+                hidden_case("float32 rays", make=lambda rng: dict(
+                    samples=_padded_rays(rng, 12, 9).astype(np.float32))),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="the largest sample of each row that is not NaN (np.nanmax, or np.where(valid, "
+                 "s, -inf).max(axis=1)); NaN for a row without samples",
+        ),
+        Task(
+            "ray_average(samples)",
+            reference=_ray_average,
+            cases=[
+                case("one ray", samples=[[0.1, 0.5, 0.3]]),
+                case("rays of different lengths: the mean of the samples there",
+                     samples=[[1.0, 2.0, np.nan], [3.0, np.nan, np.nan], [0.5, 0.2, 0.9]]),
+                case("a ray that misses -> NaN", samples=[[np.nan, np.nan], [-1.0, -2.0]]),
+                case("no samples at all (m = 0)", samples=np.zeros((2, 0))),
+                random_case("random rays", seed=74,
+                            make=lambda rng: dict(samples=_padded_rays(rng, 30, 16))),
+                random_case("float32 samples (average in float64)", seed=76,
+                            make=lambda rng: dict(
+                                samples=_padded_rays(rng, 8, 50, high=1000.0).astype(np.float32))),
+                hidden_case("long rays", make=lambda rng: dict(
+                    samples=_padded_rays(rng, 10, int(rng.integers(100, 300)), high=255.0))),
+                hidden_case("negative values", make=lambda rng: dict(
+                    samples=_padded_rays(rng, 25, 20, low=-1000.0, high=-10.0))),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="the mean of the samples of each row that are not NaN (divide by how many "
+                 "there are, not by m); NaN for a row without samples",
+        ),
+        Task(
+            "log_histogram(values, bins, lo, hi)",
+            reference=_log_histogram,
+            cases=[
+                case("a few values", values=[0.0, 0.5, 1.0, 1.0, 2.5, 4.0], bins=5, lo=0.0, hi=5.0),
+                case("the last bin includes hi", values=[0.0, 1.0, 2.0, 2.0], bins=2, lo=0.0,
+                     hi=2.0),
+                case("values outside [lo, hi] are not counted",
+                     values=[-1.0, 0.5, 3.0, 1.5, 2.1], bins=4, lo=0.0, hi=2.0),
+                case("NaN samples are skipped", values=[np.nan, 0.2, 0.4, np.nan], bins=2,
+                     lo=0.0, hi=1.0),
+                random_case("a volume (any shape)", seed=75, make=lambda rng: dict(
+                    values=rng.normal(0.0, 300.0, (12, 10, 8)), bins=40, lo=-1000.0, hi=1000.0)),
+                hidden_case("a uint8 volume, 256 bins", make=lambda rng: dict(
+                    values=rng.integers(0, 256, (10, 9, 11)).astype(np.uint8), bins=256,
+                    lo=0.0, hi=256.0)),
+                hidden_case("a skewed volume: counts over orders of magnitude",
+                            make=_skewed_volume),
+                hidden_case("samples on the bin edges", make=lambda rng: (lambda bins: dict(
+                    values=rng.integers(0, bins + 1, 60) * 0.25, bins=bins, lo=0.0,
+                    hi=bins * 0.25))(int(rng.integers(3, 12)))),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="numpy.histogram of the samples that are not NaN with bins equal bins over "
+                 "range=(lo, hi) (the last bin includes hi), then log10(1 + counts)",
+        ),
+        Task(
+            "tf2d_rectangles(values, gradients, boxes, colors, opacities)",
+            reference=_tf2d_rectangles,
+            cases=[
+                case("inside one box", values=[5.0], gradients=[1.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
+                     colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
+                case("outside every box: black and transparent", values=[5.0, 20.0],
+                     gradients=[3.0, 1.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
+                     colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
+                case("on the border: inside (closed boxes)", values=[0.0, 10.0, 4.0, 4.0],
+                     gradients=[1.0, 1.0, 0.0, 2.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
+                     colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
+                case("two boxes overlap: opacities add, colours weighted by opacity",
+                     values=[5.0, 5.0, 12.0], gradients=[1.0, 3.0, 1.0],
+                     boxes=[[0.0, 10.0, 0.0, 4.0], [4.0, 15.0, 0.0, 2.0]],
+                     colors=[[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], opacities=[0.3, 0.1]),
+                case("the opacity is at most 1", values=[1.0], gradients=[1.0],
+                     boxes=[[0.0, 2.0, 0.0, 2.0], [0.5, 3.0, 0.5, 3.0]],
+                     colors=[[1.0, 1.0, 0.0], [0.0, 1.0, 1.0]], opacities=[0.7, 0.6]),
+                random_case("random boxes", seed=77,
+                            make=lambda rng: _tf2d_points(rng, 60, _random_boxes(rng, 4))),
+                hidden_case("many boxes", make=lambda rng: _tf2d_points(
+                    rng, 200, _random_boxes(rng, int(rng.integers(3, 8))))),
+                hidden_case("one box, points on its border", make=lambda rng: _tf2d_points(
+                    rng, 40, _random_boxes(rng, 1))),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="box w holds (v, g) when v0 <= v <= v1 and g0 <= g <= g1; sum the opacities a_w "
+                 "of the boxes that hold a point: its opacity is min(1, sum), its colour "
+                 "sum(a_w c_w) / sum(a_w) (black where the sum is 0)",
+        ),
+        Task(
+            "correct_opacity(alpha, step, reference_step)",
+            reference=_correct_opacity,
+            cases=[
+                case("step = reference_step: unchanged", alpha=[0.0, 0.3, 1.0], step=0.5,
+                     reference_step=0.5),
+                case("half a step", alpha=[0.19, 0.75], step=0.5, reference_step=1.0),
+                case("a longer step is more opaque", alpha=[0.1, 0.5], step=3.0,
+                     reference_step=1.0),
+                case("transparent and opaque stay so", alpha=[0.0, 1.0], step=0.1,
+                     reference_step=2.0),
+                random_case("random opacities and steps", seed=78, make=lambda rng: dict(
+                    alpha=rng.random(50), step=float(rng.uniform(0.05, 2.0)),
+                    reference_step=float(rng.uniform(0.05, 2.0)))),
+                hidden_case("a lookup table of opacities", make=lambda rng: dict(
+                    alpha=rng.random((int(rng.integers(64, 257)),)) ** 3,
+                    step=float(rng.uniform(0.1, 1.0)),
+                    reference_step=float(rng.uniform(0.01, 0.2)))),
+                hidden_case("float32 opacities", make=lambda rng: dict(
+                    alpha=rng.random(30).astype(np.float32), step=float(rng.uniform(0.1, 1.0)),
+                    reference_step=float(rng.uniform(0.5, 3.0)))),
+            ],
+            compare=compare.arrays(rtol=1e-12, atol=1e-12),
+            hint="1 - (1 - alpha) ** (step / reference_step), in float64: transmittances "
+                 "multiply along the ray",
         ),
     ],
 )

@@ -1,6 +1,6 @@
 """A buggy submission of the "marching-cubes" assignment, with known mistakes.
 
-Expected score 0.9936 / 5 (= 1/12 + 1/13 + 5/6 + 0):
+Expected score 0.9936 / 7 (= 1/12 + 1/13 + 5/6 + 0 + 0):
 - mc_case_index: numbers the corners in C order (corner v at offset
   ``(v >> 2, (v >> 1) & 1, v & 1)``, the order of ``mc_tables``) instead of
   VTK order; right only where the two orders agree on the result: only the cube whose
@@ -17,6 +17,11 @@ Expected score 0.9936 / 5 (= 1/12 + 1/13 + 5/6 + 0):
   its three vertices, so nothing is connected: the Hausdorff distance, the
   area and manifoldness pass, the Euler characteristic, the number of
   components and of boundary loops fail, so no case passes (0 of 2 points).
+- marching_cubes_asymptotic: no decider, every ambiguous face separated. The
+  surface is still closed (both cubes of a face make the same choice), but it
+  is not the one the trilinear field has: where a saddle is inside, pieces
+  that should be joined stay apart, and the topology (Euler characteristic,
+  components) differs from the reference's in every case (0 of 2 points).
 """
 
 import numpy as np
@@ -138,3 +143,81 @@ def marching_cubes(volume, level):
     faces = np.take_along_axis(cube_vertex[which], tris[which, slot], axis=1)
     # BUG: every triangle gets its own three vertices (copies), nothing is shared
     return vertices[faces.reshape(-1)], np.arange(faces.size, dtype=np.int64).reshape(-1, 3)
+
+
+def marching_cubes_asymptotic(volume, level):
+    """Marching cubes with the asymptotic decider on every ambiguous face: watertight.
+
+    Returns ``(vertices, faces)`` like ``marching_cubes``: one vertex per
+    bipolar grid edge (then one centroid per polygon triangulated around
+    it), triangles wound so that ``cross(v1 - v0, v2 - v0)`` points towards
+    lower values.
+    """
+    f = np.asarray(volume, dtype=np.float64)
+    ni, nj, nk = f.shape
+    offsets = np.array([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0),
+                        (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)])
+    edges = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
+             (0, 4), (1, 5), (2, 6), (3, 7)]
+    edge_of = {frozenset(e): n for n, e in enumerate(edges)}
+    # the six faces, corners counter-clockwise seen from outside the cube
+    faces6 = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (3, 7, 6, 2), (0, 4, 7, 3), (1, 2, 6, 5)]
+    inside = f >= level
+    edge_id, vertices, n = [], [], 0
+    for a in range(3):
+        lo = tuple(slice(0, s - 1) if b == a else slice(None) for b, s in enumerate(f.shape))
+        hi = tuple(slice(1, s) if b == a else slice(None) for b, s in enumerate(f.shape))
+        bipolar = inside[lo] != inside[hi]
+        ids = np.full(bipolar.shape, -1, dtype=np.int64)
+        ids[bipolar] = n + np.arange(np.count_nonzero(bipolar))
+        n += np.count_nonzero(bipolar)
+        p0 = np.argwhere(bipolar).astype(np.float64)
+        f0, f1 = f[lo][bipolar], f[hi][bipolar]
+        p0[:, a] += (level - f0) / (f1 - f0)
+        edge_id.append(ids)
+        vertices.append(p0)
+    vertices = np.concatenate(vertices) if n else np.empty((0, 3))
+    case = np.zeros((ni - 1, nj - 1, nk - 1), dtype=np.int64)
+    for v, (a, b, c) in enumerate(offsets):
+        case |= inside[a:ni - 1 + a, b:nj - 1 + b, c:nk - 1 + c].astype(np.int64) << v
+    cubes = np.argwhere((case > 0) & (case < 255))
+    cube_vertex = np.empty((len(cubes), 12), dtype=np.int64)
+    for e, (c0, c1) in enumerate(edges):
+        lower = cubes + np.minimum(offsets[c0], offsets[c1])
+        axis = int(np.argmax(np.abs(offsets[c1] - offsets[c0])))
+        cube_vertex[:, e] = edge_id[axis][lower[:, 0], lower[:, 1], lower[:, 2]]
+    triangles, centres = [], []
+    for q, cube in enumerate(cubes):
+        g = f[tuple((cube + offsets).T)] - level          # the 8 corner values, shifted
+        pos = g >= 0
+        following = {}                                     # leaving edge -> entering edge
+        ambiguous = False
+        for face in faces6:
+            e = [edge_of[frozenset((face[k], face[(k + 1) % 4]))] for k in range(4)]
+            s = [pos[c] for c in face]
+            leaving = [k for k in range(4) if s[k] and not s[(k + 1) % 4]]
+            entering = [k for k in range(4) if not s[k] and s[(k + 1) % 4]]
+            if len(leaving) == 1:
+                following[e[leaving[0]]] = e[entering[0]]
+            elif len(leaving) == 2:                        # an ambiguous face
+                ambiguous = True
+                a, b, c, d = (g[x] for x in face)
+                joined = False                             # BUG: no decider, always separated
+                for k in leaving:                          # joined: cut off the outside corner
+                    following[e[k]] = e[(k + 1) % 4] if joined else e[(k - 1) % 4]
+        while following:                                   # each cycle is one polygon
+            start = next(iter(following))
+            ring = [start]
+            while following[ring[-1]] != start:
+                ring.append(following.pop(ring[-1]))
+            following.pop(ring[-1])
+            ids = cube_vertex[q, ring]
+            if len(ids) <= 5 or not ambiguous:
+                triangles += [(ids[0], ids[t + 1], ids[t]) for t in range(1, len(ids) - 1)]
+            else:   # may cross an ambiguous face twice: a diagonal could lie in that face
+                centre = n + len(centres)
+                centres.append(vertices[ids].mean(axis=0))
+                triangles += [(centre, ids[(t + 1) % len(ids)], ids[t]) for t in range(len(ids))]
+    vertices = np.concatenate([vertices, np.reshape(centres, (-1, 3))])
+    faces = np.array(triangles, dtype=np.int64).reshape(-1, 3)
+    return vertices, faces

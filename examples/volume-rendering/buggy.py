@@ -1,7 +1,9 @@
 """A buggy submission of the "volume-rendering" assignment, with known mistakes.
 
-Expected score 3.6429 / 6 (= 1 + 1.4 + 0.7 + 1/7 + 0.4):
+Expected score 6.3994 / 12 (= 1 + 1.4 + 0.7 + 1/7 + 0.4 + 4/11 + 3/8 + 3/8 + 1 + 0.5
++ 1/7):
 - tf_lookup: correct (1 point).
+- log_histogram: correct (1 point).
 - ray_box_intersection: treats the ray as a whole line (tnear not clamped to 0),
   so a box behind the ray is "hit" and a ray starting inside gets a negative
   tnear: fails "misses and a box behind the ray -> NaN", "origin inside the
@@ -16,6 +18,22 @@ Expected score 3.6429 / 6 (= 1 + 1.4 + 0.7 + 1/7 + 0.4):
   passes only "one sample", "no samples (m = 0)", "fully transparent" and "short
   rays, float32" (a hidden case of rays with at most 2 samples; the variant of
   the identity "buggy" has fewer than 2) (4/10 of 1 point).
+- ray_first_hit: returns the t of the first sample at or above the level, not
+  interpolated between it and the sample before: passes only "inside at the
+  first sample: its t", "never reaches the level -> NaN", "a sample exactly at
+  the level (inside)" and "samples exactly at the level" (4/11 of 1 point).
+- ray_mip: ``s.max(axis=1)`` without skipping the NaN after a ray's exit:
+  passes only "one ray", "negative values, and a ray that misses -> NaN" and
+  "no samples at all (m = 0)" (3/8 of 1 point).
+- ray_average: divides every ray's sum by m, not by its number of samples:
+  passes only "one ray", "a ray that misses -> NaN" and "no samples at all
+  (m = 0)" (3/8 of 1 point).
+- tf2d_rectangles: the colour where boxes overlap is the plain mean of their
+  colours, not weighted by opacity: passes the cases without overlaps, "inside
+  one box", "outside every box: black and transparent", "on the border: inside
+  (closed boxes)" and "one box, points on its border" (4/8 of 1 point).
+- correct_opacity: ``alpha * step / reference_step`` (linear in the step):
+  passes only "step = reference_step: unchanged" (1/7 of 1 point).
 """
 
 import numpy as np
@@ -86,3 +104,54 @@ def tf_lookup(values, points, colors, opacities):
         out[..., k] = np.interp(x, p, c[:, k])
     out[..., 3] = np.interp(x, p, a)
     return out
+
+
+def ray_first_hit(samples, t, level):
+    s = np.asarray(samples, dtype=np.float64)
+    t = np.asarray(t, dtype=np.float64)
+    above = s >= level
+    k = np.argmax(above, axis=1)
+    out = t[np.arange(s.shape[0]), k]                # BUG: the sample's t, not interpolated
+    return np.where(above.any(axis=1), out, np.nan)
+
+
+def ray_mip(samples):
+    s = np.asarray(samples, dtype=np.float64)
+    if s.shape[1] == 0:
+        return np.full(s.shape[0], np.nan)
+    return s.max(axis=1)                             # BUG: a NaN sample makes the ray NaN
+
+
+def ray_average(samples):
+    s = np.asarray(samples, dtype=np.float64)
+    valid = ~np.isnan(s)
+    total = np.where(valid, s, 0.0).sum(axis=1)
+    out = total / max(s.shape[1], 1)                 # BUG: divides by m, not by the samples
+    return np.where(valid.any(axis=1), out, np.nan)
+
+
+def log_histogram(values, bins, lo, hi):
+    v = np.asarray(values, dtype=np.float64).ravel()
+    counts, _ = np.histogram(v[~np.isnan(v)], bins=bins, range=(lo, hi))
+    return np.log10(1.0 + counts)
+
+
+def tf2d_rectangles(values, gradients, boxes, colors, opacities):
+    v = np.asarray(values, dtype=np.float64)[:, None]
+    g = np.asarray(gradients, dtype=np.float64)[:, None]
+    b = np.asarray(boxes, dtype=np.float64)
+    c = np.asarray(colors, dtype=np.float64)
+    a = np.asarray(opacities, dtype=np.float64)
+    inside = (v >= b[:, 0]) & (v <= b[:, 1]) & (g >= b[:, 2]) & (g <= b[:, 3])
+    w = np.where(inside, a, 0.0)
+    n_in = inside.sum(axis=1)
+    out = np.zeros((len(w), 4))
+    some = n_in > 0
+    out[some, :3] = (inside.astype(float) @ c)[some] / n_in[some, None]   # BUG: plain mean
+    out[:, 3] = np.minimum(1.0, w.sum(axis=1))
+    return out
+
+
+def correct_opacity(alpha, step, reference_step):
+    a = np.asarray(alpha, dtype=np.float64)
+    return np.minimum(1.0, a * step / reference_step)   # BUG: linear in the step

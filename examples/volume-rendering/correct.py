@@ -70,3 +70,67 @@ def tf_lookup(values, points, colors, opacities):
         out[..., k] = np.interp(x, p, c[:, k])
     out[..., 3] = np.interp(x, p, a)
     return out
+
+
+def ray_first_hit(samples, t, level):
+    s = np.asarray(samples, dtype=np.float64)
+    t = np.asarray(t, dtype=np.float64)
+    above = s >= level                               # NaN samples are never above
+    k = np.argmax(above, axis=1)                     # the first sample at or above
+    hit = above.any(axis=1)
+    rows = np.arange(s.shape[0])
+    out = np.full(s.shape[0], np.nan)
+    first = hit & (k == 0)
+    out[first] = t[first, 0]
+    between = hit & (k > 0)
+    r, kk = rows[between], k[between]
+    f0, f1 = s[r, kk - 1], s[r, kk]
+    out[between] = t[r, kk - 1] + (level - f0) / (f1 - f0) * (t[r, kk] - t[r, kk - 1])
+    return out
+
+
+def ray_mip(samples):
+    s = np.asarray(samples, dtype=np.float64)
+    valid = ~np.isnan(s)
+    out = np.full(s.shape[0], np.nan)
+    some = valid.any(axis=1)
+    if s.shape[1] > 0:
+        out[some] = np.where(valid, s, -np.inf).max(axis=1)[some]
+    return out
+
+
+def ray_average(samples):
+    s = np.asarray(samples, dtype=np.float64)
+    valid = ~np.isnan(s)
+    count = valid.sum(axis=1)
+    total = np.where(valid, s, 0.0).sum(axis=1)
+    out = np.full(s.shape[0], np.nan)
+    out[count > 0] = total[count > 0] / count[count > 0]
+    return out
+
+
+def log_histogram(values, bins, lo, hi):
+    v = np.asarray(values, dtype=np.float64).ravel()
+    counts, _ = np.histogram(v[~np.isnan(v)], bins=bins, range=(lo, hi))
+    return np.log10(1.0 + counts)
+
+
+def tf2d_rectangles(values, gradients, boxes, colors, opacities):
+    v = np.asarray(values, dtype=np.float64)[:, None]
+    g = np.asarray(gradients, dtype=np.float64)[:, None]
+    b = np.asarray(boxes, dtype=np.float64)
+    c = np.asarray(colors, dtype=np.float64)
+    a = np.asarray(opacities, dtype=np.float64)
+    inside = (v >= b[:, 0]) & (v <= b[:, 1]) & (g >= b[:, 2]) & (g <= b[:, 3])
+    w = np.where(inside, a, 0.0)                     # (n, boxes)
+    total = w.sum(axis=1)
+    out = np.zeros((len(total), 4))
+    some = total > 0
+    out[some, :3] = (w @ c)[some] / total[some, None]
+    out[:, 3] = np.minimum(1.0, total)
+    return out
+
+
+def correct_opacity(alpha, step, reference_step):
+    a = np.asarray(alpha, dtype=np.float64)
+    return 1.0 - (1.0 - a) ** (step / reference_step)

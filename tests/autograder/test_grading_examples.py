@@ -20,10 +20,12 @@ BUGGY = {
     "marching-squares": {"ms_case_index": 1.0, "ms_edge_vertex": 1.0,
                          "asymptotic_decider": 0.5, "marching_squares": 36 / 13},
     "volume-rendering": {"ray_box_intersection": 1.4, "trilinear_sample": 0.7, "over": 1 / 7,
-                         "composite_ray": 0.4, "tf_lookup": 1.0},
+                         "composite_ray": 0.4, "tf_lookup": 1.0, "ray_first_hit": 4 / 11,
+                         "ray_mip": 3 / 8, "ray_average": 3 / 8, "log_histogram": 1.0,
+                         "tf2d_rectangles": 0.5, "correct_opacity": 1 / 7},
 }
 MAX = {"volume-data": 6.0, "grids": 5.0, "interpolation": 11.0, "marching-squares": 6.0,
-       "volume-rendering": 6.0}
+       "volume-rendering": 12.0}
 
 
 @pytest.fixture(scope="module", params=sorted(BUGGY))

@@ -13,7 +13,7 @@ from autograder.secret import case_seed
 from tests.autograder.support import EXAMPLES
 
 BUGGY = {"mc_case_index": 1 / 12, "mc_edge_vertex": 1 / 13, "face_saddle_decider": 5 / 6,
-         "marching_cubes": 0.0}
+         "marching_cubes": 0.0, "marching_cubes_asymptotic": 0.0}
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +28,7 @@ def test_correct_example_gets_full_marks(graded):
     failing = [(t.task, c.name, c.message) for t in correct.tasks for c in t.cases
                if not c.passed]
     assert failing == []
-    assert correct.score == pytest.approx(5.0) and correct.max_score == pytest.approx(5.0)
+    assert correct.score == pytest.approx(7.0) and correct.max_score == pytest.approx(7.0)
 
 
 def test_buggy_example_gets_exactly_the_documented_score(graded):

@@ -1,0 +1,105 @@
+"""volvis_ref.plotting: shading against hand-computed truths, drawing into matplotlib."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from volvis_ref.mesh import Mesh  # noqa: E402
+from volvis_ref.plotting import face_shading, show_mesh  # noqa: E402
+
+
+def _two_triangles():
+    # one triangle in the plane k = 0 (normal +k), one in the plane i = 0 (normal +i)
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    return Mesh(vertices, np.array([[0, 1, 2], [0, 2, 3]]))
+
+
+def test_face_shading_is_lambert_of_the_face_normal():
+    mesh = _two_triangles()
+    s = face_shading(mesh, light=(0.0, 0.0, 2.0), ambient=0.2)
+    np.testing.assert_allclose(s, [1.0, 0.2])          # facing the light; edge-on
+    s = face_shading(mesh, light=(1.0, 0.0, 1.0), ambient=0.0)
+    np.testing.assert_allclose(s, [np.sqrt(0.5), np.sqrt(0.5)])
+
+
+def test_one_sided_shading_darkens_the_back():
+    mesh = _two_triangles()
+    np.testing.assert_allclose(face_shading(mesh, light=(0, 0, -1), ambient=0.3), [1.0, 0.3])
+    np.testing.assert_allclose(
+        face_shading(mesh, light=(0, 0, -1), ambient=0.3, two_sided=False), [0.3, 0.3])
+
+
+def test_zero_area_triangle_gets_the_ambient_level():
+    mesh = Mesh(np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2]], dtype=float), np.array([[0, 1, 2]]))
+    np.testing.assert_allclose(face_shading(mesh, ambient=0.35), [0.35])
+
+
+def test_show_mesh_adds_one_coloured_triangle_per_face_and_frames_a_cube():
+    mesh = _two_triangles()
+    fig = plt.figure()
+    ax = fig.add_subplot(projection="3d")
+    before = mesh.vertices.copy()
+    coll = show_mesh(ax, mesh, "t", color="tab:orange", alpha=0.5, edges=False)
+    np.testing.assert_array_equal(mesh.vertices, before)     # input untouched
+    face_colors = coll.get_facecolor()
+    assert len(face_colors) == mesh.n_faces
+    np.testing.assert_allclose(face_colors[:, 3], 0.5)
+    for lim in (ax.get_xlim(), ax.get_ylim(), ax.get_zlim()):
+        assert lim[1] - lim[0] == pytest.approx(1.0)
+    plt.close(fig)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(color=(2.0, 0.0, 0.0)), "color"),
+    (dict(alpha=1.5), "alpha"),
+    (dict(light=(0.0, 0.0, 0.0)), "light"),
+])
+def test_show_mesh_names_a_bad_parameter(kwargs, match):
+    fig = plt.figure()
+    ax = fig.add_subplot(projection="3d")
+    with pytest.raises(ValueError, match=match):
+        show_mesh(ax, _two_triangles(), **kwargs)
+    plt.close(fig)
+
+
+def test_show_mesh_refuses_a_non_mesh():
+    fig = plt.figure()
+    with pytest.raises(TypeError, match="mesh"):
+        show_mesh(fig.add_subplot(projection="3d"), np.zeros((3, 3)))
+    plt.close(fig)
+
+
+def test_render_mesh_draws_the_mesh_off_screen():
+    from volvis_ref.plotting import render_mesh
+
+    mesh = _two_triangles()
+    image = render_mesh(mesh, [(3.0, 2.0, 2.5), (0.3, 0.3, 0.3), (0.0, 0.0, 1.0)],
+                        color="red", size=(64, 48), background="white")
+    assert image.shape == (48, 64, 3) and image.dtype == np.uint8
+    reddish = (image[..., 0] > 100) & (image[..., 1] < 80)
+    assert 0 < np.count_nonzero(reddish) < image.shape[0] * image.shape[1]
+    with pytest.raises(ValueError, match="faces"):
+        render_mesh(Mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)),
+                    [(1, 0, 0), (0, 0, 0), (0, 0, 1)])
+
+
+def test_render_mesh_draws_nested_meshes_with_their_colours():
+    from volvis_ref.plotting import render_mesh
+
+    big = _two_triangles()
+    small = Mesh(big.vertices * 0.5 + 0.1, big.faces)
+    cam = [(3.0, 2.0, 2.5), (0.3, 0.3, 0.3), (0.0, 0.0, 1.0)]
+    image = render_mesh([big, small], cam, color=["red", (0.0, 0.0, 1.0)], opacity=[0.4, 1.0],
+                        size=(64, 48))
+    blue = (image[..., 2] > 100) & (image[..., 0] < 200)
+    assert np.count_nonzero(blue) > 0
+    with pytest.raises(ValueError, match="color"):
+        render_mesh([big, small], cam, color=["red", "blue", "green"])
+    with pytest.raises(ValueError, match="opacity"):
+        render_mesh(big, cam, opacity=1.5)

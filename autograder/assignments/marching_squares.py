@@ -1,11 +1,15 @@
 """Assignment "marching-squares" (lesson 03): case indices, edge vertices, the
-asymptotic decider and a whole marching-squares isoline extractor.
+asymptotic decider and a whole marching-squares isoline extractor, and
+:func:`wenger_properties`, the check of Wenger's properties 1-4 that lesson 03
+runs on the student's isolines.
 
 Unit spacing and origin 0; a grid point is positive when its value is
 ``>= level``.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -210,6 +214,287 @@ _SADDLE_SEPARATED = np.array([[0.0, 0.0, 0.0, 0.0],
                               [0.0, 0.0, 0.0, 0.0]])
 
 
+# --------------------------------------------------------------------------- #
+# Wenger's properties of a marching-squares isoline                          #
+# --------------------------------------------------------------------------- #
+
+#: Properties 1-4 of Wenger, *Isosurfaces* (2013), section 2.2, in the words of
+#: lesson 03. "Negative" edge: both ends < level; "strictly positive": both > level.
+WENGER_PROPERTIES = {
+    1: "the isoline is piecewise linear: straight segments, each inside one grid square, "
+       "meeting only at their end points",
+    2: "the vertices of the isoline lie on grid edges",
+    3: "the isoline intersects every bipolar grid edge at exactly one point",
+    4: "the isoline does not intersect any negative or strictly positive grid edge",
+}
+
+
+@dataclass(frozen=True)
+class PropertyCheck:
+    """The verdict on one of Wenger's properties.
+
+    Attributes
+    ----------
+    number : int
+        1 to 4, the key in :data:`WENGER_PROPERTIES`.
+    statement : str
+        The property, in words.
+    passed : bool
+        Whether the isoline has it.
+    detail : str
+        What was counted, and the first offending edge, segment or point.
+    """
+
+    number: int
+    statement: str
+    passed: bool
+    detail: str
+
+    def __str__(self) -> str:
+        verdict = "holds" if self.passed else "FAILS"
+        return f"Property {self.number} {verdict}: {self.statement}. {self.detail}"
+
+
+def _edge_hits(coord, across, n_along, n_across, atol):
+    """Grid edges that points lie on, for edges along one axis.
+
+    ``coord`` is the coordinate along the edges' axis (``n_along`` grid points),
+    ``across`` the other one (``n_across`` grid points). Returns (point, c, r)
+    with the point on the edge from (c, r) to (c + 1, r) in these axes.
+    """
+    r = np.rint(across)
+    on_line = (np.abs(across - r) <= atol) & (r >= 0) & (r <= n_across - 1)
+    point, c = [], []
+    base = np.floor(coord).astype(np.int64)
+    for shift in (-1, 0, 1):
+        cand = base + shift
+        ok = (on_line & (cand >= 0) & (cand <= n_along - 2)
+              & (coord >= cand - atol) & (coord <= cand + 1 + atol))
+        point.append(np.flatnonzero(ok))
+        c.append(cand[ok])
+    point = np.concatenate(point)
+    return point, np.concatenate(c), r[point].astype(np.int64)
+
+
+def _segments_cross(p, q, a, b, atol):
+    """Whether segments pq and ab share a point that is not an end point of both."""
+    def cross(o, u, v):
+        return (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0])
+
+    def near_segment(x, s, t):  # x within atol of segment st
+        d = t - s
+        w = float(d @ d)
+        u = 0.0 if w == 0.0 else min(1.0, max(0.0, float((x - s) @ d) / w))
+        return float(np.hypot(*(s + u * d - x))) <= atol
+
+    def is_end(x, s, t):
+        return min(np.hypot(*(x - s)), np.hypot(*(x - t))) <= atol
+
+    # an end point of one touching the other anywhere but at its end points
+    for x, (s, t) in ((p, (a, b)), (q, (a, b)), (a, (p, q)), (b, (p, q))):
+        if near_segment(x, s, t) and not is_end(x, s, t):
+            return True
+    d1, d2 = cross(a, b, p), cross(a, b, q)
+    d3, d4 = cross(p, q, a), cross(p, q, b)
+    scale = atol * (np.hypot(*(b - a)) + np.hypot(*(q - p)))
+    proper = ((d1 > scale and d2 < -scale) or (d1 < -scale and d2 > scale)) and \
+             ((d3 > scale and d4 < -scale) or (d3 < -scale and d4 > scale))
+    if proper:
+        return True
+    # the same segment twice (or reversed): they overlap along their whole length
+    return bool((is_end(p, a, b) and is_end(q, a, b) and np.hypot(*(p - q)) > atol))
+
+
+def wenger_properties(lines, image, level, *, atol=1e-9):
+    """Check Wenger's properties 1-4 on a marching-squares isoline.
+
+    Parameters
+    ----------
+    lines : sequence of (n, 2) array_like of float
+        The isoline as polylines of ``[i, j]`` points in index coordinates
+        (unit spacing, origin 0), what lesson 03's ``marching_squares`` returns.
+    image : (ni, nj) array_like of float
+        The samples, ``image[i, j]`` at the point ``(i, j)``; finite, at least 2 x 2.
+    level : float
+        The isovalue; a grid point is positive when its value is ``>= level``.
+    atol : float, optional, keyword-only
+        Distance within which a point counts as lying on an edge and two
+        points as the same point.
+
+    Returns
+    -------
+    list of PropertyCheck
+        Properties 1, 2, 3 and 4 (:data:`WENGER_PROPERTIES`), each with a
+        verdict and what was counted. Malformed lines (not an ``(n, 2)``
+        array of finite numbers with ``n >= 2``) fail every property.
+
+    Notes
+    -----
+    An edge is *bipolar* when one end is positive and the other negative,
+    *negative* when both ends are ``< level`` and *strictly positive* when
+    both are ``> level``. The isoline meets an edge at the vertices on it and
+    along any segment lying on it (then at infinitely many points). An edge
+    with an end exactly at the level is neither negative nor strictly
+    positive: the isoline may touch it at that end. A grid point whose value
+    is exactly the level belongs to the isoline (``f = level`` there) even
+    where no line is left through it (a line that collapses onto one such
+    point is dropped by the lesson's convention). Properties 3 and 4 are
+    counted on the vertices, which is complete once property 1 holds (a
+    segment inside one grid square meets the square's edges only at its end
+    points, unless it lies on one).
+
+    References
+    ----------
+    R. Wenger, *Isosurfaces: Geometry, Topology, and Algorithms*, CRC Press,
+    2013, section 2.2, properties 1-4. :DOI:`10.1201/b15025`
+    """
+    f = np.asarray(image)
+    if f.ndim != 2 or min(f.shape) < 2 or f.dtype.kind not in "biuf":
+        raise ValueError(f"image must be a 2D numeric array of at least 2 x 2, got "
+                         f"shape {f.shape} and dtype {f.dtype}")
+    f = f.astype(np.float64)
+    if not np.all(np.isfinite(f)):
+        raise ValueError("image must be finite (no NaN or infinity)")
+    if isinstance(level, (bool, np.bool_)) or not np.isfinite(np.float64(level)):
+        raise ValueError(f"level must be a finite number, got {level!r}")
+    level = float(level)
+    if isinstance(atol, (bool, np.bool_)) or not (np.isfinite(atol) and atol >= 0):
+        raise ValueError(f"atol must be a finite number >= 0, got {atol!r}")
+    ni, nj = f.shape
+
+    def verdicts(ok, details):
+        return [PropertyCheck(k, WENGER_PROPERTIES[k], bool(o), d)
+                for k, o, d in zip((1, 2, 3, 4), ok, details)]
+
+    arrays = []
+    for k, line in enumerate(lines):
+        try:
+            arr = np.asarray(line, dtype=np.float64)
+        except (TypeError, ValueError):
+            arr = None
+        if arr is None or arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 2 \
+                or not np.all(np.isfinite(arr)):
+            what = f"line {k} is not an (n, 2) array of n >= 2 finite numbers"
+            return verdicts([False] * 4, [what] * 4)
+        arrays.append(arr)
+    points = np.concatenate(arrays) if arrays else np.zeros((0, 2))
+    seg_p = np.concatenate([a[:-1] for a in arrays]) if arrays else np.zeros((0, 2))
+    seg_q = np.concatenate([a[1:] for a in arrays]) if arrays else np.zeros((0, 2))
+    n_seg = len(seg_p)
+
+    # property 1: straight segments, each in one grid square, meeting only at end points
+    problems = []
+    length = np.hypot(*(seg_q - seg_p).T)
+    if np.any(length <= atol):
+        s = int(np.argmax(length <= atol))
+        problems.append(f"segment {s} at {seg_p[s].tolist()} has length 0")
+    lo, hi = np.minimum(seg_p, seg_q), np.maximum(seg_p, seg_q)
+    square = np.clip(np.floor(lo + atol).astype(np.int64), 0, [ni - 2, nj - 2])
+    inside = np.all((lo >= square - atol) & (hi <= square + 1 + atol), axis=1)
+    if not np.all(inside):
+        s = int(np.argmin(inside))
+        problems.append(f"segment {s} from {seg_p[s].tolist()} to {seg_q[s].tolist()} "
+                        f"is not inside one grid square")
+    by_square: dict = {}
+    for s in np.flatnonzero(inside):
+        by_square.setdefault((int(square[s, 0]), int(square[s, 1])), []).append(int(s))
+    def on_level_edge(s):
+        # a grid edge whose two ends are at the level is part of the level set; the two
+        # squares that share it may both contribute it (Wenger's degenerate case)
+        ends = np.rint([seg_p[s], seg_q[s]])
+        if np.abs(ends - [seg_p[s], seg_q[s]]).max() > atol \
+                or np.abs(ends[0] - ends[1]).sum() != 1 \
+                or np.any(ends < 0) or np.any(ends > [ni - 1, nj - 1]):
+            return False
+        (a, b), (c, d) = ends.astype(np.int64)
+        return f[a, b] == level and f[c, d] == level
+
+    crossing = None
+    for members in by_square.values():
+        for x, s in enumerate(members):
+            for t in members[x + 1:]:
+                if crossing is None and _segments_cross(seg_p[s], seg_q[s], seg_p[t],
+                                                        seg_q[t], atol) \
+                        and not (on_level_edge(s) and on_level_edge(t)):
+                    crossing = (s, t)
+    if crossing is not None:
+        problems.append(f"segments {crossing[0]} and {crossing[1]} meet at a point that is "
+                        f"not an end point of both")
+    p1 = (not problems, "; ".join(problems) if problems else
+          f"{len(arrays)} line(s), {n_seg} segment(s), each inside one grid square")
+
+    # property 2: every vertex on a grid edge
+    hits_i = _edge_hits(points[:, 0], points[:, 1], ni, nj, atol)   # edges along i
+    hits_j = _edge_hits(points[:, 1], points[:, 0], nj, ni, atol)   # edges along j
+    on_edge = np.zeros(len(points), dtype=bool)
+    on_edge[hits_i[0]] = True
+    on_edge[hits_j[0]] = True
+    if np.all(on_edge):
+        p2 = (True, f"all {len(points)} vertices lie on grid edges")
+    else:
+        v = int(np.argmin(on_edge))
+        p2 = (False, f"{int(np.count_nonzero(~on_edge))} vertex(es) off the grid edges, "
+                     f"e.g. {points[v].tolist()}")
+
+    # distinct points of the isoline on every edge, and segments lying on an edge; a grid
+    # point at the level is on the isoline (f = level there) even where no line is left
+    at_level = np.argwhere(f == level).astype(np.float64)
+    known = np.concatenate([points, at_level])
+    hits_i = _edge_hits(known[:, 0], known[:, 1], ni, nj, atol)
+    hits_j = _edge_hits(known[:, 1], known[:, 0], nj, ni, atol)
+    count = {}
+    for axis, (pt, c, r) in enumerate((hits_i, hits_j)):
+        param = known[pt, axis]
+        for key, x in zip(zip(c.tolist(), r.tolist()), param.tolist()):
+            count.setdefault((axis, key), []).append(x)
+    for key, xs in count.items():
+        xs.sort()
+        count[key] = 1 + sum(1 for a, b in zip(xs, xs[1:]) if b - a > atol)
+    for s in range(n_seg):
+        for axis in (0, 1):
+            other = 1 - axis
+            r = round(seg_p[s, other])
+            if abs(seg_p[s, other] - r) <= atol and abs(seg_q[s, other] - r) <= atol:
+                a, b = sorted((seg_p[s, axis], seg_q[s, axis]))
+                n_along = (ni, nj)[axis]
+                for c in range(max(int(np.floor(a + atol)), 0),
+                               min(int(np.ceil(b - atol)), n_along - 1)):
+                    count[(axis, (c, r))] = np.inf     # the segment runs along the edge
+
+    def ends(axis, c, r):
+        return (f[c, r], f[c + 1, r]) if axis == 0 else (f[r, c], f[r, c + 1])
+
+    def name(axis, c, r):
+        a, b = ((c, r), (c + 1, r)) if axis == 0 else ((r, c), (r, c + 1))
+        return f"edge {a}-{b}"
+
+    edges = [(0, c, r) for c in range(ni - 1) for r in range(nj)] + \
+            [(1, c, r) for c in range(nj - 1) for r in range(ni)]
+    bipolar, wrong3, wrong4, quiet = 0, [], [], 0
+    for axis, c, r in edges:
+        f0, f1 = ends(axis, c, r)
+        hits = count.get((axis, (c, r)), 0)
+        if (f0 >= level) != (f1 >= level):
+            bipolar += 1
+            if hits != 1:
+                wrong3.append((name(axis, c, r), hits))
+        elif (f0 < level and f1 < level) or (f0 > level and f1 > level):
+            quiet += 1
+            if hits:
+                wrong4.append((name(axis, c, r), hits))
+
+    def describe(wrong):
+        e, h = wrong[0]
+        h = "infinitely many" if h == np.inf else str(h)
+        return f"{len(wrong)} wrong, e.g. {e} met at {h} point(s)"
+
+    p3 = (not wrong3, f"{bipolar} bipolar edge(s), each met once" if not wrong3
+          else f"{bipolar} bipolar edge(s), {describe(wrong3)}")
+    p4 = (not wrong4, f"{quiet} negative or strictly positive edge(s), none met" if not wrong4
+          else f"{quiet} negative or strictly positive edge(s), {describe(wrong4)}")
+    return verdicts(*zip(p1, p2, p3, p4))
+
+
 ASSIGNMENT = Assignment(
     "marching-squares",
     title="Marching squares: cases, edge vertices, saddles and isolines",
@@ -280,8 +565,9 @@ ASSIGNMENT = Assignment(
                 hidden_case("many saddles", make=_many_saddles),
             ],
             compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="saddle = (f00 f11 - f01 f10) / (f00 + f11 - f01 - f10); connected "
-                 "when saddle >= level",
+            hint="write the bilinear interpolant as a + b u + c v + d u v, find the point "
+                 "where both partial derivatives vanish and evaluate it there; connected "
+                 "when that saddle value is >= level",
         ),
         Task(
             "marching_squares(image, level)",

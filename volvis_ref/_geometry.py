@@ -69,13 +69,9 @@ TOLERANCE = 1e-9
 UNIFORM = 0
 RECTILINEAR = 1
 
+#: Handed to kernels in place of unused axis arrays (writeable, as the kernels'
+#: other arrays are: one compiled specialization).
 _NO_AXIS = np.empty(0, dtype=np.float64)
-_NO_AXIS.flags.writeable = False
-
-
-def _read_only(arr: np.ndarray) -> np.ndarray:
-    arr.flags.writeable = False
-    return arr
 
 
 class Samples:
@@ -107,9 +103,12 @@ class Samples:
     def __init__(self, values, kind, origin, spacing, axes=(), field=None, transposed=False):
         self.values = values
         self.kind = kind
-        self.origin = _read_only(np.array(origin, dtype=np.float64))
-        self.spacing = _read_only(np.array(spacing, dtype=np.float64))
-        self.inv_spacing = _read_only(1.0 / self.spacing)
+        # fresh writeable float64 arrays: the kernels are compiled for writeable
+        # (n,) float64 geometry, and a read-only one would compile (and cache) another
+        # specialization, whose floating-point contractions may differ in the last bit
+        self.origin = np.array(origin, dtype=np.float64)
+        self.spacing = np.array(spacing, dtype=np.float64)
+        self.inv_spacing = 1.0 / self.spacing
         self.axes = tuple(axes)
         self.field = field
         self.transposed = transposed
@@ -184,7 +183,7 @@ def geometry_of(grid, shape, *, rectilinear=True, func="this function", name="va
     if kind == UNIFORM:
         return (UNIFORM, np.array(grid.origin, dtype=np.float64),
                 np.array(grid.spacing, dtype=np.float64), ())
-    axes = tuple(_read_only(np.array(a, dtype=np.float64)) for a in grid.axes)
+    axes = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in grid.axes)
     org = np.array([a[0] for a in axes])
     sp = np.array([(a[-1] - a[0]) / (len(a) - 1) for a in axes])
     return RECTILINEAR, org, sp, axes

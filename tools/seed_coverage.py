@@ -1,0 +1,143 @@
+"""Write docs/seed-coverage.md: each item of the volume-visualization seed, where it is taught.
+
+``python tools/seed_coverage.py`` finds, for every item below, the first cell of the
+named lesson (``lessons/source``) that contains its phrase, and writes the table with
+that cell's index. tests/test_seed_coverage.py checks the table against the notebooks
+and the assignments, so a moved cell or a renamed task shows up as a failing test;
+rerun this script after editing a lesson.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SEED = "`../shared/seeds/000_dbb2265e7386f7b2.txt` (volume visualization)"
+
+#: (seed item, lesson, phrase the teaching cell contains, grading task or "")
+ITEMS = [
+    ("Data wrangling, problem 1: visualizations need data (synthetic, files, a real scan)",
+     "00", "## Problem 1 — Get the data", ""),
+    ("A real scan and its header: shape, spacing, origin from a NIfTI file",
+     "00", "### A real scan: an MRI in a NIfTI file", "volume-data:index_to_physical"),
+    ("Problem 2: data has extra information: filter it", "00", "## Problem 2", "volume-data:downsample_mean"),
+    ("Problem 3: data is dirty: clean it up", "00", "## Problem 3", "volume-data:clean_volume"),
+    ("Problem 3: wrong byte order", "00", "### Wrong byte order", "volume-data:swap_byte_order"),
+    ("Problem 4: data isn't in the same place: combine it", "00", "## Problem 4", "volume-data:resample"),
+    ("Problem 5: data isn't structured correctly: reorder, map, nest it", "00", "## Problem 5", ""),
+    ("Fields: scalar, vector, tensor (order 0, 1, 2+)", "00",
+     "## What is stored at each point: scalar, vector and tensor fields", ""),
+    ("Volume visualization: slice images (MPR), indirect (isosurfaces, SSD), direct (DVR)",
+     "00", "### Three ways to look at a volume", ""),
+    ("Grids: geometry (points) and topology (cells); storage by grid type", "01",
+     "## Geometry and topology", ""),
+    ("Grid type: scattered", "01", "## Scattered points", ""),
+    ("Grid type: uniform", "01", "## Uniform grids", "grids:uniform_points"),
+    ("Grid type: rectilinear", "01", "## Rectilinear grids", "grids:locate_rectilinear"),
+    ("Grid type: structured (cells of a lattice)", "01", "## Cells: the topology of a structured grid",
+     "grids:quad_cells"),
+    ("Grid type: unstructured", "01", "## Unstructured grids", "grids:barycentric"),
+    ("Voxel vs cell model", "01", "## Voxel model and cell model", ""),
+    ("Scalar data is discrete: nearest-neighbour interpolation", "02",
+     "### Exercise 2 — nearest neighbour in 1D", "interpolation:nearest_1d"),
+    ("Linear interpolation", "02", "### Exercise 3 — linear interpolation in 1D",
+     "interpolation:linear_1d"),
+    ("Dimensions of data: 2D (bilinear)", "02", "## 2. Two dimensions", "interpolation:bilinear"),
+    ("Dimensions of data: 3D (trilinear)", "02", "## 3. Three dimensions", "interpolation:trilinear"),
+    ("Other schemes: polynomial interpolation", "02", "one polynomial through all the samples", ""),
+    ("Other schemes: splines", "02", "## 4. Cubic reconstruction", "interpolation:cubic_1d"),
+    ("Isolines (2D): the topographical map", "03", "contour lines of a terrain", ""),
+    ("Figure 2.4: the +/- grid (positive when s >= isovalue)", "03", "## Step 1: the $\\pm$ grid",
+     "marching-squares:ms_case_index"),
+    ("Isocontour vertices by linear interpolation on the edge", "03", "## Step 2: where on the edge?",
+     "marching-squares:ms_edge_vertex"),
+    ("The 16-entry lookup table, built on the unit square", "03", "## Step 3: 16 configurations",
+     "marching-squares:ms_case_index"),
+    ("Properties 1-4 of the isocontour (incl. strictly positive edges)", "03",
+     "Wenger's properties", ""),
+    ("Ambiguous configurations (figures 2.12, 2.13) and the asymptotic decider", "03",
+     "## Ambiguous configurations", "marching-squares:asymptotic_decider"),
+    ("Topologically distinct isocontours from one grid; 1-manifolds either way", "03",
+     "## Topologically distinct isolines from one grid", "marching-squares:marching_squares"),
+    ("Isosurfaces (3D); several isosurfaces at once", "04", "## Several isosurfaces at once", ""),
+    ("Marching cubes [Lorensen and Cline 1987]: classify, bit string, table", "04",
+     "### Exercise 1: the case index of every cube", "marching-cubes:mc_case_index"),
+    ("256 configurations, 22 distinct ones (figure 2.16): rotation and reflection", "04",
+     "## 256 cases: how many classes?", ""),
+    ("The isosurface lookup table on the unit cube", "04", "## The lookup table", ""),
+    ("Vertex on the edge: alpha = (sigma - s_p) / (s_q - s_p)", "04",
+     "### Exercise 2: the vertex on an edge", "marching-cubes:mc_edge_vertex"),
+    ("The marching cubes algorithm, cell by cell", "04", "### Exercise 3: a whole marching cubes",
+     "marching-cubes:marching_cubes"),
+    ("Compute gradients (normals)", "04", "## Normals: the gradient in physical space", ""),
+    ("Closed-manifold conditions", "04", "## What a correct isosurface must be",
+     "marching-cubes:marching_cubes_asymptotic"),
+    ("Incompatible choices leave holes (figure 2.17)", "04", "## Incompatible choices make holes", ""),
+    ("The asymptotic decider [Nielson and Hamann 1991] (figure 2.18)", "04",
+     "### Exercise 4: the asymptotic decider", "marching-cubes:face_saddle_decider"),
+    ("Multiple isosurfaces: occlusion, transparency, how to choose isovalues", "04",
+     "### How to choose the isovalues", ""),
+    ("Direct volume rendering vs isosurfacing: why", "06", "DVR computes each pixel", ""),
+    ("Image order (ray casting) and object order", "06", "## 1. Image order and object order", ""),
+    ("Types of algorithms: ray casting, splatting, shear warp, texture-based", "06",
+     "Four ways to render the same volume", ""),
+    ("Ray casting: where a ray enters and leaves the volume", "06", "### Exercise 1",
+     "volume-rendering:ray_box_intersection"),
+    ("Approximate the volume-rendering integral: samples at regular intervals, trilinear",
+     "06", "### Exercise 2: a sample between grid points", "volume-rendering:trilinear_sample"),
+    ("Compositing: first (like isosurfacing)", "06", "### Exercise 3: first hit",
+     "volume-rendering:ray_first_hit"),
+    ("Compositing: maximum intensity projection", "06", "### Exercise 3: first hit",
+     "volume-rendering:ray_mip"),
+    ("Compositing: average (like X-rays)", "06", "### Exercise 3: first hit",
+     "volume-rendering:ray_average"),
+    ("Accumulation: the over operator, order is important", "06",
+     "## 4. The over operator", "volume-rendering:over"),
+    ("Accumulate along a ray", "06", "### Exercise 4: composite one ray",
+     "volume-rendering:composite_ray"),
+    ("Transfer functions: colour and opacity from the value", "07",
+     "## 1. A 1D transfer function", "volume-rendering:tf_lookup"),
+    ("Transfer function design: histograms", "07", "## 2. The histogram",
+     "volume-rendering:log_histogram"),
+    ("More attributes than the value: gradient magnitude; multidimensional TFs", "07",
+     "## 5. A 2D transfer function", "volume-rendering:tf2d_rectangles"),
+    ("Opacity per length: correction for the sample distance", "07",
+     "opacity per length, not per sample",
+     "volume-rendering:correct_opacity"),
+]
+
+
+def _cell(lesson: str, phrase: str) -> int:
+    (path,) = (ROOT / "lessons" / "source").glob(f"{lesson}_*.ipynb")
+    cells = json.loads(path.read_text())["cells"]
+    for i, cell in enumerate(cells):
+        if phrase.lower() in "".join(cell["source"]).lower():
+            return i
+    raise SystemExit(f"lesson {lesson}: no cell contains {phrase!r}")
+
+
+def main() -> None:
+    lines = [
+        "# Seed coverage: the volume-visualization lecture, item by item",
+        "",
+        f"One row per item of {SEED}, in the seed's order: the lesson",
+        "(`lessons/source/NN_*.ipynb`) and the cell that teaches it (the phrase in backticks",
+        "is in that cell), and the assignment task that grades it (`assignment:task`; a dash",
+        "where the item is taught and shown but not graded). Generated by",
+        "`python tools/seed_coverage.py`; `tests/test_seed_coverage.py` checks every row",
+        "against the notebooks and the assignments.",
+        "",
+        "| # | seed item | lesson | cell | taught at | graded by |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n, (item, lesson, phrase, task) in enumerate(ITEMS, start=1):
+        cell = _cell(lesson, phrase)
+        lines.append(f"| {n} | {item} | {lesson} | {cell} | `{phrase}` | {task or '—'} |")
+    (ROOT / "docs" / "seed-coverage.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote docs/seed-coverage.md: {len(ITEMS)} rows")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,248 @@
+"""marching_cubes(method="topological") against an independent topology
+oracle (tests/naive/mc_oracle.py): the trilinear interpolant resampled
+finely, Betti numbers of its solid, compared with the closed mesh of the
+padded volume (components and Euler characteristic).
+
+The fast tests (a few hundred volumes) run in ``make test``; the full sweep
+(every sign configuration with each face and interior sub-case, and
+thousands of random 4x4x4 volumes) is marked slow.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from tests.naive import mc_oracle as O
+from volvis_ref.contour import mc_tables as T
+
+#: The full sweeps take minutes; they run on request (``make test`` runs the fast sample):
+#: ``VOLVIS_MC_SWEEP=1 .venv/bin/python -m pytest tests/contour/test_mc_oracle.py``
+full_sweep = pytest.mark.skipif(
+    not os.environ.get("VOLVIS_MC_SWEEP"),
+    reason="the full oracle sweep runs with VOLVIS_MC_SWEEP=1 (minutes)")
+
+
+# --------------------------------------------------------------------------- the oracle itself
+def _grid(shape):
+    return np.indices(shape).astype(np.float64)
+
+
+def test_oracle_ball_is_a_sphere():
+    g = _grid((9, 9, 9))
+    r = np.sqrt(((g - 4.0) ** 2).sum(0))
+    topo = O.solid_topology(3.1 - r, n=9)
+    assert (topo.b0, topo.b1, topo.b2, topo.chi) == (1, 0, 0, 1)
+    assert (topo.surface_components, topo.surface_chi) == (1, 2)
+
+
+def test_oracle_torus_has_genus_one():
+    g = _grid((13, 13, 9))
+    rho = np.sqrt((g[0] - 6.0) ** 2 + (g[1] - 6.0) ** 2)
+    f = 1.6 - np.sqrt((rho - 3.5) ** 2 + (g[2] - 4.0) ** 2)
+    topo = O.solid_topology(f, n=9)
+    assert (topo.b0, topo.b1, topo.b2, topo.chi) == (1, 1, 0, 0)
+    assert topo.surface_chi == 0
+
+
+def test_oracle_two_blobs_and_a_hollow_shell():
+    g = _grid((14, 8, 8))
+    d1 = np.sqrt((g[0] - 3.5) ** 2 + (g[1] - 3.5) ** 2 + (g[2] - 3.5) ** 2)
+    d2 = np.sqrt((g[0] - 9.5) ** 2 + (g[1] - 3.5) ** 2 + (g[2] - 3.5) ** 2)
+    two = O.solid_topology(np.maximum(2.1 - d1, 2.1 - d2), n=9)
+    assert (two.b0, two.b2, two.chi, two.surface_components) == (2, 0, 2, 2)
+    g = _grid((9, 9, 9))
+    r = np.sqrt(((g - 4.0) ** 2).sum(0))
+    shell = O.solid_topology(1.0 - np.abs(r - 2.6), n=9)
+    # a thick sphere: one solid with one cavity, two boundary spheres
+    assert (shell.b0, shell.b1, shell.b2, shell.chi) == (1, 0, 1, 2)
+    assert (shell.surface_components, shell.surface_chi) == (2, 4)
+
+
+def test_oracle_cubical_euler_of_simple_sets():
+    a = np.zeros((5, 5, 5), dtype=bool)
+    a[1:4, 1:4, 1:4] = True
+    assert O.cubical_euler(a) == 1
+    a[2, 2, 2] = False                       # hollow cube: a cavity
+    assert O.cubical_euler(a) == 2
+    ring = np.zeros((5, 5, 3), dtype=bool)
+    ring[1:4, 1:4, 1] = True
+    ring[2, 2, 1] = False                    # a square ring: a circle
+    assert O.cubical_euler(ring) == 0
+    diag = np.zeros((3, 3, 3), dtype=bool)
+    diag[0, 0, 0] = diag[1, 1, 1] = True     # closed cubes touching at a corner
+    assert O.cubical_euler(diag) == 1
+    assert O.voxel_topology(diag).b0 == 1
+
+
+def test_oracle_resample_is_the_trilinear_interpolant():
+    rng = np.random.default_rng(3)
+    v = rng.uniform(-1, 1, (3, 2, 4))
+    n = 5
+    fine = O.resample(v, n)
+    assert fine.shape == (11, 6, 16)
+    assert np.array_equal(fine[::n, ::n, ::n], v)
+    # a fine sample against the formula of the cube around it
+    for (a, b, c) in [(0, 0, 0), (7, 3, 11), (9, 4, 14), (4, 2, 6), (10, 5, 15)]:
+        x, y, z = a / n, b / n, c / n
+        i, j, k = min(int(x), 1), min(int(y), 0), min(int(z), 2)
+        tx, ty, tz = x - i, y - j, z - k
+        want = 0.0
+        for di in (0, 1):
+            for dj in (0, 1):
+                for dk in (0, 1):
+                    w = ((tx if di else 1 - tx) * (ty if dj else 1 - ty)
+                         * (tz if dk else 1 - tz))
+                    want += w * v[i + di, j + dj, k + dk]
+        assert fine[a, b, c] == pytest.approx(want, abs=1e-12)
+
+
+def _cube(values):
+    """2x2x2 volume from 8 values in corner order of mc_tables."""
+    v = np.zeros((2, 2, 2))
+    for c, (di, dj, dk) in enumerate(T.CORNERS):
+        v[di, dj, dk] = values[c]
+    return v
+
+
+@pytest.mark.parametrize("others, joined", [(-0.2, True), (-0.5, False)])
+def test_oracle_single_cube_tunnel(others, joined):
+    # corners 0 and 7 (opposite) positive, the rest negative. Along the main
+    # diagonal f(t,t,t) = (1-t)^3 + t^3 + 3 others t (1-t): at t = 1/2 it is
+    # 1/4 + 3 others / 4, positive for others = -0.2, so the two corners are
+    # joined by a tube. For others = -0.5 the interpolant is negative on the
+    # whole plane x + y + z = 3/2 (checked densely below), which separates them.
+    values = [1.0] + [others] * 6 + [1.0]
+    v = _cube(values)
+    if not joined:
+        s = np.linspace(0, 1, 201)
+        x, y = np.meshgrid(s, s, indexing="ij")
+        z = 1.5 - x - y
+        ok = (z >= 0) & (z <= 1)
+        f = sum(values[c] * np.where(di, x, 1 - x) * np.where(dj, y, 1 - y)
+                * np.where(dk, z, 1 - z) for c, (di, dj, dk) in enumerate(T.CORNERS))
+        assert np.all(f[ok] < 0)
+    topo = O.solid_topology(v, n=61)
+    assert topo.b0 == (1 if joined else 2)
+    assert topo.chi == (1 if joined else 2)
+
+
+def test_oracle_padding_does_not_change_topology():
+    # the deformation-retraction argument of the module docstring, checked:
+    # the solid of the padded volume has the Betti numbers of the box's solid
+    for idx, v in O.random_volumes(6, (3, 3, 3), seed=11):
+        inner = O.solid_topology(v, n=31)
+        padded = O.solid_topology(O.pad_volume(v), n=31)
+        assert padded == inner, idx
+
+
+def test_oracle_catches_the_classic_table():
+    # the oracle is not blind: over random volumes it finds the lorensen
+    # table wrong (holes or wrong topology) on a good share of them
+    wrong = sum(O.lorensen_wrong(v) for _, v in O.random_volumes(20, (3, 3, 3), seed=5))
+    assert wrong >= 5
+
+
+# --------------------------------------------------------------------------- sweeps
+def _magnitudes(rng, size):
+    """Positive magnitudes from a mixture: uniform, log-uniform over one and
+    a half decades, and near-equal values (which reach the interior tunnels).
+    Ratios stay above about 1/30 so that every feature of the interpolant is
+    several fine samples wide at the oracle's finest sampling."""
+    kind = rng.integers(0, 3)
+    if kind == 0:
+        return rng.uniform(0.03, 1.0, size)
+    if kind == 1:
+        return 10.0 ** rng.uniform(-1.5, 0.0, size)
+    return 1.0 + 0.3 * rng.standard_normal(size) ** 3 * rng.uniform(0, 1)
+
+
+def cube_subcases(draws_per_case: int, keep: int, seed: int = 0):
+    """Single cubes covering every (case, face decisions, interior decisions)
+    the draws reach: {config: [values, ...]} with at most ``keep`` examples
+    each, configs numbered as ``mc_tables.cell_config(.., "topological")``."""
+    found: dict[int, list] = {}
+    for case in range(1, 255):
+        signs = np.array(T.case_signs(case))
+        rng = np.random.default_rng([seed, case])
+        for _ in range(draws_per_case):
+            m = np.maximum(np.abs(_magnitudes(rng, 8)), 0.02)
+            values = np.where(signs, m, -m)
+            cfg = T.cell_config(list(values), "topological")
+            got = found.setdefault(cfg, [])
+            if len(got) < keep:
+                got.append(values)
+    return found
+
+
+def _disagreements(volumes, ns=(31, 61, 121)):
+    bad = []
+    for key, v in volumes:
+        r = O.check(v, ns=ns)
+        if not r.agree:
+            bad.append((key, r))
+    return bad
+
+
+def test_random_single_cubes_sample():
+    vols = list(O.random_volumes(150, (2, 2, 2), seed=1))
+    assert _disagreements(vols, ns=(31, 61, 121, 241)) == []
+
+
+def test_random_small_volumes_sample():
+    vols = list(O.random_volumes(25, (4, 4, 4), seed=2))
+    vols += list(O.random_volumes(60, (3, 3, 3), seed=2))
+    assert _disagreements(vols) == []
+
+
+def test_subcase_sample():
+    # one example of each sub-case the first draws reach, for a fifth of
+    # the configurations (all of them in the slow sweep)
+    found = cube_subcases(40, 1, seed=3)
+    vols = [(cfg, _cube(vals[0])) for cfg, vals in sorted(found.items()) if cfg % 5 == 0]
+    assert len(vols) > 100
+    assert _disagreements(vols, ns=(31, 61, 121, 241)) == []
+
+
+@pytest.mark.slow
+@full_sweep
+def test_exhaustive_subcase_sweep():
+    found = cube_subcases(600, 6, seed=4)
+    flat = T.flat_tables()
+    realizable = int(np.count_nonzero(flat["realizable"][256:]))
+    # reach: the table has 654 face sub-entries (case, face decisions) for
+    # cases 1..254 and 1092 combinatorially possible (sub-entry, interior
+    # decisions) configurations; trilinear cubes reach 618 and about 762 of
+    # them (more draws or other magnitude laws reach no more: the rest are
+    # not realisable by a trilinear interpolant)
+    subs = {int(np.searchsorted(flat["cfg_base"], cfg, side="right")) - 1 for cfg in found}
+    assert int(flat["sub_base"][256]) - 2 == 654 and realizable == 1092
+    assert len(subs) >= 618
+    assert len(found) >= 750
+    vols = [(cfg, _cube(vals)) for cfg, group in sorted(found.items()) for vals in group]
+    assert _disagreements(vols, ns=(31, 61, 121, 241)) == []
+
+
+@pytest.mark.slow
+@full_sweep
+def test_random_4x4x4_sweep():
+    vols = list(O.random_volumes(400, (4, 4, 4), seed=6))
+    assert _disagreements(vols) == []
+
+
+
+def test_near_contact_needs_the_finest_sampling():
+    # found by the sweep (seed 7, index 2762 of 4x4x4 volumes): at n = 121 the
+    # oracle joined the two positive edges of this cube (case 195, two
+    # opposite edges positive, both faces separated) while our mesh keeps two
+    # pieces; at n = 241 the oracle separates them too: the pieces come closer
+    # than 1/121 of a cell. A resolution limit of the oracle, not a mesh bug.
+    vals = [0.5002906254787785, 0.19942250812810958, -0.519867231045642, -0.9800512402654431,
+            -0.40521584012616074, -0.5736689965328423, 0.4210316049049645, 0.9424033589002212]
+    cube = _cube(vals)
+    assert O.solid_topology(cube, n=121).b0 == 1
+    assert O.solid_topology(cube, n=241).b0 == 2
+    r = O.check(cube, ns=(31, 61, 121, 241))
+    assert r.agree and r.ours == (2, 4), r

@@ -49,8 +49,8 @@ With ``fortran=True`` a Fortran-ordered array (what nibabel returns) is not
 copied: :func:`resolve` hands back its transpose, a C-ordered view, with the
 geometry reversed to match (``Samples.transposed`` is then True). A kernel
 that runs on the transpose must reverse the axes of what it reads and
-writes (query points, output vertices): see :meth:`Samples.to_kernel_points`
-and :meth:`Samples.from_kernel_points`.
+writes: ``trilinear`` passes the strides instead, ``raycast`` reverses its
+camera vectors, ``marching_cubes`` writes through reversed-column views.
 """
 
 from __future__ import annotations
@@ -121,33 +121,10 @@ class Samples:
     def shape(self) -> tuple[int, ...]:
         return self.values.shape
 
-    @property
-    def uniform(self) -> bool:
-        return self.kind == UNIFORM
-
     def padded_axes(self, n: int = 3):
         """The rectilinear axis arrays padded to ``n`` entries with empty arrays."""
         axes = self.axes if self.kind == RECTILINEAR else ()
         return tuple(axes) + (_NO_AXIS,) * (n - len(axes))
-
-    def to_kernel_points(self, points: np.ndarray) -> np.ndarray:
-        """Query points (n, d) in the caller's axis order, in the order of ``values``."""
-        if not self.transposed:
-            return points
-        return np.ascontiguousarray(points[:, ::-1])
-
-    def from_kernel_points(self, points: np.ndarray) -> np.ndarray:
-        """Points (n, d) computed on ``values``, back in the caller's axis order."""
-        if not self.transposed:
-            return points
-        return np.ascontiguousarray(points[:, ::-1])
-
-    def bounds(self) -> np.ndarray:
-        """(d, 2): first and last grid coordinate along each axis of ``values``."""
-        if self.kind == RECTILINEAR:
-            return np.array([[a[0], a[-1]] for a in self.axes])
-        last = self.origin + (np.asarray(self.shape) - 1) * self.spacing
-        return np.stack([self.origin, last], axis=1)
 
 
 def _grid_types():

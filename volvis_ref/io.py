@@ -180,7 +180,6 @@ SUPPORTED_EXTENSIONS = (".npy", ".raw", ".vti", ".vtk", ".nii", ".nii.gz", ".nrr
 #: Extensions :func:`save_volume` writes.
 WRITABLE_EXTENSIONS = (".npy", ".raw", ".vti", ".nrrd", ".nii", ".nii.gz")
 
-_NDIM_KEY = NDIM_KEY
 _EXTRA_HINT = 'pip install "volvis[io]"'
 #: Off-axis components up to this fraction of a direction's length count as zero.
 _ALIGNED_TOL = 1e-5
@@ -619,10 +618,10 @@ def _load_vtk_image(path: Path) -> _Volume:
     matrix = direction * np.asarray(img.spacing, dtype=np.float64)[None, :]
     first = np.asarray(img.extent[::2], dtype=np.float64)  # an extent may start anywhere
     origin = np.asarray(img.origin, dtype=np.float64) + matrix @ first
-    if _NDIM_KEY in img.field_data.keys():
-        ndim = int(np.asarray(img.field_data[_NDIM_KEY]).ravel()[0])
+    if NDIM_KEY in img.field_data.keys():
+        ndim = int(np.asarray(img.field_data[NDIM_KEY]).ravel()[0])
         if ndim not in (1, 2, 3) or any(d != 1 for d in dims[ndim:]):
-            raise ValueError(f"{path}: inconsistent {_NDIM_KEY} {ndim} for dimensions {dims}")
+            raise ValueError(f"{path}: inconsistent {NDIM_KEY} {ndim} for dimensions {dims}")
         if ndim < 3:
             if not np.array_equal(direction, np.eye(3)):
                 raise ValueError(f"{path}: a {ndim}D field with a rotated direction matrix")
@@ -1168,7 +1167,7 @@ def _save_vti(path: Path, values: np.ndarray, spacing, origin, name: str) -> Non
                        origin=tuple(origin.tolist()) + (0.0,) * (3 - nd))
     img.point_data[name] = values.reshape(dims).ravel(order="F")
     img.point_data.active_scalars_name = name
-    img.field_data[_NDIM_KEY] = np.array([nd], dtype=np.int64)
+    img.field_data[NDIM_KEY] = np.array([nd], dtype=np.int64)
     img.save(path)
 
 

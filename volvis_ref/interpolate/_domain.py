@@ -29,20 +29,6 @@ TOLERANCE = _geometry.TOLERANCE
 UNIFORM = _geometry.UNIFORM
 RECTILINEAR = _geometry.RECTILINEAR
 
-#: An empty float64 array handed to kernels in place of unused axis arrays.
-NO_AXIS = np.empty(0, dtype=np.float64)
-
-
-def as_values(values, ndim, *, name="values", min_size=2):
-    """A field of ``ndim`` dimensions (tuple for several), float32/float64, C order.
-
-    The samples are not scanned for NaN or infinity: that would cost a pass
-    over the whole volume for every call, however few the points. Non-finite
-    samples simply propagate to the results whose stencils touch them.
-    """
-    return as_array(values, name=name, ndim=ndim, dtype=None, finite=False,
-                    min_size=min_size)
-
 
 def as_query_points(points, dim, *, name="points"):
     """``(n, dim)`` float64 C-contiguous points; finiteness is checked by the kernel.

@@ -465,6 +465,7 @@ class Runtime:
     allowed: tuple
     packages: dict
     tree: str | None = None
+    child: str = str(CHILD)
 
 
 _runtimes: dict[tuple, Runtime] = {}
@@ -499,6 +500,7 @@ class _Install:
     packages: dict
     env: dict
     tree: str | None = None
+    child: str = str(CHILD)
 
 
 def _install(allowed: tuple, tree_needed: bool) -> _Install:
@@ -523,6 +525,10 @@ def _install(allowed: tuple, tree_needed: bool) -> _Install:
         _mirror(libpython, os.path.join(tree, "lib", os.path.basename(libpython)))
     for name, path in packages.items():
         _mirror(path, os.path.join(tree, "site", name))
+    # the child script too: under a private folder (mktemp -d) the sandbox user
+    # cannot reach it where it is installed
+    _mirror(str(CHILD), os.path.join(tree, "_child.py"))
+    os.chmod(os.path.join(tree, "_child.py"), 0o644)
     for root, dirs, _ in os.walk(tree):
         for d in dirs:
             os.chmod(os.path.join(root, d), 0o755)
@@ -531,7 +537,8 @@ def _install(allowed: tuple, tree_needed: bool) -> _Install:
         stdlib=os.path.join(tree, "lib", version),
         libpython=os.path.join(tree, "lib", os.path.basename(libpython)) if libpython else "",
         packages={name: os.path.join(tree, "site", name) for name in packages},
-        env={"LD_LIBRARY_PATH": os.path.join(tree, "lib")}, tree=tree)
+        env={"LD_LIBRARY_PATH": os.path.join(tree, "lib")}, tree=tree,
+        child=os.path.join(tree, "_child.py"))
 
 
 def _runtime_for(mode: str, inst: _Install, allowed: tuple) -> Runtime:
@@ -547,7 +554,8 @@ def _runtime_for(mode: str, inst: _Install, allowed: tuple) -> Runtime:
             hide = [d for d in _site_dirs() if d == stdlib or d.startswith(stdlib + os.sep)]
         binds += [(p, f"/sandbox/site/{name}") for name, p in packages.items()]
         return Runtime(executable=exe, env=inst.env, path=["/sandbox/site"], readable=[],
-                       binds=binds, hide=hide, allowed=allowed, packages=packages, tree=tree)
+                       binds=binds, hide=hide, allowed=allowed, packages=packages, tree=tree,
+                       child=inst.child)
     readable = [(exe, "ro"), (stdlib, "list")] + [(e, "ro") for e in _stdlib_entries(stdlib)]
     readable += [(libpython, "ro")] if libpython else []
     readable += [(p, "ro") for p in ([os.path.join(tree, "site")] if tree
@@ -559,7 +567,7 @@ def _runtime_for(mode: str, inst: _Install, allowed: tuple) -> Runtime:
             readable.append((f, "ro"))
     path = [os.path.join(tree, "site")] if tree else []
     return Runtime(executable=exe, env=inst.env, path=path, readable=readable, binds=[],
-                   hide=[], allowed=allowed, packages=packages, tree=tree)
+                   hide=[], allowed=allowed, packages=packages, tree=tree, child=inst.child)
 
 
 _installs: dict[tuple, _Install] = {}
@@ -573,8 +581,8 @@ def runtime(mode: str, allowed: Sequence[str] = DEFAULT_ALLOWED) -> Runtime:
         if key not in _runtimes:
             ikey = key[1:]
             if ikey not in _installs:
-                needed = ([os.path.realpath(sys.executable), sysconfig.get_paths()["stdlib"]]
-                          + list(_package_paths(allowed).values()))
+                needed = ([os.path.realpath(sys.executable), sysconfig.get_paths()["stdlib"],
+                           str(CHILD)] + list(_package_paths(allowed).values()))
                 tree_needed = key[2] and not all(_readable_by_others(p) for p in needed)
                 _installs[ikey] = _install(allowed, tree_needed)
             _runtimes[key] = _runtime_for(mode, _installs[ikey], allowed)
@@ -1016,7 +1024,7 @@ def _bwrap_command(rt: Runtime, root: Path, limits: Limits, uid_inside: int) -> 
         cmd += ["--ro-bind", src, dst]
     for h in rt.hide:
         cmd += ["--perms", "0555", "--size", "4096", "--tmpfs", h]
-    cmd += ["--ro-bind", str(CHILD), "/sandbox/_child.py",
+    cmd += ["--ro-bind", rt.child, "/sandbox/_child.py",
             "--ro-bind", str(root / "in"), "/sandbox/in",
             "--perms", "0700", "--size", str(limits.disk), "--tmpfs", "/sandbox/work",
             "--chdir", "/sandbox/work", "--"]
@@ -1130,7 +1138,7 @@ def _run(source, function, cases, *, task, allowed, limits, mode) -> SandboxResu
                 path = [str(site_dir)]
             landlock = (list(rt.readable)
                         + [(str(root / "in"), "ro"), (str(work), "rw"), (os.devnull, "rw")])
-            cmd = [rt.executable, "-I", "-S", "-B", str(CHILD)]
+            cmd = [rt.executable, "-I", "-S", "-B", rt.child]
         home = work / "home"
         env = {
             "PATH": "/usr/bin:/bin",

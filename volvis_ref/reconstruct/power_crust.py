@@ -55,8 +55,10 @@ def _polar(pts, box_scale):
     simplices = np.ascontiguousarray(tri.simplices, dtype=np.int64)
     centres, radii, valid = _circumcentres(allp, simplices)
     plus, minus = _pck._poles(simplices, centres, radii, valid, allp, n)
+    neighbors = np.ascontiguousarray(tri.neighbors, dtype=np.int64)
     return dict(centre=centre, size=size, unit=unit, allp=allp, simplices=simplices,
-                centres=centres, radii=radii, valid=valid, plus=plus, minus=minus)
+                neighbors=neighbors, centres=centres, radii=radii, valid=valid, plus=plus,
+                minus=minus)
 
 
 def poles(points, *, box_scale: float = 3.0):

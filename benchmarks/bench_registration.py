@@ -8,6 +8,14 @@ distance of 0.05 and at most 30 iterations; both stop when the relative
 changes of fitness and RMSE fall below 1e-6 (ours also on a step below 1e-6). Target: at most 1.0 x
 Open3D's time, with a rotation error no worse.
 
+Point-to-point ICP from a large start: 50,000 points of the bunny-like surface
+(``datasets.scan_surface``) and a copy turned 0.25 rad (14 degrees) about a tilted axis
+and moved by (0.02, -0.01, 0.03), with Gaussian noise 0.005; correspondence
+distance 0.5, at most 30 iterations, the same convergence test as above. Ours
+runs with its default acceleration (Besl & McKay's extrapolation); the notes give
+its iterations, Open3D's (it reaches the cap) and ours without acceleration.
+Target: at most 0.6 x Open3D's time, with a rotation error no worse.
+
 Global registration: 20 seeded problems (scans 0 and 1 of ``scan_views``,
 40,000 points per view, noise 0.002, voxel-downsampled with a 0.022 voxel to
 about 9,000 points per cloud: about 8,100 in the source and 10,200 in the target).
@@ -31,7 +39,7 @@ import warnings
 
 import numpy as np
 
-from benchmarks._harness import Row, timeit
+from benchmarks._harness import Row, interleaved, timeit
 
 OBJECT_SIZE = 3.3
 VOXEL = 0.022
@@ -73,6 +81,23 @@ def _icp_problem(n: int):
     truth = np.linalg.inv(pb) @ pa
     init = rotation_about([0.3, 1.0, -0.2], 3.0, translation=[0.05, 0.0, 0.0]) @ truth
     return a, b, estimate_normals(b, k=16), truth, init
+
+
+def _p2p_problem(n: int):
+    """A scan-like surface and a copy turned 0.25 rad about a tilted axis, with noise."""
+    from volvis_ref import datasets
+    from volvis_ref.registration import apply_transform, rotation_about
+
+    src = datasets.scan_surface("bunny-like", n, rng=1)
+    truth = rotation_about([0.3, 1.0, -0.2], np.degrees(0.25), translation=[0.02, -0.01, 0.03])
+    dst = apply_transform(truth, src) + np.random.default_rng(2).normal(0.0, 0.005, src.shape)
+    return src, dst, truth
+
+
+def _load() -> str:
+    import os
+
+    return " / ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def _global_problems(count: int, n: int):
@@ -164,6 +189,40 @@ def run(quick: bool = False) -> list[Row]:
                    "no worse": e_ours[0] <= e_theirs[0] + 1e-9,
                    "iterations ours": r_ours.iterations,
                    "fitness ours/Open3D": f"{r_ours.fitness:.3f}/{r_theirs.fitness:.3f}"}))
+
+        # point-to-point from a large start: Open3D's KD-tree is at its best here (one
+        # nearest neighbour within a wide bound); ours accelerates the crawl (Besl & McKay)
+        src, dst, truth_pp = _p2p_problem(n)
+        pa, pb = _pcd(o3d, src), _pcd(o3d, dst)
+
+        def ours_p2p():
+            return icp(src, dst, method="point_to_point", max_iterations=30, tolerance=1e-6,
+                       max_distance=0.5)
+
+        def their_p2p():
+            return reg.registration_icp(pa, pb, 0.5, np.eye(4),
+                                        reg.TransformationEstimationPointToPoint(),
+                                        reg.ICPConvergenceCriteria(max_iteration=30))
+
+        timed = interleaved({"ours": ours_p2p, "theirs": their_p2p}, repeat=repeat + 2)
+        r_ours, r_theirs = ours_p2p(), their_p2p()
+        plain = icp(src, dst, method="point_to_point", max_iterations=30, tolerance=1e-6,
+                    max_distance=0.5, accelerate=False)
+        e_ours = transform_error(r_ours.transform, truth_pp)
+        e_theirs = transform_error(np.asarray(r_theirs.transformation), truth_pp)
+        e_plain = transform_error(plain.transform, truth_pp)
+        rows.append(Row(
+            "registration", f"point-to-point ICP, {n} points, 14 deg start (0.25 rad), "
+            "noise 0.005, max distance 0.5", "Open3D registration_icp", timed["ours"],
+            timed["theirs"], target=0.6,
+            notes={"iterations ours (converged) / Open3D": f"{r_ours.iterations} "
+                   f"({r_ours.converged}) / 30 (its cap)",
+                   "rotation error ours/Open3D (deg)": f"{e_ours[0]:.4f}/{e_theirs[0]:.4f}",
+                   "no worse": e_ours[0] <= e_theirs[0] + 1e-9,
+                   "ours without acceleration: iterations, rotation error (deg)":
+                       f"{plain.iterations}, {e_plain[0]:.4f}",
+                   "fitness ours/Open3D": f"{r_ours.fitness:.3f}/{r_theirs.fitness:.3f}",
+                   "timed interleaved, runs": repeat + 2, "load average": _load()}))
 
         count = 5 if quick else 20
         problems = _global_problems(count, 10_000 if quick else 40_000)

@@ -36,11 +36,35 @@ def test_exact_copy_converges_to_the_transform(cloud):
 def test_point_to_plane_converges_in_fewer_iterations(cloud):
     target = moved_copy(cloud, TRUTH, noise=0.001, rng=2)
     normals = estimate_normals(target)
-    p2p = icp(cloud, target, method="point_to_point", max_iterations=300, tolerance=1e-7)
+    p2p = icp(cloud, target, method="point_to_point", max_iterations=300, tolerance=1e-7,
+              accelerate=False)
     p2l = icp(cloud, target, method="point_to_plane", target_normals=normals,
               max_iterations=300, tolerance=1e-7)
     assert p2l.iterations * 3 < p2p.iterations
+    fast = icp(cloud, target, method="point_to_point", max_iterations=300, tolerance=1e-7)
+    assert p2l.iterations < fast.iterations < p2p.iterations  # acceleration helps, not that much
     assert transform_error(p2l.transform, TRUTH)[0] < 0.05
+
+
+@pytest.mark.parametrize("bound", [None, 0.5])
+def test_acceleration_reaches_the_plain_fixed_point_sooner(bound):
+    """Besl & McKay's jumps: from a 14 degree start, the same answer in fewer iterations."""
+    from volvis_ref import datasets
+
+    src = datasets.scan_surface("bunny-like", 4000, rng=1)
+    truth = rotation_about([0.3, 1.0, -0.2], np.degrees(0.25), translation=[0.02, -0.01, 0.03])
+    dst = apply_transform(truth, src) + np.random.default_rng(2).normal(0, 0.005, src.shape)
+    kw = dict(max_iterations=500, tolerance=1e-9, max_distance=bound)
+    plain = icp(src, dst, accelerate=False, **kw)
+    fast = icp(src, dst, **kw)
+    assert plain.converged and fast.converged
+    assert fast.iterations * 3 < plain.iterations * 2  # here 13 against 27
+    assert transform_error(fast.transform, truth)[0] < 0.1
+    assert transform_error(fast.transform, plain.transform)[0] < 0.02
+    assert fast.rmse <= plain.rmse * (1 + 1e-6)
+    assert np.all(np.diff(fast.history) <= 1e-12)  # a jump that does not help is undone
+    with pytest.raises(TypeError, match="accelerate"):
+        icp(src, dst, accelerate="yes")
 
 
 def test_point_to_point_rmse_never_increases(cloud):

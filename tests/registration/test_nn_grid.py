@@ -10,7 +10,10 @@ from volvis_ref.reconstruct import estimate_normals
 from volvis_ref.registration import _nn_kernels as nk
 from volvis_ref.registration import neighbors
 from volvis_ref.registration import icp, rotation_about
-from volvis_ref.registration.icp import _interleaved_blocks, _plane_step_from_sums
+from volvis_ref.registration.icp import (
+    _interleaved_blocks, _plane_step_from_sums, _point_step_from_sums,
+)
+from volvis_ref.registration.rigid import _kabsch
 from volvis_ref.registration.neighbors import _RadiusGrid, _spatial_order
 from tests.naive.nn_grid import naive_nearest_within, naive_plane_sums
 from tests.registration.cases import scan_pair
@@ -196,6 +199,44 @@ def test_plane_pass_sums_match_naive_and_do_not_depend_on_threads():
 
             np.testing.assert_allclose(step, point_to_plane_step(p[ok], b[i[ok]], normals[i[ok]]),
                                        atol=1e-12)
+    finally:
+        numba.set_num_threads(threads)
+
+
+def test_point_pass_sums_give_the_kabsch_fit_and_do_not_depend_on_threads():
+    a, b, truth = scan_pair(points=3000, noise=0.002, rng=7, views=(0, 1))
+    grid = _RadiusGrid.build(b, 0.05)
+    perm = _interleaved_blocks(-(-len(a) // nk.BLOCK))
+    centre = b.mean(axis=0)
+    tree = cKDTree(b)
+    threads = numba.get_num_threads()
+    try:
+        for k in range(4):
+            t = _motion(k) @ truth
+            rot, tr = np.ascontiguousarray(t[:3, :3]), t[:3, 3].copy()
+            out = []
+            for nt in sorted({1, threads}):
+                numba.set_num_threads(nt)
+                out.append(nk._point_pass(a, rot, tr, *grid.args(), 0.05, np.empty_like(a),
+                                          np.zeros(len(a)), np.full(len(a), -1),
+                                          np.empty(len(a)), False, centre, perm))
+            assert np.array_equal(out[0], out[-1])
+            sums = out[0].sum(axis=0)
+            p = a @ rot.T + tr
+            d, i = tree.query(p, distance_upper_bound=0.05)
+            ok = np.isfinite(d)
+            pp, qq = p[ok] - centre, b[i[ok]] - centre
+            np.testing.assert_allclose(sums[0:3], pp.sum(axis=0), rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(sums[3:6], qq.sum(axis=0), rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(sums[6:15], (pp.T @ qq).ravel(), rtol=1e-9, atol=1e-9)
+            assert sums[17] == ok.sum()
+            assert sums[18] == pytest.approx(np.sum(d[ok] ** 2), rel=1e-12)
+            step, mse = _point_step_from_sums(sums, centre)
+            np.testing.assert_allclose(step, _kabsch(p[ok], b[i[ok]], np.ones(ok.sum())),
+                                       atol=1e-10)
+            fitted = p[ok] @ step[:3, :3].T + step[:3, 3]
+            assert mse == pytest.approx(np.mean(np.sum((fitted - b[i[ok]]) ** 2, axis=1)),
+                                        rel=1e-6)
     finally:
         numba.set_num_threads(threads)
 

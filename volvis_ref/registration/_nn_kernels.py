@@ -169,7 +169,11 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
     to the point in slot ``hint``, when ``hint >= 0`` and that is smaller: a
     guess such as the previous iteration's match), then the other cells of
     the block that meet the ball of radius ``sqrt(best2)`` (widened by
-    ``slack``) and whose (widened) box is not farther than the running best.
+    ``slack``) and whose (widened) box is not farther than the running best,
+    shell by shell (the cells at Chebyshev distance 1, 2, ... from the
+    query's own), stopping once the best is strictly nearer than the faces of
+    the shells scanned: with cells much smaller than ``bound`` a query scans
+    the few cells around its nearest point, not the whole block.
     The guess changes how much is searched, never the result.
 
     Returns
@@ -253,32 +257,48 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
         face = min(face, (origin[2] + (z1 + 1) * h) - z)
     face = max(face - slack, 0.0)
     second2 = min(second2, face * face)
-    for ix in range(x0, x1 + 1):
-        lo = origin[0] + ix * h
-        gx = _axis_gap(x, lo - slack, lo + h + slack)
-        gx2 = gx * gx
-        if gx2 > best2 * (1.0 + 1e-12):
-            second2 = min(second2, gx2)
-            continue
-        for iy in range(y0, y1 + 1):
-            lo = origin[1] + iy * h
-            gy = _axis_gap(y, lo - slack, lo + h + slack)
-            gxy2 = gx2 + gy * gy
-            if gxy2 > best2 * (1.0 + 1e-12):
-                second2 = min(second2, gxy2)
+    # shells of cells at Chebyshev distance 1, 2, ... from the query's own, nearest first:
+    # once the best found is nearer than the faces of the shells scanned, no other point
+    # can beat or tie it
+    smax = max(cx - x0, x1 - cx, cy - y0, y1 - cy, cz - z0, z1 - cz)
+    for sh in range(1, smax + 1):
+        reach = min(x - (origin[0] + (cx - sh + 1) * h), (origin[0] + (cx + sh) * h) - x,
+                    y - (origin[1] + (cy - sh + 1) * h), (origin[1] + (cy + sh) * h) - y,
+                    z - (origin[2] + (cz - sh + 1) * h), (origin[2] + (cz + sh) * h) - z) - slack
+        if reach > 0.0 and best2 < reach * reach:
+            second2 = min(second2, reach * reach)
+            break
+        for ix in range(max(x0, cx - sh), min(x1, cx + sh) + 1):
+            lo = origin[0] + ix * h
+            gx = _axis_gap(x, lo - slack, lo + h + slack)
+            gx2 = gx * gx
+            if gx2 > best2 * (1.0 + 1e-12):
+                second2 = min(second2, gx2)
                 continue
-            for iz in range(z0, z1 + 1):
-                c = (ix * ny + iy) * nz + iz
-                if c == own:
+            edge_x = ix == cx - sh or ix == cx + sh
+            for iy in range(max(y0, cy - sh), min(y1, cy + sh) + 1):
+                lo = origin[1] + iy * h
+                gy = _axis_gap(y, lo - slack, lo + h + slack)
+                gxy2 = gx2 + gy * gy
+                if gxy2 > best2 * (1.0 + 1e-12):
+                    second2 = min(second2, gxy2)
                     continue
-                lo = origin[2] + iz * h
-                gz = _axis_gap(z, lo - slack, lo + h + slack)
-                g2 = gxy2 + gz * gz
-                if g2 > best2 * (1.0 + 1e-12):
-                    second2 = min(second2, g2)
-                    continue
-                best2, bj, bs, second2 = _scan_cell(x, y, z, c, gp, order, start, best2, bj,
-                                                    bs, second2)
+                if edge_x or iy == cy - sh or iy == cy + sh:
+                    z_lo, z_hi, z_step = max(z0, cz - sh), min(z1, cz + sh), 1
+                else:  # inside the shell's x-y outline: only its two z faces
+                    z_lo, z_hi, z_step = cz - sh, cz + sh, 2 * sh
+                for iz in range(z_lo, z_hi + 1, z_step):
+                    if iz < z0 or iz > z1:
+                        continue
+                    lo = origin[2] + iz * h
+                    gz = _axis_gap(z, lo - slack, lo + h + slack)
+                    g2 = gxy2 + gz * gz
+                    if g2 > best2 * (1.0 + 1e-12):
+                        second2 = min(second2, g2)
+                        continue
+                    c = (ix * ny + iy) * nz + iz
+                    best2, bj, bs, second2 = _scan_cell(x, y, z, c, gp, order, start, best2,
+                                                        bj, bs, second2)
     return bs, best2, second2 * (1.0 - 1e-12)
 
 
@@ -475,5 +495,68 @@ def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
             acc[27] += 1.0
             acc[28] += d2
         for e in range(NSUMS):
+            partial[b, e] = acc[e]
+    return partial
+
+
+#: Number of partial sums per block of :func:`_point_pass`: the sums of the
+#: moved source points and of their targets (3 + 3), of their outer products (9),
+#: of their squared norms (2, all relative to ``centre``), the pair count and the
+#: sum of ``d2``.
+NSUMS_POINT = 19
+
+
+@parallel_kernel
+def _point_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
+                moved, far, hint, margin, use_far, centre, perm):  # pragma: no cover - jitted
+    """:func:`_query_pass` fused with the sums of the point-to-point (Kabsch) fit.
+
+    For every pair ``(p_i, q_j)`` found, with ``p = p_i - centre`` and
+    ``q = q_j - centre`` (a fixed point near the clouds, against cancellation),
+    adds ``p``, ``q``, ``p q^T``, ``|p|^2``, ``|q|^2``, 1 and ``d2``. Blocks
+    and their order as in :func:`_plane_pass`, so the sums do not depend on
+    the number of threads.
+
+    Returns
+    -------
+    partial : (nblocks, NSUMS_POINT) float64
+    """
+    n = src.shape[0]
+    nblocks = perm.shape[0]
+    partial = np.empty((nblocks, NSUMS_POINT))  # every entry is written below
+    cx, cy, cz = centre[0], centre[1], centre[2]
+    for k in prange(nblocks):
+        b = perm[k]
+        acc = np.empty(NSUMS_POINT)
+        for e in range(NSUMS_POINT):
+            acc[e] = 0.0
+        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
+            x, y, z, s, d2, found = _correspond(src, i, rot, tr, moved, far, hint, margin,
+                                                use_far, bound, gp, order, start, origin, h, w,
+                                                dims, lo_box, hi_box, slack)
+            if not found:
+                continue
+            px, py, pz = x - cx, y - cy, z - cz
+            qx, qy, qz = gp[s, 0] - cx, gp[s, 1] - cy, gp[s, 2] - cz
+            acc[0] += px
+            acc[1] += py
+            acc[2] += pz
+            acc[3] += qx
+            acc[4] += qy
+            acc[5] += qz
+            acc[6] += px * qx
+            acc[7] += px * qy
+            acc[8] += px * qz
+            acc[9] += py * qx
+            acc[10] += py * qy
+            acc[11] += py * qz
+            acc[12] += pz * qx
+            acc[13] += pz * qy
+            acc[14] += pz * qz
+            acc[15] += px * px + py * py + pz * pz
+            acc[16] += qx * qx + qy * qy + qz * qz
+            acc[17] += 1.0
+            acc[18] += d2
+        for e in range(NSUMS_POINT):
             partial[b, e] = acc[e]
     return partial

@@ -30,6 +30,32 @@ _MIN_CELLS = 1 << 15
 #: Cells per bound along an axis, before the growth above.
 _SPLIT = 1
 
+#: The cells are made about this small in points: a search scans the few cells
+#: around the nearest point, however far the bound reaches (nearest shells first).
+_POINTS_PER_CELL = 24
+
+
+def _dense_cell(points: np.ndarray, lo: np.ndarray, hi: np.ndarray, h: float) -> float:
+    """A cell side holding about ``_POINTS_PER_CELL`` points in the occupied cells.
+
+    Starts from ``h`` and rescales twice by the occupancy measured: for points
+    on a surface the points per occupied cell grow as ``h ** 2`` (for a solid
+    cloud as ``h ** 3``, where this errs towards larger cells).
+    """
+    m = points.shape[0]
+    extent = float(np.max(hi - lo))
+    if m <= _POINTS_PER_CELL or not extent > 0.0:
+        return h
+    h = min(h, extent)
+    for _ in range(2):
+        keys = np.floor((points - lo) / h).astype(np.int64)
+        dims = keys.max(axis=0) + 1
+        flat = (keys[:, 0] * dims[1] + keys[:, 1]) * dims[2] + keys[:, 2]
+        per_cell = m / np.unique(flat).size
+        h *= math.sqrt(_POINTS_PER_CELL / per_cell)
+    return h
+
+
 #: A grid whose cells would have to exceed this multiple of the bound (a very
 #: small bound over a very large box) is not built: the k-d tree is faster.
 _MAX_CELL_FACTOR = 2.0
@@ -113,8 +139,9 @@ class NeighborIndex:
 class _RadiusGrid:
     """Exact nearest neighbours within a fixed bound, from a uniform grid.
 
-    The cells (cubes of side ``h``, just above ``bound / _SPLIT``) cover the
-    bounding box of ``points``; a query scans its own cell, then those of the
+    The cells (cubes of side ``h``: at most just above ``bound / _SPLIT``, and
+    smaller when the points are dense, about ``_POINTS_PER_CELL`` per occupied
+    cell) cover the bounding box of ``points``; a query scans its own cell, then those of the
     ``(2 w + 1) ** 3`` around it (``w h`` just above ``bound``) whose box is
     not farther than the best point so far (see
     :mod:`volvis_ref.registration._nn_kernels`). Every point within ``bound``
@@ -164,7 +191,9 @@ class _RadiusGrid:
     def build(cls, points: np.ndarray, bound: float):
         """The grid for ``(m, 3)`` ``points`` and ``bound``; ``None`` when it would be too coarse.
 
-        The cells' side is ``bound / _SPLIT`` (a little more), grown while the
+        The cells' side is ``bound / _SPLIT`` (a little more) or the side
+        holding about ``_POINTS_PER_CELL`` points per occupied cell, whichever is
+        smaller, grown while the
         grid would have more than ``max(_CELLS_PER_POINT * m, _MIN_CELLS)``
         cells; ``None`` when it would exceed ``_MAX_CELL_FACTOR * bound``.
         """
@@ -177,7 +206,7 @@ class _RadiusGrid:
         # far above the rounding error of (x - origin) / h for any query near the grid
         slack = 1e-9 * (float(big) + 8.0 * bound)
         reach = bound * (1.0 + 1e-9) + 4.0 * slack  # w h must be at least this
-        h = reach / _SPLIT
+        h = min(reach / _SPLIT, _dense_cell(points, lo, hi, reach))
         limit = max(_CELLS_PER_POINT * points.shape[0], _MIN_CELLS)
         extent = hi - lo
         while True:

@@ -1,4 +1,4 @@
-"""Assignment "reconstruction" (lesson 09): normals, orientation, divergence, poles.
+"""Assignment "reconstruction" (lesson 09): normals, orientation, divergence, poles, MLS.
 
 - ``pca_normal(neighbours)``: unit normal of the least-squares plane through
   ``(k, 3)`` points (the eigenvector of the smallest eigenvalue of their
@@ -13,6 +13,14 @@
 - ``pole_is_inside(poles, samples, normals)``: ``(n,)`` bool, True where the
   pole lies on the inner side of its sample's outward normal,
   ``(pole - sample) . normal < 0``.
+- ``mls_step(points, normals, queries, h)``: one step of the projection onto
+  the point-set (MLS) surface of Amenta and Kil. For each ``(m, 3)`` query
+  ``x``: the samples with ``|x - p| <= 3 h`` get weights
+  ``w = exp(-|x - p|^2 / h^2)``; ``a`` is their weighted centroid and ``n``
+  the weighted sum of their normals, normalised to unit length; the result is
+  ``x - ((x - a) . n) n``. A query with no sample within ``3 h`` (or whose
+  weighted normals cancel) gives a row of NaN. The reference is
+  :func:`volvis_ref.reconstruct.mls_project` stopped after one iteration.
 """
 
 from __future__ import annotations
@@ -46,6 +54,45 @@ def _divergence(field, spacing):
 
 def _pole_is_inside(poles, samples, normals):
     return np.einsum("ij,ij->i", np.asarray(poles) - samples, normals) < 0
+
+
+def _mls_step(points, normals, queries, h):
+    return vr.reconstruct.mls_project(points, normals, queries, h=float(h), max_iter=1,
+                                      tol=1e300)
+
+
+def _noisy_sphere(rng, n, m, *, scale=1.0):
+    """Noisy unit-sphere samples with their normals (times ``scale``) and queries near it."""
+    p, nrm = vr.datasets.sample_sphere(n, rng=int(rng.integers(1 << 30)))
+    p = p + 0.02 * rng.standard_normal(p.shape)
+    q = vr.datasets.sample_sphere(m, rng=int(rng.integers(1 << 30)))[0]
+    q = q * rng.uniform(0.8, 1.2, (m, 1))
+    return dict(points=p, normals=nrm * scale, queries=q, h=float(rng.uniform(0.12, 0.25)))
+
+
+def _wavy_curve(rng):
+    """Samples of a noisy curve in the plane k = 0 (normals in that plane), queries beside it."""
+    t = np.sort(rng.uniform(0.0, 2.0 * np.pi, int(rng.integers(80, 160))))
+    r = 1.0 + 0.15 * np.cos(3.0 * t)
+    dr = -0.45 * np.sin(3.0 * t)
+    p = np.c_[r * np.cos(t), r * np.sin(t), np.zeros_like(t)]
+    tangent = np.c_[dr * np.cos(t) - r * np.sin(t), dr * np.sin(t) + r * np.cos(t), 0.0 * t]
+    nrm = np.c_[tangent[:, 1], -tangent[:, 0], 0.0 * t]
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    p[:, :2] += 0.02 * rng.standard_normal((len(t), 2))
+    s = rng.uniform(0.0, 2.0 * np.pi, 20)
+    q = np.c_[np.cos(s), np.sin(s), 0.0 * s] * rng.uniform(0.8, 1.25, (20, 1))
+    return dict(points=p, normals=nrm, queries=q, h=0.2)
+
+
+def _with_far_queries(rng):
+    """Sphere samples; some queries farther than ``3 h`` from every sample (NaN rows)."""
+    d = _noisy_sphere(rng, 300, 12)
+    far = rng.normal(size=(4, 3))
+    far *= (1.0 + 3.0 * d["h"] + rng.uniform(0.1, 1.0, (4, 1))) / np.linalg.norm(far, axis=1,
+                                                                                 keepdims=True)
+    d["queries"] = np.vstack([d["queries"], far])[rng.permutation(16)]
+    return d
 
 
 def _plane_patch(rng, k, normal):
@@ -160,7 +207,8 @@ _FIELD = np.stack(np.meshgrid(*[np.linspace(0, 1, 5)] * 3, indexing="ij"), axis=
 
 ASSIGNMENT = Assignment(
     "reconstruction",
-    title="Surface reconstruction: normals, orientation, Poisson's divergence, poles",
+    title=("Surface reconstruction: normals, orientation, Poisson's divergence, poles, "
+           "MLS projection"),
     lesson="09",
     allowed=("numpy", "numba", "scipy"),  # scipy.spatial for neighbour search
     tasks=[
@@ -270,6 +318,35 @@ ASSIGNMENT = Assignment(
             ],
             compare=compare.arrays(rtol=0, atol=0),
             points=1,
+            hint="d = poles - samples, one dot product per row with its normal; strictly "
+                 "negative is inside (a pole on the tangent plane, product 0, is not)",
+        ),
+        Task(
+            "mls_step(points, normals, queries, h)",
+            reference=_mls_step,
+            cases=[
+                case("flat patch z = 0, queries above and below",
+                     points=np.array([[i, j, 0.0] for i in np.linspace(-1, 1, 9)
+                                      for j in np.linspace(-1, 1, 9)]),
+                     normals=np.tile([0.0, 0.0, 1.0], (81, 1)),
+                     queries=[[0.1, 0.2, 0.5], [-0.3, 0.0, -0.25]], h=0.5),
+                random_case("noisy sphere", seed=21, make=lambda rng: _noisy_sphere(rng, 400, 15)),
+                random_case("noisy curve in the plane k = 0", seed=22, make=_wavy_curve),
+                random_case("queries with no sample within 3 h: NaN", seed=23,
+                            make=_with_far_queries),
+                random_case("normals of length 2: normalise the mean normal", seed=24,
+                            make=lambda rng: _noisy_sphere(rng, 300, 10, scale=2.0)),
+                hidden_case("noisy sphere, many queries", make=lambda rng: _noisy_sphere(
+                    rng, int(rng.integers(300, 600)), int(rng.integers(20, 40)))),
+                hidden_case("far queries", make=_with_far_queries),
+                hidden_case("curve", make=_wavy_curve),
+            ],
+            compare=compare.arrays(rtol=1e-9, atol=1e-9),
+            points=2,
+            hint="for one query x: d2 = ((points - x)**2).sum(1); keep d2 <= (3 h)**2; "
+                 "w = exp(-d2 / h**2); a = (w[:, None] * p).sum(0) / w.sum(); "
+                 "n = (w[:, None] * normals).sum(0), then n / |n|; return x - ((x - a) @ n) * n. "
+                 "Loop over the queries; a row of NaN where no sample is kept",
         ),
     ],
 )

@@ -1,6 +1,6 @@
 """A buggy submission of the "reconstruction" assignment, with known mistakes.
 
-Expected score 2.1429 / 4 (= 2 + 1/7):
+Expected score 2.3929 / 6 (= 2 + 1/7 + 1/4):
 - pca_normal: takes the eigenvector of the LARGEST eigenvalue of the
   covariance (a direction in the plane, not its normal): fails every case
   (0 of 1 point).
@@ -9,6 +9,9 @@ Expected score 2.1429 / 4 (= 2 + 1/7):
   "x^2 + y^2 + z^2 components", whose spacing is the same along all axes
   (1/7 of 1 point).
 - pole_is_inside: correct (1 point).
+- mls_step: weights every sample (no cut-off at 3 h): passes only the flat
+  patch, where every sample lies on the plane the query is projected onto
+  (1/8 of 2 points).
 """
 
 import numpy as np
@@ -37,3 +40,18 @@ def divergence(field, spacing):
 def pole_is_inside(poles, samples, normals):
     d = np.asarray(poles, float) - np.asarray(samples, float)
     return np.sum(d * np.asarray(normals, float), axis=1) < 0
+
+
+def mls_step(points, normals, queries, h):
+    # bug: every sample gets a weight (no cut-off at 3 h), so far queries are not NaN
+    # and the faraway samples' tiny weights still move the plane
+    p = np.asarray(points, dtype=np.float64)
+    nrm = np.asarray(normals, dtype=np.float64)
+    out = np.empty((len(queries), 3))
+    for q, x in enumerate(np.asarray(queries, dtype=np.float64)):
+        w = np.exp(-((p - x) ** 2).sum(axis=1) / h ** 2)
+        a = (w[:, None] * p).sum(axis=0) / w.sum()
+        n = (w[:, None] * nrm).sum(axis=0)
+        n = n / np.linalg.norm(n)
+        out[q] = x - np.dot(x - a, n) * n
+    return out

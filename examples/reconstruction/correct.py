@@ -31,3 +31,23 @@ def divergence(field, spacing):
 def pole_is_inside(poles, samples, normals):
     d = np.asarray(poles, float) - np.asarray(samples, float)
     return np.sum(d * np.asarray(normals, float), axis=1) < 0
+
+
+def mls_step(points, normals, queries, h):
+    p = np.asarray(points, dtype=np.float64)
+    nrm = np.asarray(normals, dtype=np.float64)
+    out = np.full((len(queries), 3), np.nan)
+    for q, x in enumerate(np.asarray(queries, dtype=np.float64)):
+        d2 = ((p - x) ** 2).sum(axis=1)
+        near = d2 <= (3.0 * h) ** 2
+        if not near.any():
+            continue
+        w = np.exp(-d2[near] / h ** 2)
+        a = (w[:, None] * p[near]).sum(axis=0) / w.sum()
+        n = (w[:, None] * nrm[near]).sum(axis=0)
+        length = np.linalg.norm(n)
+        if length == 0:
+            continue
+        n = n / length
+        out[q] = x - np.dot(x - a, n) * n
+    return out

@@ -24,7 +24,8 @@ EXPECTED_TASKS = {
                          "tf_lookup", "ray_first_hit", "ray_mip", "ray_average", "log_histogram",
                          "tf2d_rectangles", "correct_opacity"],
     "registration": ["rigid_fit", "icp_step", "ransac_trials", "compose_cycle"],
-    "reconstruction": ["pca_normal", "orient_towards", "divergence", "pole_is_inside"],
+    "reconstruction": ["pca_normal", "orient_towards", "divergence", "pole_is_inside",
+                       "mls_step"],
 }
 ALL_TASKS = [(a, t) for a, ts in EXPECTED_TASKS.items() for t in ts]
 

@@ -6,7 +6,8 @@ import pytest
 from autograder.grade import grade_submissions
 from tests.autograder.support import EXAMPLES
 
-BUGGY = {"pca_normal": 0.0, "orient_towards": 1.0, "divergence": 1 / 7, "pole_is_inside": 1.0}
+BUGGY = {"pca_normal": 0.0, "orient_towards": 1.0, "divergence": 1 / 7, "pole_is_inside": 1.0,
+         "mls_step": 2 / 8}
 
 
 @pytest.fixture(scope="module")
@@ -89,3 +90,95 @@ def test_visible_cases_cover_documented_edges():
     on_plane = [np.einsum("ij,ij->i", i["poles"] - i["samples"], i["normals"])
                 for i in vis["pole_is_inside"]]
     assert any(np.any(d == 0) for d in on_plane)
+
+
+def _one_mls_step(points, normals, queries, h):
+    """The step written out with numpy, one query at a time (independent of the kernel)."""
+    p = np.asarray(points, dtype=np.float64)
+    out = np.full((len(queries), 3), np.nan)
+    for q, x in enumerate(np.asarray(queries, dtype=np.float64)):
+        d2 = ((p - x) ** 2).sum(axis=1)
+        near = d2 <= (3.0 * h) ** 2
+        if near.any():
+            w = np.exp(-d2[near] / h ** 2)
+            a = w @ p[near] / w.sum()
+            n = w @ np.asarray(normals, dtype=np.float64)[near]
+            n /= np.linalg.norm(n)
+            out[q] = x - np.dot(x - a, n) * n
+    return out
+
+
+def test_mls_step_reference_is_one_plane_projection(course_secret):
+    from autograder.assignments import get_assignment
+
+    task = get_assignment("reconstruction").task("mls_step")
+    nan_rows = 0
+    for c, inputs in _inputs("mls_step", course_secret):
+        got = task.reference(**inputs)
+        np.testing.assert_allclose(got, _one_mls_step(**inputs), rtol=1e-12, atol=1e-12,
+                                   err_msg=c.name)
+        nan_rows += int(np.isnan(got).all(axis=1).sum())
+    assert nan_rows >= 8  # the far-query cases, visible and hidden
+
+
+def test_mls_step_flat_patch_lands_on_the_plane():
+    from autograder.assignments import get_assignment
+
+    task = get_assignment("reconstruction").task("mls_step")
+    inputs = task.visible_cases()[0].build()
+    q = np.asarray(inputs["queries"], dtype=np.float64)
+    np.testing.assert_array_equal(task.reference(**inputs), np.c_[q[:, :2], np.zeros(len(q))])
+
+
+def test_mls_step_repeated_reaches_the_projection():
+    # iterating the one-step reference converges to mls_project's fixed point
+    import volvis_ref as vr
+    from autograder.assignments import get_assignment
+
+    task = get_assignment("reconstruction").task("mls_step")
+    inputs = task.visible_cases()[1].build()
+    x = np.asarray(inputs["queries"], dtype=np.float64)
+    for _ in range(30):
+        x = task.reference(inputs["points"], inputs["normals"], x, inputs["h"])
+    full = vr.reconstruct.mls_project(inputs["points"], inputs["normals"], inputs["queries"],
+                                      h=inputs["h"], max_iter=50, tol=1e-12)
+    np.testing.assert_allclose(x, full, atol=1e-9)
+    f = vr.reconstruct.mls_implicit(inputs["points"], inputs["normals"], x, h=inputs["h"])
+    assert np.abs(f).max() < 1e-9
+
+
+def test_mls_step_visible_cases_catch_common_slips():
+    from autograder.assignments import get_assignment
+
+    task = get_assignment("reconstruction").task("mls_step")
+    visible = [c.build() for c in task.visible_cases()]
+
+    def no_cutoff(points, normals, queries, h):
+        out = []
+        for x in np.asarray(queries, float):
+            w = np.exp(-((points - x) ** 2).sum(1) / h ** 2)
+            a = w @ points / w.sum()
+            n = w @ normals
+            n /= np.linalg.norm(n)
+            out.append(x - np.dot(x - a, n) * n)
+        return np.array(out)
+
+    def unnormalised(points, normals, queries, h):
+        out = []
+        for x in np.asarray(queries, float):
+            d2 = ((points - x) ** 2).sum(1)
+            near = d2 <= (3 * h) ** 2
+            w = np.exp(-d2[near] / h ** 2)
+            if not near.any():
+                out.append(np.full(3, np.nan))
+                continue
+            a = w @ points[near] / w.sum()
+            n = w @ normals[near] / w.sum()
+            out.append(x - np.dot(x - a, n) * n)
+        return np.array(out)
+
+    for slip in (no_cutoff, unnormalised):
+        assert any(not task.compare(slip(**{k: np.asarray(v, dtype=float) if k != "h" else v
+                                             for k, v in inp.items()}),
+                                    task.reference(**inp), hidden=False).passed
+                   for inp in visible), slip.__name__

@@ -1,4 +1,4 @@
-"""Write docs/seed-coverage.md: each item of the volume-visualization seed, where it is taught.
+"""Write docs/seed-coverage.md: each item of the two seeds, where it is taught.
 
 ``python tools/seed_coverage.py`` finds, for every item below, the first cell of the
 named lesson (``lessons/source``) that contains its phrase, and writes the table with
@@ -118,25 +118,101 @@ def _cell(lesson: str, phrase: str) -> int:
     raise SystemExit(f"lesson {lesson}: no cell contains {phrase!r}")
 
 
+RECON_SEED = "`../shared/seeds/001_f775589019ab8444.txt` (geometry reconstruction)"
+
+#: The geometry-reconstruction seed, in its order: registration, meshing, contouring.
+RECON_ITEMS = [
+    ("The geometry reconstruction pipeline: scans, registration, meshing", "09",
+     "The pipeline of the lecture", ""),
+    ("RANSAC, sampling: feature point detection [Gelfand et al. 05, Huang et al. 06]", "08",
+     "## 2. Feature points: where to look", ""),
+    ("Correspondences from feature descriptors: m << O(n^2) candidate pairs", "08",
+     "## 3. Correspondences from features", ""),
+    ("Basic analysis: a valid triplet with probability p^3, in N trials 1 - (1 - p^3)^N", "08",
+     "## 4. RANSAC: the analysis", "registration:ransac_trials"),
+    ("Multiple matching: spanning tree based, iteration by iteration", "08",
+     "### How the tree grows", ""),
+    ("A single incorrect match can destroy everything", "08",
+     "## 7. One wrong match destroys it", ""),
+    ("Detecting inconsistent cycles (Zach, Klopschitz, Pollefeys, CVPR'10)", "08",
+     "## 8. The cycle check saves it", "registration:compose_cycle"),
+    ("Meshing: two approaches (computational geometry, implicit surfaces)", "09",
+     "two families of reconstruction methods", ""),
+    ("Power Crust (a): the medial axis and a maximal ball", "09",
+     "## 2. Computational geometry: Voronoi diagram, poles and the Power Crust", ""),
+    ("Power Crust (b): the Voronoi diagram and the poles; in 2D every Voronoi vertex is a pole, "
+     "not in 3D", "09", "### Every Voronoi vertex is a pole in 2D, not in 3D", ""),
+    ("Power Crust (c): inner and outer polar balls; balls at infinity become half-spaces "
+     "(the box of far points)", "09", "box of far points", ""),
+    ("Power Crust (d): the power diagram cells of the poles, labelled inner and outer", "09",
+     "### Inside or outside?", "reconstruction:pole_is_inside"),
+    ("Power Crust (e): the power crust and the power shape", "09",
+     "### The power diagram, the power crust and the power shape", ""),
+    ("Eigen Crust [Kolluri et al. 04]", "09",
+     "## 5. Eigen Crust: labelling the poles by a spectral partition", ""),
+    ("Eigencrust under outliers (against Power Crust and Poisson)", "09",
+     "## 6. Three methods side by side: clean, noisy, outliers", ""),
+    ("Point cloud to implicit surface: defining point-set surfaces [Amenta et al.]", "09",
+     "## 3. Implicit surfaces (1): point-set surfaces", "reconstruction:mls_step"),
+    ("Poisson [Kazhdan et al. 06]: V = sum over s of area(P_s) F_s N_s", "09",
+     "## 4. Implicit surfaces (2): Poisson surface reconstruction", ""),
+    ("Poisson: the area weights area(P_s)", "09", "What the area weights", ""),
+    ("Poisson: solve the Poisson equation (Laplacian of chi = div V)", "09",
+     "Your divergence at work", "reconstruction:divergence"),
+    ("Contouring on a grid: input values and an isovalue, output a closed, manifold, "
+     "non-intersecting polyline or mesh that separates", "04",
+     "## What a correct isosurface must be", "marching-cubes:marching_cubes_asymptotic"),
+    ("Equivalently, the zero contour after subtracting the isovalue", "03", "zero contour", ""),
+    ("Primal methods (vertices on grid edges) and dual methods (vertices in grid cells)", "05",
+     "## Primal vs dual", ""),
+    ("Marching squares: one vertex per sign-changing edge, by linear interpolation", "03",
+     "## Step 2: where on the edge?", "marching-squares:ms_edge_vertex"),
+    ("Marching squares: connecting vertices, by a walk around the cell or a 2^4 = 16 case table",
+     "03", "### Walking the cell, or looking it up", "marching-squares:ms_case_index"),
+    ("Marching cubes: a closed manifold needs every mesh edge in two triangles, every vertex in "
+     "a fan", "04", "### Exercise 5: a watertight marching cubes", "marching-cubes:marching_cubes"),
+    ("Marching cubes: the 2^8 = 256 case look-up table", "04", "## The lookup table",
+     "marching-cubes:mc_case_index"),
+    ("Dual contouring (2D): one vertex per sign-changing cell (the centroid of the crossings), "
+     "connected across sign-changing edges", "05", "## Surface nets",
+     "dual-contouring:surface_nets_vertex"),
+    ("Dual contouring (3D): a quad per sign-changing edge, no look-up table", "05",
+     "## Faces: one quad per bipolar edge", "dual-contouring:dc_quads"),
+    ("Duality: dual-contouring vertices and quads against marching-cubes polygons and vertices",
+     "05", "## The duality of the two outputs", ""),
+    ("Primal vs dual: manifold, look-up table, thin polygons, restricted to uniform grids", "05",
+     "## The price: manifoldness", ""),
+    ("DC on a quadtree (2D)", "05", "## Dual contouring on an octree", ""),
+    ("DC on an octree (3D), against DC on a uniform grid", "05", "### In 3D:", ""),
+]
+
+SEEDS = [(SEED, "volume-visualization", ITEMS), (RECON_SEED, "geometry-reconstruction", RECON_ITEMS)]
+
+
 def main() -> None:
     lines = [
-        "# Seed coverage: the volume-visualization lecture, item by item",
+        "# Seed coverage: the two lectures, item by item",
         "",
-        f"One row per item of {SEED}, in the seed's order: the lesson",
+        "One row per item of each seed, in the seed's order: the lesson",
         "(`lessons/source/NN_*.ipynb`) and the cell that teaches it (the phrase in backticks",
         "is in that cell), and the assignment task that grades it (`assignment:task`; a dash",
-        "where the item is taught and shown but not graded). Generated by",
-        "`python tools/seed_coverage.py`; `tests/test_seed_coverage.py` checks every row",
-        "against the notebooks and the assignments.",
-        "",
-        "| # | seed item | lesson | cell | taught at | graded by |",
-        "|---|---|---|---|---|---|",
+        "where the item is taught and shown but not graded). Rows are numbered through both",
+        "tables. Generated by `python tools/seed_coverage.py`; `tests/test_seed_coverage.py`",
+        "checks every row against the notebooks and the assignments.",
     ]
-    for n, (item, lesson, phrase, task) in enumerate(ITEMS, start=1):
-        cell = _cell(lesson, phrase)
-        lines.append(f"| {n} | {item} | {lesson} | {cell} | `{phrase}` | {task or '—'} |")
+    n = 0
+    for seed, title, items in SEEDS:
+        lines += ["", f"## The {title} lecture: {seed}", "",
+                  "| # | seed item | lesson | cell | taught at | graded by |",
+                  "|---|---|---|---|---|---|"]
+        for item, lesson, phrase, task in items:
+            n += 1
+            if "|" in item or "`" in phrase:
+                raise SystemExit(f"row {n}: no '|' in an item, no backtick in a phrase: {item!r}")
+            cell = _cell(lesson, phrase)
+            lines.append(f"| {n} | {item} | {lesson} | {cell} | `{phrase}` | {task or '—'} |")
     (ROOT / "docs" / "seed-coverage.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote docs/seed-coverage.md: {len(ITEMS)} rows")
+    print(f"wrote docs/seed-coverage.md: {n} rows")
 
 
 if __name__ == "__main__":

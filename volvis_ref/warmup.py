@@ -125,7 +125,9 @@ def _registration():
     points, normals = _sphere_samples(vr)
     moved = reg.apply_transform(reg.rotation_about((0.0, 0.0, 1.0), 3.0), points)
     reg.icp(moved, points)
+    reg.icp(moved, points, max_distance=0.5)  # the fused point-to-point pass
     reg.icp(moved, points, method="point_to_plane", target_normals=normals)
+    reg.feature_points(points, normals, radii=(0.3, 0.5))
     pairs = reg.match_features(reg.fpfh(moved, normals, radius=0.5),
                                reg.fpfh(points, normals, radius=0.5))
     reg.ransac(moved, points, pairs, threshold=0.05, max_iterations=200, rng=0)

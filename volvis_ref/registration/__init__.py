@@ -29,3 +29,6 @@ from volvis_ref.registration.sampling import voxel_downsample
 
 __all__ += ["AlignResult", "CycleError", "PairResult", "align_views", "cycle_errors",
             "spanning_tree", "voxel_downsample"]
+from volvis_ref.registration.keypoints import feature_points, integral_volume, repeatability
+
+__all__ += ["feature_points", "integral_volume", "repeatability"]

@@ -15,7 +15,7 @@ import pytest
 import volvis_ref as vr
 from volvis_ref import _geometry
 from volvis_ref.contour import (dual_contouring, marching_cubes, marching_squares,
-                                surface_nets)
+                                surface_nets, octree_dual_contouring)
 from volvis_ref.field import Field
 from volvis_ref.grids import RectilinearGrid, StructuredGrid, UniformGrid
 from volvis_ref.mesh import Mesh, Polylines
@@ -108,6 +108,7 @@ CALLS = {
     "dual_contouring": (lambda d, **g: dual_contouring(d, 0.2, **g), V3, SP3, OR3),
     "dual_contouring 2D": (lambda d, **g: dual_contouring(d, 0.1, **g), V2, SP2, OR2),
     "surface_nets": (lambda d, **g: surface_nets(d, 0.2, **g), V3, SP3, OR3),
+    "octree_dual_contouring": (lambda d, **g: octree_dual_contouring(d, 0.2, **g), V3, SP3, OR3),
     "raycast": (lambda d, **g: raycast(d, CAM, transfer_function=TF, **g), V3, SP3, OR3),
     "raycast mip": (lambda d, **g: raycast(d, CAM, mode="mip", **g), V3, SP3, OR3),
     "raycast first_hit": (lambda d, **g: raycast(d, CAM, mode="first_hit", level=0.2, **g),

@@ -62,6 +62,7 @@ def _other_contouring():
         vr.contour.surface_nets(ball.values, 0.0, **geometry)
         vr.contour.dual_contouring(ball.values, 0.0, **geometry)
         vr.contour.dual_contouring(ball.values, 0.0, return_quads=True)
+        vr.contour.octree_dual_contouring(ball.values, 0.0, **geometry)
         image = vr.datasets.topography(shape=(12, 13), dtype=dtype)
         vr.contour.marching_squares(image.values, 0.5, spacing=image.spacing,
                                     origin=image.origin)

@@ -10,6 +10,9 @@
   edges (2D polylines, 3D meshes).
 - :func:`surface_nets`: dual contouring with the vertex at the centroid of
   the cell's edge crossings.
+- :func:`octree_dual_contouring`: dual contouring on an adaptive octree
+  (QEF-driven, topology-safe merging of cells; crack-free polygons from the
+  cell/face/edge procedures).
 - :mod:`volvis_ref.contour.tables` and :mod:`volvis_ref.contour.mc_tables`:
   the case tables, derived in code from the sign and edge rules and the
   symmetries of the square and the cube.
@@ -23,7 +26,8 @@ from volvis_ref.contour import mc_tables, tables
 from volvis_ref.contour.dual_contouring import dual_contouring
 from volvis_ref.contour.marching_cubes import MarchingCubesMemoryError, marching_cubes
 from volvis_ref.contour.marching_squares import marching_squares
+from volvis_ref.contour.octree_dc import octree_dual_contouring
 from volvis_ref.contour.surface_nets import surface_nets
 
 __all__ = ["marching_squares", "marching_cubes", "MarchingCubesMemoryError", "dual_contouring",
-           "surface_nets", "tables", "mc_tables"]
+           "octree_dual_contouring", "surface_nets", "tables", "mc_tables"]

@@ -182,7 +182,8 @@ RECON_ITEMS = [
      "05", "## The duality of the two outputs", ""),
     ("Primal vs dual: manifold, look-up table, thin polygons, restricted to uniform grids", "05",
      "## The price: manifoldness", ""),
-    ("DC on a quadtree (2D)", "05", "## Dual contouring on an octree", ""),
+    ("DC on a quadtree (2D): cracks, and one polygon per minimal edge", "05",
+     "### Cracks, and one polygon per minimal edge", ""),
     ("DC on an octree (3D), against DC on a uniform grid", "05", "### In 3D:", ""),
 ]
 

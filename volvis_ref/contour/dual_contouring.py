@@ -230,33 +230,8 @@ def _dual_mesh(volume, level, *, gradient, spacing, origin, grid, mask, svd_tol,
     n_inf = np.empty(ni, dtype=np.int64)
     results = []
     for lev in levels:
-        K._codes(values, lev, valid, use_valid, code, n_inf)
-        if n_inf.any():
-            first = tuple(int(k) for k in np.argwhere(np.isinf(values))[0])
-            raise ValueError(f"volume contains infinite values (first at index {first})")
-        n_edges = np.empty((ni, nj), dtype=np.int64)
-        n_cells = np.empty((ni, nj), dtype=np.int64)
-        K._count(code, n_edges, n_cells)
-        edge_start = _exclusive_cumsum(n_edges)
-        cell_start = _exclusive_cumsum(n_cells)
-        m = int(n_edges.sum())
-        n = int(n_cells.sum())
-        keys = np.empty(m, dtype=np.int64)
-        points = np.empty((m, 3), dtype=np.float64)
-        gradients = np.empty((m, 3), dtype=np.float64)
-        K._edges(values, code, lev, org, sp, grad, mode, n_edges, edge_start, keys, points,
-                 gradients)
-        if function is not None and m:
-            got = function(points.copy())
-            gradients = as_array(got, name="gradient(points)", ndim=2, dtype=np.float64,
-                                 allow_nan=True)
-            if gradients.shape != (m, 3):
-                raise ValueError(f"gradient(points) must return an array of shape {(m, 3)} "
-                                 f"(one gradient per crossing), got {describe(gradients)}")
-        cell_keys = np.empty(n, dtype=np.int64)
-        vertices = np.empty((n, 3), dtype=np.float64)
-        K._cell_vertices(code, org, sp, n_edges, edge_start, keys, points, gradients, n_cells,
-                         cell_start, K.EDGE_LOWER, qef, tol, cell_keys, vertices)
+        m, n_cells, cell_start, keys, cell_keys, vertices, _, _ = _hermite_cells(
+            values, lev, valid, use_valid, code, n_inf, org, sp, grad, mode, function, qef, tol)
         quads = np.empty((m, 4), dtype=np.int64)
         K._quads(code, keys, cell_keys, n_cells, cell_start, quads)
         quads = np.ascontiguousarray(quads[quads[:, 0] >= 0])
@@ -264,6 +239,49 @@ def _dual_mesh(volume, level, *, gradient, spacing, origin, grid, mask, svd_tol,
             vertices = _smooth(vertices, cell_keys, values.shape, org, sp, quads, smooth)
         results.append(_assemble(vertices, quads, return_quads))
     return results if many else results[0]
+
+
+def _hermite_cells(values, lev, valid, use_valid, code, n_inf, org, sp, grad, mode, function,
+                   qef, tol):
+    """Signs, edge crossings with their gradients, and one vertex per sign-changing cell.
+
+    The first half of uniform and octree dual contouring. Returns ``(m, n_cells,
+    cell_start, keys, cell_keys, vertices, points, gradients)``: the number of
+    crossings, the cells per row and their offsets, each crossing's edge key, each
+    cell's key and vertex (the QEF minimiser when ``qef``, else the centroid of the
+    crossings), and the crossings with their gradients (the Hermite data).
+    """
+    from volvis_ref.contour import _dc_kernels as K
+
+    ni, nj, _ = values.shape
+    K._codes(values, lev, valid, use_valid, code, n_inf)
+    if n_inf.any():
+        first = tuple(int(k) for k in np.argwhere(np.isinf(values))[0])
+        raise ValueError(f"volume contains infinite values (first at index {first})")
+    n_edges = np.empty((ni, nj), dtype=np.int64)
+    n_cells = np.empty((ni, nj), dtype=np.int64)
+    K._count(code, n_edges, n_cells)
+    edge_start = _exclusive_cumsum(n_edges)
+    cell_start = _exclusive_cumsum(n_cells)
+    m = int(n_edges.sum())
+    n = int(n_cells.sum())
+    keys = np.empty(m, dtype=np.int64)
+    points = np.empty((m, 3), dtype=np.float64)
+    gradients = np.empty((m, 3), dtype=np.float64)
+    K._edges(values, code, lev, org, sp, grad, mode, n_edges, edge_start, keys, points,
+             gradients)
+    if function is not None and m:
+        got = function(points.copy())
+        gradients = as_array(got, name="gradient(points)", ndim=2, dtype=np.float64,
+                             allow_nan=True)
+        if gradients.shape != (m, 3):
+            raise ValueError(f"gradient(points) must return an array of shape {(m, 3)} "
+                             f"(one gradient per crossing), got {describe(gradients)}")
+    cell_keys = np.empty(n, dtype=np.int64)
+    vertices = np.empty((n, 3), dtype=np.float64)
+    K._cell_vertices(code, org, sp, n_edges, edge_start, keys, points, gradients, n_cells,
+                     cell_start, K.EDGE_LOWER, qef, tol, cell_keys, vertices)
+    return m, n_cells, cell_start, keys, cell_keys, vertices, points, gradients
 
 
 def _exclusive_cumsum(counts):

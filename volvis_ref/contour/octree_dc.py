@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 
 from volvis_ref._validate import as_array, as_scalar, as_vector, describe
-from volvis_ref.contour.dual_contouring import (_exclusive_cumsum, _flag, _ndim, _prepare_3d,
+from volvis_ref.contour.dual_contouring import (_flag, _hermite_cells, _ndim, _prepare_3d,
                                                 _prepare_gradient, _triangles)
 from volvis_ref.contour.marching_squares import _levels
 
@@ -277,8 +277,6 @@ def octree_dual_contouring(volume, level, *, gradient=None, spacing=None, origin
     >>> uniform.n_faces, octree.n_faces, octree.is_watertight()
     (3516, 732, True)
     """
-    from volvis_ref.contour import _dc_kernels as D
-
     if _ndim(volume) != 3:
         raise ValueError(f"volume must have 3 dimensions, got {describe(volume)}")
     values, sp, org, valid, use_valid = _prepare_3d(volume, spacing=spacing, origin=origin,
@@ -292,38 +290,13 @@ def octree_dual_contouring(volume, level, *, gradient=None, spacing=None, origin
         limit = as_scalar(max_error, name="max_error", nonnegative=True)
     return_leaves = _flag(return_leaves, name="return_leaves")
     grad, mode, function = _prepare_gradient(gradient, values.shape)
-    ni, nj, _ = values.shape
     code = np.empty(values.shape, dtype=np.uint8)
-    n_inf = np.empty(ni, dtype=np.int64)
+    n_inf = np.empty(values.shape[0], dtype=np.int64)
     results = []
     for lev in levels:
-        D._codes(values, lev, valid, use_valid, code, n_inf)
-        if n_inf.any():
-            first = tuple(int(k) for k in np.argwhere(np.isinf(values))[0])
-            raise ValueError(f"volume contains infinite values (first at index {first})")
-        n_edges = np.empty((ni, nj), dtype=np.int64)
-        n_cells = np.empty((ni, nj), dtype=np.int64)
-        D._count(code, n_edges, n_cells)
-        edge_start = _exclusive_cumsum(n_edges)
-        cell_start = _exclusive_cumsum(n_cells)
-        m = int(n_edges.sum())
-        n = int(n_cells.sum())
-        keys = np.empty(m, dtype=np.int64)
-        points = np.empty((m, 3), dtype=np.float64)
-        gradients = np.empty((m, 3), dtype=np.float64)
-        D._edges(values, code, lev, org, sp, grad, mode, n_edges, edge_start, keys, points,
-                 gradients)
-        if function is not None and m:
-            got = function(points.copy())
-            gradients = as_array(got, name="gradient(points)", ndim=2, dtype=np.float64,
-                                 allow_nan=True)
-            if gradients.shape != (m, 3):
-                raise ValueError(f"gradient(points) must return an array of shape {(m, 3)} "
-                                 f"(one gradient per crossing), got {describe(gradients)}")
-        cell_keys = np.empty(n, dtype=np.int64)
-        vertices = np.empty((n, 3), dtype=np.float64)
-        D._cell_vertices(code, org, sp, n_edges, edge_start, keys, points, gradients, n_cells,
-                         cell_start, D.EDGE_LOWER, True, tol, cell_keys, vertices)
+        _, _, _, keys, cell_keys, vertices, points, gradients = _hermite_cells(
+            values, lev, valid, use_valid, code, n_inf, org, sp, grad, mode, function, True,
+            tol)
         results.append(_octree_mesh(code, org, sp, keys, points, gradients, cell_keys,
                                     vertices, limit, tol, return_leaves))
     return results if many else results[0]

@@ -7,9 +7,23 @@ own; a test checks that no other module calls ``numba.njit`` or ``numba.jit``.
 Policy
 ------
 cache
-    Always on: compiled machine code is stored next to the sources
-    (``__pycache__``), so a fresh process loads it instead of compiling. The
-    first call in a new environment pays the compile once.
+    Always on: compiled machine code is stored on disk, so a fresh process
+    loads it instead of compiling; the first call in a new environment pays
+    the compile once. Where it is stored and read from, first found wins:
+
+    1. ``NUMBA_CACHE_DIR``, when it is writable;
+    2. next to the sources (``__pycache__``), when writable (a developer's clone,
+       a user's own install);
+    3. ``NUMBA_CACHE_DIR`` or the sources' ``__pycache__`` read-only, for a
+       kernel whose index is there: a cache filled at image build (``python -m
+       volvis_ref.warmup --cache-dir DIR``) and shared by every user of a
+       JupyterHub or Binder image, who then loads instead of compiling;
+    4. the user's own cache folder (``~/.cache/numba``), when writable.
+
+    A kernel compiled where its cache cannot be written (a read-only cache
+    that lacks that signature) runs compiled in memory, with one warning per
+    process; so does every kernel when no location at all is usable: caching
+    never makes a call fail.
 fastmath
     A fixed set of LLVM flags that lets loops vectorise and contract
     multiply-adds but keeps IEEE semantics for NaN and infinity: ``nnan`` and
@@ -29,26 +43,118 @@ error_model
 from __future__ import annotations
 
 import os
+import sys
+import warnings
 
 import numba
+from numba.core import caching as _caching
 
 __all__ = ["FASTMATH", "kernel", "parallel_kernel", "exact_kernel", "prange"]
 
 #: LLVM fast-math flags used by every kernel. Never ``nnan`` or ``ninf``.
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 
-_COMMON = dict(cache=True, nogil=True, error_model="numpy")
+_COMMON = dict(nogil=True, error_model="numpy")
+
+_warned: set = set()
+
+
+def _warn_once(key: str, message: str) -> None:
+    if key not in _warned:
+        _warned.add(key)
+        warnings.warn(message, RuntimeWarning, stacklevel=3)
+
+
+def _index_name(py_func, py_file: str) -> str:
+    """The file name of a kernel's cache index, as numba names it."""
+    modname = os.path.splitext(os.path.basename(py_file))[0]
+    fullname = f"{modname}.{py_func.__qualname__}".replace("<", "").replace(">", "")
+    return (f"{fullname}-{py_func.__code__.co_firstlineno}"
+            f".py{sys.version_info[0]}{sys.version_info[1]}{getattr(sys, 'abiflags', '')}.nbi")
+
+
+class _ReadOnlyLocator:
+    """A cache folder read, not written: chosen only where it holds the kernel's index."""
+
+    def ensure_cache_path(self):
+        if not os.path.isdir(self.get_cache_path()):
+            raise OSError(f"no cache folder {self.get_cache_path()}")
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not os.path.exists(py_file):
+            return None
+        self = cls(py_func, py_file)
+        if not os.path.isfile(os.path.join(self.get_cache_path(), _index_name(py_func, py_file))):
+            return None
+        return self
+
+
+class _SharedCacheLocator(_ReadOnlyLocator, _caching.UserProvidedCacheLocator):
+    """``NUMBA_CACHE_DIR`` read-only: a cache filled once at image build."""
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not numba.config.CACHE_DIR:
+            return None
+        return super().from_function(py_func, py_file)
+
+
+class _InstalledCacheLocator(_ReadOnlyLocator, _caching.InTreeCacheLocator):
+    """The sources' ``__pycache__`` read-only: a warmed-up install made read-only."""
+
+
+class _CacheImpl(_caching.CompileResultCacheImpl):
+    _locator_classes = [
+        _caching.UserProvidedCacheLocator,
+        _caching.InTreeCacheLocator,
+        _SharedCacheLocator,
+        _InstalledCacheLocator,
+        _caching.UserWideCacheLocator,
+        _caching.IPythonCacheLocator,
+        _caching.ZipCacheLocator,
+    ]
+
+
+class _Cache(_caching.FunctionCache):
+    """numba's function cache with the locators above; a save that fails is not an error."""
+
+    _impl_class = _CacheImpl
+
+    def save_overload(self, sig, data):
+        try:
+            super().save_overload(sig, data)
+        except OSError as exc:
+            _warn_once("save", f"volvis_ref: cannot write the kernel cache ({exc}); kernels "
+                       "not in the cache are compiled in memory in this process")
+
+
+def _decorator(**options):
+    jit = numba.njit(**options, **_COMMON)
+
+    def decorate(fn):
+        dispatcher = jit(fn)
+        try:
+            dispatcher._cache = _Cache(dispatcher.py_func)
+        except RuntimeError as exc:  # no locator: nowhere to read or write a cache
+            _warn_once("locate", f"volvis_ref: no usable kernel cache ({exc}); kernels are "
+                       "compiled in memory in this process (set NUMBA_CACHE_DIR to a "
+                       "writable folder to keep them)")
+        return dispatcher
+
+    return decorate
+
 
 #: A serial kernel with the package's fast-math flags.
-kernel = numba.njit(fastmath=set(FASTMATH), **_COMMON)
+kernel = _decorator(fastmath=set(FASTMATH))
 
 #: A serial kernel with strict IEEE arithmetic (no reassociation, no FMA), for
 #: code whose results are compared bit-for-bit with another implementation
 #: (vertex positions on grid edges, case indices, exact predicates).
-exact_kernel = numba.njit(fastmath=False, **_COMMON)
+exact_kernel = _decorator(fastmath=False)
 
 #: A multithreaded kernel: its loops over independent items use ``prange``.
-parallel_kernel = numba.njit(fastmath=set(FASTMATH), parallel=True, **_COMMON)
+parallel_kernel = _decorator(fastmath=set(FASTMATH), parallel=True)
 
 prange = numba.prange
 

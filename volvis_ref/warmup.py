@@ -11,6 +11,11 @@ datasets produce (float32 volumes, float64 images and points). The topics
 run in ``--jobs`` processes at once (numba compiles on one core). A kernel
 missed here is not an error: it is compiled on its first call, as without a
 warm-up.
+
+``--cache-dir DIR`` writes the compiled kernels into ``DIR`` instead: an
+image (JupyterHub, Binder) fills it once at build time, makes it read-only
+and sets ``NUMBA_CACHE_DIR=DIR`` for every user, whose processes then load
+the kernels instead of compiling them (see ``_jit.py``).
 """
 
 from __future__ import annotations
@@ -170,9 +175,28 @@ def main(argv=None) -> int:
     parser.add_argument("--jobs", type=int, default=2,
                         help="topics compiled at once, in separate processes (default 2)")
     parser.add_argument("--topic", choices=sorted(TOPICS), help="warm only this topic, here")
+    parser.add_argument("--cache-dir", metavar="DIR",
+                        help="write the compiled kernels into DIR (created if needed) instead "
+                             "of next to the sources: a cache shared read-only by every user "
+                             "whose environment sets NUMBA_CACHE_DIR=DIR (a JupyterHub or "
+                             "Binder image)")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be >= 1, got {args.jobs}")
+    if args.cache_dir:
+        import os
+
+        import numba
+
+        path = os.path.abspath(args.cache_dir)
+        try:
+            os.makedirs(path, exist_ok=True)
+        except OSError as exc:
+            parser.error(f"--cache-dir {args.cache_dir!r} cannot be created: {exc}")
+        if not os.access(path, os.W_OK):
+            parser.error(f"--cache-dir {args.cache_dir!r} is not writable")
+        os.environ["NUMBA_CACHE_DIR"] = path   # the topic processes inherit it
+        numba.config.CACHE_DIR = path          # and this one, if numba is loaded already
     if args.topic:
         print(f"  {args.topic:<34} {warm(args.topic):6.1f} s", flush=True)
         return 0

@@ -177,7 +177,7 @@ def cube_subcases(draws_per_case: int, keep: int, seed: int = 0):
     return found
 
 
-def _disagreements(volumes, ns=(31, 61, 121)):
+def _disagreements(volumes, ns=(61, 121)):
     bad = []
     for key, v in volumes:
         r = O.check(v, ns=ns)
@@ -188,7 +188,7 @@ def _disagreements(volumes, ns=(31, 61, 121)):
 
 def test_random_single_cubes_sample():
     vols = list(O.random_volumes(150, (2, 2, 2), seed=1))
-    assert _disagreements(vols, ns=(31, 61, 121, 241)) == []
+    assert _disagreements(vols, ns=(121, 241)) == []
 
 
 def test_random_small_volumes_sample():
@@ -203,7 +203,7 @@ def test_subcase_sample():
     found = cube_subcases(40, 1, seed=3)
     vols = [(cfg, _cube(vals[0])) for cfg, vals in sorted(found.items()) if cfg % 5 == 0]
     assert len(vols) > 100
-    assert _disagreements(vols, ns=(31, 61, 121, 241)) == []
+    assert _disagreements(vols, ns=(121, 241)) == []
 
 
 @pytest.mark.slow
@@ -222,7 +222,7 @@ def test_exhaustive_subcase_sweep():
     assert len(subs) >= 618
     assert len(found) >= 750
     vols = [(cfg, _cube(vals)) for cfg, group in sorted(found.items()) for vals in group]
-    assert _disagreements(vols, ns=(31, 61, 121, 241)) == []
+    assert _disagreements(vols, ns=(121, 241)) == []
 
 
 @pytest.mark.slow
@@ -244,5 +244,5 @@ def test_near_contact_needs_the_finest_sampling():
     cube = _cube(vals)
     assert O.solid_topology(cube, n=121).b0 == 1
     assert O.solid_topology(cube, n=241).b0 == 2
-    r = O.check(cube, ns=(31, 61, 121, 241))
+    r = O.check(cube, ns=(121, 241))
     assert r.agree and r.ours == (2, 4), r

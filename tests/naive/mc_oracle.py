@@ -193,7 +193,13 @@ class Verdict:
 def check(volume, level: float = 0.0, *, method: str = "topological",
           ns=(31, 61, 121)) -> Verdict:
     """Compare our mesh's topology with the oracle's, refining the oracle's
-    sampling while they disagree."""
+    sampling while they disagree.
+
+    Only finer samplings can overrule a disagreement, so ``ns`` must start
+    fine enough to be trusted: a coarse sampling can join two pieces that
+    nearly touch or cut a thin neck, and then agree with a wrong mesh. The
+    tests start at 61 samples per cube edge for volumes, 121 for single cubes.
+    """
     comps, chi, tight = mesh_topology(volume, level, method=method)
     ours = (comps, chi)
     topo = None

@@ -12,7 +12,8 @@ cheap::
 that datasets and io return; every function that takes samples on a grid
 accepts one (see ``volvis_ref._geometry``). Topics: ``datasets``, ``io``,
 ``grids``, ``interpolate``, ``mesh``, ``contour``, ``render``,
-``registration``, ``reconstruct``, ``interop`` (pyvista and Open3D).
+``registration``, ``reconstruct``, ``interop`` (pyvista and Open3D),
+``viz`` (3D views with pyvista: ``show``, ``screenshot``).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ _SUBMODULES = (
     "registration",
     "reconstruct",
     "interop",
+    "viz",
 )
 
 __all__ = list(_SUBMODULES) + ["Field", "__version__"]

@@ -151,4 +151,54 @@ def run(quick: bool = False) -> list[Row]:
                                                                         f"{1.0 / t_vtk.median:.2f}",
                                                "cpu s ours/vtk": f"{cpu_ours:.3f}/{cpu_vtk:.3f}",
                                                "mean |rgb diff|": f"{diff:.3f}"}))
+        if name == "phantom":
+            rows.append(_preview_row(vol, spacing, origin, tf, camera, n, size, repeat))
     return rows
+
+
+def _preview_row(vol, spacing, origin, tf, camera, n, size, repeat):
+    """Progressive ray casting while the camera orbits: the preview's frames per second.
+
+    A :class:`ProgressiveRenderer` is built once (it halves the volume); each
+    frame is a new view (the camera turned by 3 degrees about the view-up axis
+    through the centre), rendered at a quarter of the size with a step of 2
+    voxels; the budget is 10 frames per second.
+    """
+    from benchmarks._harness import Timing
+    from volvis_ref.render import Camera, ProgressiveRenderer, raycast
+
+    centre = np.asarray(camera.focal_point)
+    offset = np.asarray(camera.position) - centre
+    up = np.asarray(camera.view_up) / np.linalg.norm(camera.view_up)
+    frames = []
+    for k in range(12):
+        a = np.radians(3.0 * k)
+        rotated = (offset * np.cos(a) + np.cross(up, offset) * np.sin(a)
+                   + up * (up @ offset) * (1.0 - np.cos(a)))
+        frames.append(Camera(centre + rotated, centre, up, view_angle=camera.view_angle,
+                             image_size=camera.image_size))
+    opts = dict(transfer_function=tf, spacing=spacing, origin=origin,
+                background=(0.0, 0.0, 0.0, 1.0))
+    t_setup = timeit(lambda: ProgressiveRenderer(vol, preview_scale=4, preview_step=2.0,
+                                                 **opts), repeat=2)
+    renderer = ProgressiveRenderer(vol, preview_scale=4, preview_step=2.0, **opts)
+    state = {"k": 0}
+
+    def preview():
+        cam = frames[state["k"] % len(frames)]
+        state["k"] += 1
+        return renderer.preview(cam)
+
+    t = timeit(preview, repeat=max(repeat, 3) * 2)
+    first, full = renderer.frames(frames[0])
+    diff = np.abs(first[0][..., :3] - full[0][..., :3]).mean()
+    t_full = timeit(lambda: raycast(vol, frames[1], step=0.5, **opts), repeat=2)
+    budget = Timing(first=0.1, median=0.1, runs=(0.1,))
+    return Row("render", f"progressive preview while orbiting, phantom {n}^3 float32, "
+               f"{size}x{size} shown ({size // 4}x{size // 4} rendered, step 2 voxels)",
+               "10 frames/s budget", t, budget, target=1.0,
+               notes={"preview frames/s": f"{1.0 / t.median:.1f}",
+                      "set-up once per volume and transfer function (s)":
+                          f"{t_setup.median:.3f}",
+                      "full image frames/s (step 0.5)": f"{1.0 / t_full.median:.2f}",
+                      "mean |rgb diff| preview vs full": f"{diff:.3f}"})

@@ -17,8 +17,10 @@ from volvis_ref.render.object_order import render_slices
 from volvis_ref.render.shear_warp import shear_warp
 from volvis_ref.render.splat import splat
 from volvis_ref.render.texture_slices import texture_slices
+from volvis_ref.render.progressive import ProgressiveRenderer, progressive, scaled_camera
 
 __all__ = ["Camera", "intersect_box", "raycast", "Shading", "MODES"]
 __all__ += ["TransferFunction1D", "TransferFunction2D", "RectangleWidget", "TriangleWidget",
             "correct_opacity", "histogram", "joint_histogram", "Slice", "slice_volume", "mpr",
-            "render_slices", "shear_warp", "splat", "texture_slices"]
+            "render_slices", "shear_warp", "splat", "texture_slices", "progressive",
+            "scaled_camera", "ProgressiveRenderer"]

@@ -251,6 +251,32 @@ def _coarsen(blocks, fill, reduce):
     return np.ascontiguousarray(reduce(grouped, axis=(1, 3, 5)))
 
 
+#: Brick ranges of read-only arrays owned by the package (the half-size volume of a
+#: ProgressiveRenderer), computed once: id -> (weak reference, ranges).
+_FROZEN: dict = {}
+
+
+def _freeze(values: np.ndarray) -> None:
+    """Make ``values`` read-only and remember its brick ranges for every later call.
+
+    Only for arrays the package owns and never hands out writeable: the cache
+    is keyed by the array object, so a change to the data would go unseen.
+    """
+    import weakref
+
+    values.flags.writeable = False
+    key = id(values)
+    _FROZEN[key] = (weakref.ref(values, lambda _ref: _FROZEN.pop(key, None)),
+                    _k.brick_ranges(values))
+
+
+def _brick_ranges(values: np.ndarray):
+    entry = _FROZEN.get(id(values))
+    if entry is not None and entry[0]() is values:
+        return entry[1]
+    return _k.brick_ranges(values)
+
+
 def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.5, spacing=None,
             origin=None, level=None, shading=None, early_termination=0.99,
             empty_space_skipping=True, jitter=False, rng=None, background=(0.0, 0.0, 0.0, 0.0),
@@ -372,7 +398,7 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
             cam[a:a + 3] = cam[a:a + 3][::-1].copy()
         light = light[::-1].copy()
 
-    bmin, bmax, nbad = _k.brick_ranges(values)
+    bmin, bmax, nbad = _brick_ranges(values)
     if nbad:
         bad = np.argwhere(~np.isfinite(values))[0]
         raise ValueError(f"volume contains NaN or infinite values (first at index "

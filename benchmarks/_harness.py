@@ -106,3 +106,20 @@ def format_table(rows: list[Row]) -> str:
             f"{r.theirs.median:.4f} | {r.ratio:.3f} | {target} | {ok} | {r.ours.first:.3f} | {notes} |"
         )
     return "\n".join(lines)
+
+
+def open3d(topic: str, rows: str):
+    """Open3D (an anchor only, the ``bench`` extra), quiet; ``None`` with a note on stderr."""
+    import sys
+    import warnings
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            import open3d as o3d
+    except ImportError:
+        print(f"bench_{topic}: open3d is not importable; skipping the {rows} rows "
+              "(pip install open3d, the 'bench' extra)", file=sys.stderr)
+        return None
+    o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+    return o3d

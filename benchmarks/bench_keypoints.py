@@ -25,12 +25,11 @@ with a note on stderr.
 
 from __future__ import annotations
 
-import sys
 import warnings
 
 import numpy as np
 
-from benchmarks._harness import Row, interleaved
+from benchmarks._harness import Row, interleaved, open3d
 
 DIAGONAL = 3.3
 RADII = (0.2, 0.28, 0.4)
@@ -38,19 +37,6 @@ MIN_DISTANCE = 0.3
 ISS_RADIUS = 0.2
 EPSILON = 0.02 * DIAGONAL
 NOISE = (0.0, 0.005, 0.01)
-
-
-def _open3d():
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            import open3d
-    except ImportError:
-        print("bench_keypoints: open3d is not importable; skipping the ISS rows "
-              "(pip install open3d, the 'bench' extra)", file=sys.stderr)
-        return None
-    open3d.utility.set_verbosity_level(open3d.utility.VerbosityLevel.Error)
-    return open3d
 
 
 def _problem(seed: int, noise: float, n: int):
@@ -84,7 +70,7 @@ def _iss(o3d, points):
 def run(quick: bool = False) -> list[Row]:
     from volvis_ref.registration import repeatability
 
-    o3d = _open3d()
+    o3d = open3d("keypoints", "ISS")
     if o3d is None:
         return []
     n = 8000 if quick else 20_000

@@ -34,28 +34,14 @@ with a note on stderr.
 
 from __future__ import annotations
 
-import sys
 import warnings
 
 import numpy as np
 
-from benchmarks._harness import Row, interleaved, timeit
+from benchmarks._harness import Row, interleaved, open3d, timeit
 
 OBJECT_SIZE = 3.3
 VOXEL = 0.022
-
-
-def _open3d():
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            import open3d
-    except ImportError:
-        print("bench_registration: open3d is not importable; skipping the Open3D rows "
-              "(pip install open3d, the 'bench' extra)", file=sys.stderr)
-        return None
-    open3d.utility.set_verbosity_level(open3d.utility.VerbosityLevel.Error)
-    return open3d
 
 
 def _pcd(o3d, points, normals=None):
@@ -155,7 +141,7 @@ def _solved(estimate, truth) -> bool:
 def run(quick: bool = False) -> list[Row]:
     from volvis_ref.registration import icp, transform_error
 
-    o3d = _open3d()
+    o3d = open3d("registration", "Open3D")
     if o3d is None:
         return []
     rows = []

@@ -397,27 +397,25 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
             # the original order
             src = src[_spatial_order(src, grid.h)]
             perm = _interleaved_blocks(-(-n // nk.BLOCK))
+            # the fused pass and what it needs beside the grid; its sums end with the pair
+            # count and the sum of squared distances
             if method == "point_to_plane":
-                nrm_c = np.ascontiguousarray(normals[grid.order], dtype=np.float64)
+                fused_pass, extra = nk._plane_pass, np.ascontiguousarray(
+                    normals[grid.order], dtype=np.float64)
+                k_count = nk.NSUMS - 2
             else:
-                centre = dst.mean(axis=0)
+                fused_pass, extra = nk._point_pass, dst.mean(axis=0)
+                k_count = nk.NSUMS_POINT - 2
     while True:
         rot = np.ascontiguousarray(transform[:3, :3])
         tr = np.ascontiguousarray(transform[:3, 3])
-        if fused and method == "point_to_plane":
-            sums = nk._plane_pass(src, rot, tr, *grid.args(), bound, moved, far, hint,
-                                  margin, not first, nrm_c, perm).sum(axis=0)
+        if fused:
+            sums = fused_pass(src, rot, tr, *grid.args(), bound, moved, far, hint, margin,
+                              not first, extra, perm).sum(axis=0)
             first = False
-            count = int(sums[27])
+            count = int(sums[k_count])
             fitness = count / n
-            rmse = math.sqrt(sums[28] / count) if count else math.inf
-        elif fused:
-            sums = nk._point_pass(src, rot, tr, *grid.args(), bound, moved, far, hint,
-                                  margin, not first, centre, perm).sum(axis=0)
-            first = False
-            count = int(sums[17])
-            fitness = count / n
-            rmse = math.sqrt(sums[18] / count) if count else math.inf
+            rmse = math.sqrt(sums[k_count + 1] / count) if count else math.inf
         else:
             if grid is not None:
                 dist, idx = nk._query_pass(src, rot, tr, *grid.args(), bound, moved, far,
@@ -451,7 +449,7 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         if fused and method == "point_to_plane":
             step = _plane_step_from_sums(sums)
         elif fused:
-            step, fit_mse = _point_step_from_sums(sums, centre)
+            step, fit_mse = _point_step_from_sums(sums, extra)
         else:
             p = moved[sel]
             q = dst[idx[sel]]

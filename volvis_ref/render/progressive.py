@@ -203,8 +203,6 @@ def progressive(volume, camera, *, preview_scale: int = 4, preview_step: float =
     >>> [(img.shape, q) for img, q in vr.render.progressive(vol, cam)]
     [((64, 64, 4), 'preview'), ((64, 64, 4), 'full')]
     """
-    if not isinstance(camera, Camera):
-        raise TypeError(f"camera must be a Camera, got {type(camera).__name__}")
     renderer = ProgressiveRenderer(volume, preview_scale=preview_scale,
                                    preview_step=preview_step, step=step, **raycast_options)
     yield from renderer.frames(camera)

@@ -56,6 +56,9 @@ def _marching_cubes():
                                       origin=ball.origin)
     # a Fortran-ordered volume (nibabel's arrays) writes through reversed-column views
     vr.contour.marching_cubes(np.asfortranarray(ball.values), 0.0)
+    # lesson 04 counts the holes of open surfaces (a ball cut by the box)
+    cut = vr.datasets.sphere(shape=(10, 11, 12), radius=1.2)
+    vr.contour.marching_cubes(cut.values, 0.0).boundary_loops()
 
 
 def _other_contouring():
@@ -78,6 +81,9 @@ def _other_contouring():
         gi, gj = np.gradient(image.values.astype(np.float64))
         vr.contour.dual_contouring(image.values.astype(np.float64), 0.5,
                                    gradient=np.stack([gi, gj], axis=-1))
+    # lesson 05's exact normals: a gradient function, and a gradient array
+    vr.contour.dual_contouring(ball.values, 0.0, gradient=lambda q: -q, **geometry)
+    vr.contour.dual_contouring(ball.values, 0.0, gradient=np.stack(np.gradient(ball.values), -1))
     vr.contour.marching_cubes(ball.values, 0.0).n_components()
 
 
@@ -136,6 +142,8 @@ def _render():
     R.slice_volume(ct.values, axis=0, index=8)
     R.histogram(ct.values)
     R.joint_histogram(ct.values)
+    # lesson 07's transfer-function editor previews through the progressive renderer
+    R.ProgressiveRenderer(ct.values, preview_scale=2, transfer_function=tf).preview(camera)
 
 
 def _sphere_samples(vr):

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 import volvis_ref as vr
+from volvis_ref._validate import read_only
 from autograder import compare
 from autograder.assignments import Assignment, Task, case, hidden_case, random_case
 
@@ -41,7 +42,9 @@ def _qef_vertex(points, normals):
 def _cell_crossings(corner_values, level):
     from volvis_ref.contour import _dc_kernels as K
 
-    f = np.ascontiguousarray(corner_values, dtype=np.float64)
+    # read-only, as the library's validators pass volumes: the kernels' cached
+    # compilation is reused instead of compiling one for a writeable array
+    f = read_only(np.ascontiguousarray(corner_values, dtype=np.float64))
     code = np.empty(f.shape, dtype=np.uint8)
     K._codes(f, float(level), np.ones((1, 1, 1), dtype=bool), False, code,
              np.empty(2, dtype=np.int64))

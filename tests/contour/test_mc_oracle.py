@@ -3,9 +3,16 @@ oracle (tests/naive/mc_oracle.py): the trilinear interpolant resampled
 finely, Betti numbers of its solid, compared with the closed mesh of the
 padded volume (components and Euler characteristic).
 
-The fast tests (a few hundred volumes) run in ``make test``; the full sweep
-(every sign configuration with each face and interior sub-case, and
-thousands of random 4x4x4 volumes) is marked slow.
+Which sub-cases exist is settled first (tests/naive/mc_realize.py): of the
+table's 654 face sub-entries, 618 have a witness cube and 36 an exact proof
+that no trilinear cube realises them; random walks inside each realisable
+sub-entry reach 766 configurations (face and interior decisions), in 30
+classes under the cube's symmetries and the complement, the sub-cases of
+Marching Cubes 33.
+
+The fast tests (the realisability proofs, a few hundred volumes) run in
+``make test``; the full sweep (every one of the 766 configurations, three
+cubes each, and 10,000 random 4x4x4 volumes) runs on request.
 """
 
 from __future__ import annotations
@@ -16,6 +23,7 @@ import numpy as np
 import pytest
 
 from tests.naive import mc_oracle as O
+from tests.naive import mc_realize as R
 from volvis_ref.contour import mc_tables as T
 
 #: The full sweeps take minutes; they run on request (``make test`` runs the fast sample):
@@ -146,37 +154,6 @@ def test_oracle_catches_the_classic_table():
 
 
 # --------------------------------------------------------------------------- sweeps
-def _magnitudes(rng, size):
-    """Positive magnitudes from a mixture: uniform, log-uniform over one and
-    a half decades, and near-equal values (which reach the interior tunnels).
-    Ratios stay above about 1/30 so that every feature of the interpolant is
-    several fine samples wide at the oracle's finest sampling."""
-    kind = rng.integers(0, 3)
-    if kind == 0:
-        return rng.uniform(0.03, 1.0, size)
-    if kind == 1:
-        return 10.0 ** rng.uniform(-1.5, 0.0, size)
-    return 1.0 + 0.3 * rng.standard_normal(size) ** 3 * rng.uniform(0, 1)
-
-
-def cube_subcases(draws_per_case: int, keep: int, seed: int = 0):
-    """Single cubes covering every (case, face decisions, interior decisions)
-    the draws reach: {config: [values, ...]} with at most ``keep`` examples
-    each, configs numbered as ``mc_tables.cell_config(.., "topological")``."""
-    found: dict[int, list] = {}
-    for case in range(1, 255):
-        signs = np.array(T.case_signs(case))
-        rng = np.random.default_rng([seed, case])
-        for _ in range(draws_per_case):
-            m = np.maximum(np.abs(_magnitudes(rng, 8)), 0.02)
-            values = np.where(signs, m, -m)
-            cfg = T.cell_config(list(values), "topological")
-            got = found.setdefault(cfg, [])
-            if len(got) < keep:
-                got.append(values)
-    return found
-
-
 def _disagreements(volumes, ns=(61, 121)):
     bad = []
     for key, v in volumes:
@@ -184,6 +161,87 @@ def _disagreements(volumes, ns=(61, 121)):
         if not r.agree:
             bad.append((key, r))
     return bad
+
+
+# canonical case (smallest case number of its orbit under the 48 symmetries and
+# the complement) -> Marching Cubes 33 sub-cases it holds (Chernyaev 1995). With
+# reflections 11 and 14 are one class, and so are 12.2 and 12.3: 30 classes in all
+MC33 = {1: ["1"], 3: ["2"], 6: ["3.1", "3.2"], 24: ["4.1.1", "4.1.2"], 7: ["5"],
+        25: ["6.1.1", "6.1.2", "6.2"], 22: ["7.1", "7.2", "7.3", "7.4.1", "7.4.2"],
+        15: ["8"], 23: ["9"], 60: ["10.1.1", "10.1.2", "10.2"], 27: ["11 / 14"],
+        30: ["12.1.1", "12.1.2", "12.2 / 12.3"],
+        105: ["13.1", "13.2", "13.3", "13.4", "13.5.1", "13.5.2"]}
+
+
+def _canonical_case(case):
+    return min(_case_of(w) for w in R.images(np.where(T.case_signs(case), 1.0, -1.0)))
+
+
+def _case_of(values):
+    return sum(1 << c for c in range(8) if values[c] >= 0)
+
+
+def _case_of_config(cfg):
+    flat = T.flat_tables()
+    sub = int(np.searchsorted(flat["cfg_base"], cfg, side="right")) - 1
+    return int(np.searchsorted(flat["sub_base"], sub, side="right")) - 1
+
+
+def test_face_subentries_realisable_exactly_when_the_lp_says():
+    # every face sub-entry has a witness cube or an exact proof that none exists
+    flat = T.flat_tables()
+    assert int(flat["sub_base"][256]) - 2 == 654        # sub-entries of cases 1..254
+    realised, proved = [], []
+    for case, bits in R.sub_entries():
+        v = R.witness(case, bits)
+        y = R.certificate(case, bits)
+        assert (v is None) != (y is None), (case, bits)
+        if v is None:
+            proved.append(case)
+            continue
+        # the witness lands in its own sub-entry under the table's decider
+        cfg = T.cell_config(list(v), "topological")
+        sub = int(np.searchsorted(flat["cfg_base"], cfg, side="right")) - 1
+        assert sub == int(flat["sub_base"][case]) + bits, (case, bits)
+        realised.append(case)
+    assert len(realised) == 618 and len(proved) == 36
+    # the impossible ones are all in the two checkerboard cases (6 ambiguous faces)
+    assert sorted(set(proved)) == [105, 150]
+    assert proved.count(105) == proved.count(150) == 18
+
+
+@pytest.fixture(scope="module")
+def walked():
+    return R.symmetric_closure(R.reach(120, seed=0))
+
+
+@pytest.fixture(scope="module")
+def walked_again():
+    return R.reach(40, seed=2)
+
+
+def test_walks_reach_the_marching_cubes_33_classes(walked):
+    closure, classes = walked
+    per_case = {}
+    for smallest in classes:
+        case = _case_of_config(smallest)
+        per_case.setdefault(_canonical_case(case), []).append(smallest)
+    assert {c: len(v) for c, v in per_case.items()} == {c: len(v) for c, v in MC33.items()}
+    assert len(classes) == 30
+    # every configuration of the closure is reached by its example, and more walking
+    # (another seed, more steps) finds no configuration outside it
+    assert all(T.cell_config(list(v), "topological") == cfg for cfg, v in closure.items())
+    more = R.reach(300, seed=1)
+    assert set(more) <= set(closure)
+    assert len(closure) == 766
+
+
+def test_subcase_sample(walked):
+    # one example of every fifth configuration (all of them in the full sweep)
+    closure, _ = walked
+    vols = [(cfg, _cube(v)) for cfg, v in sorted(closure.items()) if cfg % 5 == 0]
+    assert len(vols) > 140
+    assert _disagreements(vols, ns=(121, 241)) == []
 
 
 def test_random_single_cubes_sample():
@@ -197,40 +255,37 @@ def test_random_small_volumes_sample():
     assert _disagreements(vols) == []
 
 
-def test_subcase_sample():
-    # one example of each sub-case the first draws reach, for a fifth of
-    # the configurations (all of them in the slow sweep)
-    found = cube_subcases(40, 1, seed=3)
-    vols = [(cfg, _cube(vals[0])) for cfg, vals in sorted(found.items()) if cfg % 5 == 0]
-    assert len(vols) > 100
+#: the full sweeps, in chunks so that ``-n 2`` shares them between the cores
+SWEEP_CHUNKS = 20
+
+
+@pytest.mark.slow
+@full_sweep
+@pytest.mark.parametrize("chunk", range(SWEEP_CHUNKS))
+def test_exhaustive_subcase_sweep(walked, walked_again, chunk):
+    # every realisable configuration (766): its example, its mirror image and two
+    # further cubes of its sub-entry's walk, each against the oracle
+    closure, _ = walked
+    extra = walked_again
+    vols = []
+    for i, (cfg, v) in enumerate(sorted(closure.items())):
+        if i % SWEEP_CHUNKS != chunk:
+            continue
+        vols.append((cfg, _cube(v)))
+        vols.append((cfg, _cube(R.images(v)[2])))
+        if cfg in extra:
+            vols.append((cfg, _cube(extra[cfg])))
     assert _disagreements(vols, ns=(121, 241)) == []
 
 
 @pytest.mark.slow
 @full_sweep
-def test_exhaustive_subcase_sweep():
-    found = cube_subcases(600, 6, seed=4)
-    flat = T.flat_tables()
-    realizable = int(np.count_nonzero(flat["realizable"][256:]))
-    # reach: the table has 654 face sub-entries (case, face decisions) for
-    # cases 1..254 and 1092 combinatorially possible (sub-entry, interior
-    # decisions) configurations; trilinear cubes reach 618 and about 762 of
-    # them (more draws or other magnitude laws reach no more: the rest are
-    # not realisable by a trilinear interpolant)
-    subs = {int(np.searchsorted(flat["cfg_base"], cfg, side="right")) - 1 for cfg in found}
-    assert int(flat["sub_base"][256]) - 2 == 654 and realizable == 1092
-    assert len(subs) >= 618
-    assert len(found) >= 750
-    vols = [(cfg, _cube(vals)) for cfg, group in sorted(found.items()) for vals in group]
-    assert _disagreements(vols, ns=(121, 241)) == []
-
-
-@pytest.mark.slow
-@full_sweep
-def test_random_4x4x4_sweep():
-    vols = list(O.random_volumes(400, (4, 4, 4), seed=6))
-    assert _disagreements(vols) == []
-
+@pytest.mark.parametrize("chunk", range(SWEEP_CHUNKS))
+def test_random_4x4x4_sweep(chunk):
+    # 10,000 random 4x4x4 volumes (27 cubes each, values uniform in [-1, 1])
+    per = 10_000 // SWEEP_CHUNKS
+    vols = list(O.random_volumes(10_000, (4, 4, 4), seed=6))[chunk * per:(chunk + 1) * per]
+    assert _disagreements(vols, ns=(61, 121, 241)) == []
 
 
 def test_near_contact_needs_the_finest_sampling():

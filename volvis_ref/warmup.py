@@ -81,8 +81,13 @@ def _other_contouring():
         gi, gj = np.gradient(image.values.astype(np.float64))
         vr.contour.dual_contouring(image.values.astype(np.float64), 0.5,
                                    gradient=np.stack([gi, gj], axis=-1))
-    # lesson 05's exact normals: a gradient function, and a gradient array
+    # lesson 05's exact normals: a gradient function, and a gradient array; its smoothed
+    # surface nets, and the distances it measures its meshes by
     vr.contour.dual_contouring(ball.values, 0.0, gradient=lambda q: -q, **geometry)
+    vr.contour.octree_dual_contouring(ball.values, 0.0, gradient=lambda q: -q, **geometry)
+    nets = vr.contour.surface_nets(ball.values, 0.0, smooth=1, **geometry)
+    nets.distance(nets.vertices[:5] * 1.1)
+    nets.hausdorff(vr.contour.surface_nets(ball.values, 0.0, **geometry))
     vr.contour.dual_contouring(ball.values, 0.0, gradient=np.stack(np.gradient(ball.values), -1))
     vr.contour.marching_cubes(ball.values, 0.0).n_components()
 

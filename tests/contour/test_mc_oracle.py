@@ -208,6 +208,16 @@ def test_face_subentries_realisable_exactly_when_the_lp_says():
     # the impossible ones are all in the two checkerboard cases (6 ambiguous faces)
     assert sorted(set(proved)) == [105, 150]
     assert proved.count(105) == proved.count(150) == 18
+    # why: on a checkerboard the two faces of an opposite pair hold all eight corners,
+    # so their inequalities sum to one form for all three pairs; a pair joined on both
+    # faces and another separated on both contradict each other, and nothing else does
+    for case in (105, 150):
+        faces = T.ambiguous_faces(case)
+        assert faces == list(range(6))                     # face 2a, 2a + 1: axis a
+        for bits in range(64):
+            pairs = [(bits >> (2 * a)) & 3 for a in range(3)]
+            clash = 3 in pairs and 0 in pairs
+            assert (R.witness(case, bits) is None) == clash, (case, bits)
 
 
 @pytest.fixture(scope="module")

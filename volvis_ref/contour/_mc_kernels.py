@@ -540,13 +540,15 @@ def _normal_at(vol, i, j, k, axis, t, h0, h1, h2):
 
 
 @kernel
-def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_normal, write,
-               verts, normals):
+def _fill_axis(vol, level, s, eb, rows, axis, ids, id_base, start, spacing, origin, want_normal,
+               write, verts, normals):
     """Number the bipolar edges along ``axis`` (2: k, 1: j, in slice ``s``;
     0: from slice ``s`` to ``s + 1``) from ``start`` in row-major order,
-    writing their vertices if ``write``; returns the next id. ``eb`` holds
-    the edge bits of pass 1 as 8 points per ``uint64`` word, ``rows[s, j]``
-    their union over a row."""
+    writing their vertices if ``write``; returns the next id. ``ids`` gets
+    each edge's id minus ``id_base`` (int32: half the buffer of int64 ids,
+    so that more of it stays in the cache). ``eb`` holds the edge bits of
+    pass 1 as 8 points per ``uint64`` word, ``rows[s, j]`` their union over
+    a row."""
     ni, nj, nk = vol.shape
     nw = eb.shape[2]
     dj = 1 if axis == 1 else 0
@@ -577,7 +579,7 @@ def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_
             while word:                  # one set bit per bipolar edge, lowest k first
                 k = 8 * w + np.int64(trailing_zeros(word) >> 3)
                 word &= word - np.uint64(1)
-                ids[j, k] = n
+                ids[j, k] = n - id_base
                 if write:
                     p = s * si + j * sj + k
                     f0 = np.float64(flat[p])
@@ -629,14 +631,14 @@ def _fill_axis(vol, level, s, eb, rows, axis, ids, start, spacing, origin, want_
 
 
 @kernel
-def _fill_kj(vol, level, s, eb, rows, ids_k, ids_j, start, spacing, origin, want_normal, write,
-             verts, normals):
+def _fill_kj(vol, level, s, eb, rows, ids_k, ids_j, id_base, start, spacing, origin,
+             want_normal, write, verts, normals):
     """Number the bipolar k edges then j edges of slice ``s`` from
     ``start``, writing their vertices if ``write``; returns the next id."""
-    n = _fill_axis(vol, level, s, eb, rows, 2, ids_k, start, spacing, origin, want_normal,
-                   write, verts, normals)
-    return _fill_axis(vol, level, s, eb, rows, 1, ids_j, n, spacing, origin, want_normal,
-                      write, verts, normals)
+    n = _fill_axis(vol, level, s, eb, rows, 2, ids_k, id_base, start, spacing, origin,
+                   want_normal, write, verts, normals)
+    return _fill_axis(vol, level, s, eb, rows, 1, ids_j, id_base, n, spacing, origin,
+                      want_normal, write, verts, normals)
 
 @kernel
 def _center(vol, level, s, j, k, bits, spacing, origin, want_normal, pos, nrm, cid, verts,
@@ -724,8 +726,10 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
         if s_lo >= s_hi:
             continue
         # edge ids: k and j edges of the lower slice in planes lo, lo + 1, i
-        # edges in plane 2, k and j edges of the upper slice in up, up + 1
-        ids = np.empty((5, nj, nk), dtype=np.int64)
+        # edges in plane 2, k and j edges of the upper slice in up, up + 1;
+        # relative to the chunk's first vertex (the caller checks they fit)
+        ids = np.empty((5, nj, nk), dtype=np.int32)
+        id_base = vert_start[s_lo]
         idf = ids.reshape(5 * nj * nk)
         off = np.empty(12, dtype=np.int64)
         plo = 0
@@ -736,8 +740,8 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
         guard = _touch(vol, s0)
         if want_normal and s0 + 1 < ni:
             guard += _touch(vol, s0 + 1)
-        _fill_kj(vol, level, s0, eb, rows, ids[plo], ids[plo + 1], vert_start[s0], spacing,
-                 origin, want_normal, True, verts, normals)
+        _fill_kj(vol, level, s0, eb, rows, ids[plo], ids[plo + 1], id_base, vert_start[s0],
+                 spacing, origin, want_normal, True, verts, normals)
         for s1 in range(s_lo, s_hi):
             s = np.int64(s1)
             if s == ni - 1:
@@ -749,11 +753,12 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
             if ahead < ni:
                 guard += _touch(vol, ahead)
             pup = 3 - plo
-            _fill_axis(vol, level, s, eb, rows, 0, ids[2],
+            _fill_axis(vol, level, s, eb, rows, 0, ids[2], id_base,
                        vert_start[s] + n_edges[s, 1] + n_edges[s, 2], spacing, origin,
                        want_normal, True, verts, normals)
-            _fill_kj(vol, level, s + 1, eb, rows, ids[pup], ids[pup + 1], vert_start[s + 1],
-                     spacing, origin, want_normal, s + 1 < s_hi, verts, normals)
+            _fill_kj(vol, level, s + 1, eb, rows, ids[pup], ids[pup + 1], id_base,
+                     vert_start[s + 1], spacing, origin, want_normal, s + 1 < s_hi, verts,
+                     normals)
             # cube edge e = 4 a + 2 hi + lo (axis a, see mc_tables.EDGES): its id
             # is at idf[j * nk + k + off[e]]
             for e in range(12):
@@ -804,7 +809,7 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
                                 if e >= 12:
                                     faces[f, m] = local[e]
                                 else:
-                                    faces[f, m] = idf[base + off[e]]
+                                    faces[f, m] = id_base + idf[base + off[e]]
                             f += 1
             plo = pup
         if guard == 1.0:                 # never (0 or NaN): keeps the reads of _touch

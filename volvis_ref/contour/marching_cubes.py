@@ -316,6 +316,13 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     vert_start = np.zeros(ni + 1, dtype=np.int64)
     np.cumsum(per_slice, out=vert_start[1:])
     n_edge_vertices = int(vert_start[-1])
+    # pass 2 keeps each chunk's edge ids as int32 offsets from the chunk's first vertex
+    chunk_lo = np.arange(n_chunks) * ni // n_chunks
+    chunk_hi = np.minimum((np.arange(n_chunks) + 1) * ni // n_chunks + 1, ni)
+    if int((vert_start[chunk_hi] - vert_start[chunk_lo]).max()) >= 2**31:
+        raise MarchingCubesMemoryError(
+            f"marching_cubes: more than 2**31 vertices in one group of "
+            f"{-(-ni // n_chunks)} slices; contour the volume in parts", 0)
     center_start = np.empty(ni, dtype=np.int64)
     center_start[0] = n_edge_vertices
     np.cumsum(n_ctr[:-1], out=center_start[1:])

@@ -228,6 +228,18 @@ def _flying_edges_grid(vol):
     return grid
 
 
+def _faults_per_call(fn, calls: int = 5) -> float:
+    """Minor page faults per call of ``fn`` after a warm-up call: pages of memory
+    the process touches afresh (the allocator gave them back to the system)."""
+    import resource
+
+    fn()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for _ in range(calls):
+        fn()
+    return (resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / calls
+
+
 def _thread_word(n: int) -> str:
     return f"{n} thread" + ("" if n == 1 else "s")
 
@@ -282,8 +294,13 @@ def run(quick: bool = False) -> list[Row]:
                 repeat=mri_repeat)
             mesh = marching_cubes(vol, level)
             fe_faces = int(grid.contour([level], scalars="f", method="flying_edges").n_cells)
+            faults = {name: _faults_per_call(fn) for name, fn in (
+                ("lorensen", lambda: marching_cubes(vol, level, method="lorensen")),
+                ("VTK", lambda: grid.contour([level], scalars="f", method="flying_edges")))}
             common = {"VTK SMP backend": picked, "measured": today, "load average": load,
-                      "timed interleaved, runs": mri_repeat, "runs VTK (s)": _spread(t["vtk"])}
+                      "timed interleaved, runs": mri_repeat, "runs VTK (s)": _spread(t["vtk"]),
+                      "page faults per call lorensen/VTK": "{lorensen:.0f}/{VTK:.0f}".format(
+                          **faults)}
             rows.append(Row("contour3d", label + ", topological", anchor, t["topological"],
                             t["vtk"], target=1.0,
                             notes={**common, "runs ours (s)": _spread(t["topological"]),

@@ -28,15 +28,8 @@ from autograder.assignments import Assignment, Task, case, hidden_case, random_c
 
 
 def _qef_vertex(points, normals):
-    from volvis_ref.contour import _dc_kernels as K
-
-    p = np.ascontiguousarray(points, dtype=np.float64)
-    n = np.asarray(normals, dtype=np.float64)
-    norm = np.linalg.norm(n, axis=1, keepdims=True)
-    unit = np.ascontiguousarray(np.where(norm > 0, n / np.where(norm > 0, norm, 1.0), 0.0))
-    out = np.empty(3)
-    K._qef_point(p, unit, p.shape[0], 0.1, np.empty((3, 3)), np.empty((3, 3)), out)
-    return out
+    return vr.contour.qef_vertex(np.asarray(points, dtype=np.float64),
+                                 np.asarray(normals, dtype=np.float64), svd_tol=0.1)
 
 
 def _cell_crossings(corner_values, level):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._geometry import resolve
-from volvis_ref._validate import as_array, as_choice, as_scalar, describe
+from volvis_ref._validate import as_array, as_choice, as_points, as_scalar, describe
 from volvis_ref.contour._ms_kernels import DECIDERS, _dc_points, _join
 from volvis_ref.contour.marching_squares import (_as_mask, _edge_graph, _levels, _polylines,
                                                  _prepare)
@@ -365,3 +365,59 @@ def _dual_contouring_2d(image, level, *, gradient, spacing, origin, grid, decide
         points, offsets, closed, _ = _join(dc, succ, has_pred, True)
         results.append(_polylines(points, offsets, closed))
     return results if many else results[0]
+
+
+def qef_vertex(points, normals, *, svd_tol=0.1):
+    """The vertex dual contouring puts in a cell: the minimiser of the QEF.
+
+    The quadratic error function ``E(x) = sum_k (n_k . (x - p_k))^2`` of the
+    planes through the crossing points ``p_k`` with normals ``n_k`` (made unit
+    length; a zero normal contributes no plane), minimised about the mass
+    point ``c`` of the points with a truncated pseudo-inverse: directions whose
+    singular value of the normal matrix is below ``svd_tol`` times the largest
+    are left at ``c`` (a flat or edge-like cell does not send its vertex far
+    along the free directions).
+
+    Parameters
+    ----------
+    points : (m, 3) array_like of float
+        The crossings of the cell's edges with the surface, finite, m >= 1.
+    normals : (m, 3) array_like of float
+        The surface normal at each crossing (any length), finite.
+    svd_tol : float, optional
+        Relative singular-value cut-off in (0, 1). Default 0.1, as
+        :func:`dual_contouring`.
+
+    Returns
+    -------
+    (3,) float64
+        The vertex: ``c`` plus the kept directions' least-squares step.
+
+    Examples
+    --------
+    Three planes meeting at a box corner give the corner, wherever on the
+    planes the crossings are:
+
+    >>> import numpy as np
+    >>> from volvis_ref.contour import qef_vertex
+    >>> p = np.array([[0.2, 0.5, 0.1], [0.7, 0.3, 0.9], [0.4, 0.8, 0.3]])
+    >>> n = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+    >>> bool(np.allclose(qef_vertex(p, n), [0.4, 0.3, 0.1]))
+    True
+    """
+    from volvis_ref.contour import _dc_kernels as K
+
+    pts = as_points(points, name="points", dim=3)
+    nrm = as_points(normals, name="normals", dim=3)
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of points {pts.shape}, "
+                         f"got {describe(nrm)}")
+    tol = as_scalar(svd_tol, name="svd_tol")
+    if not 0.0 < tol < 1.0:
+        raise ValueError(f"svd_tol must be in (0, 1), got {tol}")
+    length = np.linalg.norm(nrm, axis=1, keepdims=True)
+    unit = np.where(length > 0, nrm / np.where(length > 0, length, 1.0), 0.0)
+    out = np.empty(3)
+    K._qef_point(np.ascontiguousarray(pts), np.ascontiguousarray(unit), pts.shape[0], tol,
+                 np.empty((3, 3)), np.empty((3, 3)), out)
+    return out

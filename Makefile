@@ -35,6 +35,7 @@ demo: $(STAMP)
 ## test: everything .ci/run runs (unit tests, attack catalogue, lessons through nbval)
 test: $(STAMP)
 	$(PY) -m pytest -n 2 --dist loadfile tests lessons --nbval-lax
+	$(PY) -m pytest -q -p no:cacheprovider --doctest-modules volvis_ref
 
 ## browser-test: two lessons in JupyterLab in headless Chromium (Debian's chromium package):
 ## run all cells, drag a slider, the picture changes, no console errors; screenshots in BROWSER_SHOTS

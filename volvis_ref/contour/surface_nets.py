@@ -68,6 +68,7 @@ def surface_nets(volume, level, *, spacing=None, origin=None, mask=None, smooth=
 
     Examples
     --------
+    >>> import numpy as np
     >>> vol = np.zeros((3, 3, 3)); vol[1, 1, 1] = 2.0
     >>> mesh = surface_nets(vol, 1.0)
     >>> mesh.vertices[0].round(4)

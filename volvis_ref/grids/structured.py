@@ -144,7 +144,8 @@ class StructuredGrid(LatticeGrid):
         A point is in a cell when its parametric coordinates lie in
         ``[-TOLERANCE, 1 + TOLERANCE]``, ``TOLERANCE = 1e-9``, and they are
         then clipped to ``[0, 1]``. A point on a face shared by two cells goes
-        to the one with the lower id; points on the boundary are inside.
+        to the one with the higher id (the rule of every grid, see
+        :mod:`volvis_ref.grids`); points on the boundary are inside.
         """
         q = as_points(points, name="points", dim=self.ndim, allow_nan=True)
         locator = self._cached("_locator", lambda: CellLocator(

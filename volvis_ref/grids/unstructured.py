@@ -68,8 +68,8 @@ class UnstructuredGrid(Grid):
     --------
     >>> square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
     >>> g = UnstructuredGrid(square, [[0, 1, 2], [0, 2, 3]], "triangle")
-    >>> g.locate([[0.5, 0.5], [0.25, 0.75], [2.0, 0.0]])[0]  # the diagonal goes to cell 0
-    array([ 0,  1, -1])
+    >>> g.locate([[0.5, 0.5], [0.25, 0.75], [2.0, 0.0]])[0]  # the diagonal: the higher id
+    array([ 1,  1, -1])
     """
 
     __slots__ = ("_points", "_cells", "_cell_type", "_locator")
@@ -185,8 +185,9 @@ class UnstructuredGrid(Grid):
         ``[-TOLERANCE, 1 + TOLERANCE]`` (quads, hexahedra), with
         ``TOLERANCE = 1e-9``; accepted coordinates are then clipped into the
         cell (barycentric ones renormalised to sum 1). A point on a face
-        shared by two cells goes to the one with the lower id; points on the
-        boundary are inside.
+        shared by two cells goes to the one with the higher id (the rule of
+        every grid, see :mod:`volvis_ref.grids`); points on the boundary are
+        inside.
         """
         q = as_points(points, name="points", dim=self.ndim, allow_nan=True)
         kind = CELL_TYPES[self._cell_type][2]

@@ -358,6 +358,8 @@ def texture_slices(volume, camera, *, transfer_function=None, slice_spacing=None
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from volvis_ref.render import Camera, TransferFunction1D, texture_slices
     >>> vol = np.ones((5, 5, 5))
     >>> cam = Camera((-10.0, 2.0, 2.0), (2.0, 2.0, 2.0), (0.0, 1.0, 0.0),
     ...              projection="parallel", parallel_scale=1.0, image_size=(3, 3))

@@ -65,6 +65,7 @@ import zipfile
 from pathlib import Path
 
 from autograder.secret import FROM_ENVIRONMENT as _FROM_ENVIRONMENT
+from autograder._files import new_file_mode
 
 __all__ = ["BundleError", "build", "build_wheel", "check", "find_submission", "run",
            "gradescope_identity", "pinned_requirements"]
@@ -467,16 +468,6 @@ def _built_with(closure: dict[str, tuple[str, str, str]]) -> dict:
             "packages": {name: version for name, version, _ in closure.values()}}
 
 
-def _new_file_mode(path: Path) -> int:
-    """The mode a replaced file keeps, or a new file gets under the umask (mkstemp's is 0600)."""
-    try:
-        return path.stat().st_mode & 0o7777
-    except FileNotFoundError:
-        umask = os.umask(0o022)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
 def _add(archive: zipfile.ZipFile, name: str, data: bytes, *, executable: bool = False,
          mode: int | None = None) -> None:
     info = zipfile.ZipInfo(name, date_time=_ZIP_TIME)
@@ -631,7 +622,7 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None,
                 _add(archive, wheel.name, wheel_bytes)
                 if key is not None:
                     _add(archive, SECRET_FILE, key.export(), mode=0o600)
-            os.chmod(partial, _new_file_mode(output))
+            os.chmod(partial, new_file_mode(output))
             os.replace(partial, output)
         except BaseException:
             Path(partial).unlink(missing_ok=True)

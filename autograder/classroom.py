@@ -49,7 +49,6 @@ import math
 import os
 import re
 import sys
-import tempfile
 import time
 import tokenize
 import urllib.parse
@@ -57,6 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
+from autograder._files import write_atomic
 from autograder.secret import FROM_ENVIRONMENT
 
 __all__ = ["grade_to_directory", "update_class", "read_roster", "read_overrides",
@@ -128,16 +128,8 @@ def _fmt(x: Any) -> str:
 
 
 def _atomic_write(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and os.replace."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    """The class record and its pages: atomic, readable by the instructor only (0600)."""
+    write_atomic(path, text, mode=0o600)
 
 
 @contextlib.contextmanager

@@ -39,12 +39,11 @@ from __future__ import annotations
 import argparse
 import copy
 import json
-import os
 import re
 import sys
-import tempfile
 import unicodedata
 from pathlib import Path
+from autograder._files import write_atomic
 
 __all__ = [
     "ReleaseError",
@@ -532,28 +531,6 @@ def release_file(source: Path) -> str:
     return dumps(release_notebook(notebook, name=str(source)))
 
 
-def _new_file_mode(path: Path) -> int:
-    """The mode a replaced file keeps, or a new file gets under the umask (mkstemp's is 0600)."""
-    try:
-        return path.stat().st_mode & 0o7777
-    except FileNotFoundError:
-        umask = os.umask(0o022)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
-        os.chmod(tmp, _new_file_mode(path))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def main(argv: list[str] | None = None) -> int:
     """``volvis-release SOURCE.ipynb... --out DIR [--check]``.
 
@@ -631,7 +608,7 @@ def main(argv: list[str] | None = None) -> int:
         if unchanged:
             print(f"unchanged {target}")
         else:
-            _write_atomic(target, text)
+            write_atomic(target, text)
             print(f"wrote {target}")
     return 0
 

@@ -36,7 +36,6 @@ import html
 import io
 import json
 import math
-import os
 import re
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -46,6 +45,7 @@ import numpy as np
 from autograder import explain
 from autograder.results import CaseResult, SubmissionResult, TaskResult, total_points
 from autograder.sandbox import MAX_CAPTURE
+from autograder._files import write_atomic
 
 __all__ = ["results_json", "feedback_markdown", "feedback_html", "instructor_html",
            "task_text", "task_html", "figure_png", "write_reports", "write_summary"]
@@ -692,12 +692,6 @@ def instructor_html(result: SubmissionResult) -> str:
     return feedback_html(result, instructor=True)
 
 
-def _write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-
-
 def write_reports(result: SubmissionResult, directory: str | Path, *,
                   instructor: bool = True) -> Path:
     """Write ``results.json``, ``feedback.md`` and ``feedback.html`` into ``directory``.
@@ -707,12 +701,12 @@ def write_reports(result: SubmissionResult, directory: str | Path, *,
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    _write_text(directory / "results.json",
+    write_atomic(directory / "results.json",
                 json.dumps(_finite(results_json(result)), indent=2, allow_nan=False) + "\n")
-    _write_text(directory / "feedback.md", feedback_markdown(result))
-    _write_text(directory / "feedback.html", feedback_html(result))
+    write_atomic(directory / "feedback.md", feedback_markdown(result))
+    write_atomic(directory / "feedback.html", feedback_html(result))
     if instructor:
-        _write_text(directory / "feedback-instructor.html", instructor_html(result))
+        write_atomic(directory / "feedback-instructor.html", instructor_html(result))
     return directory / "results.json"
 
 
@@ -751,7 +745,7 @@ def write_summary(results: Sequence[SubmissionResult], path: str | Path,
         writer.writerow([_csv(name, MAX_NAME), _num(r.score), _num(r.max_score),
                          *[_num(by_task[t].score) if t in by_task else "" for t in tasks],
                          _num(r.execution_time), _csv("; ".join(r.problems), MAX_MESSAGE)])
-    _write_text(path, buf.getvalue())
+    write_atomic(path, buf.getvalue())
     return path
 
 

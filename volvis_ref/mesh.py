@@ -1029,9 +1029,11 @@ def hausdorff(a, b, *, level: int = 2) -> float:
 
     Notes
     -----
-    On two meshes of 2 million faces each (1 million vertices), ``level=1``
-    takes about 6 s and ``level=2`` about 30 s on a loaded 2-core machine;
-    a mesh of 80 000 faces takes well under a second.
+    The cost is one exact point-to-mesh distance (a BVH query) per lattice
+    point, in both directions: the vertices, ``level - 1`` points per edge
+    and ``(level - 1) (level - 2) / 2`` inside each face, about ``level**2``
+    times the vertex count on a closed mesh (``level=2`` queries about four
+    times as many points as ``level=1``).
 
     References
     ----------

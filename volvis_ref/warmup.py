@@ -2,7 +2,8 @@
 
 volvis_ref's numba kernels are compiled on their first call and cached on
 disk (see ``_jit.py``), so only the first call in a new environment is slow:
-the marching-cubes kernels alone take about 15 s per dtype. ``make install``
+compiling a topic's kernels takes from seconds to about a minute, the
+marching-cubes kernels (one set per dtype) the longest. ``make install``
 runs this module after installing volvis, so that a student's first lesson,
 and every one after it, starts at full speed.
 
@@ -195,8 +196,7 @@ def _reconstruction():
     vr.reconstruct.power_crust(points)
 
 
-#: Topics, the most expensive to compile first (cold, on one core: about 33, 31, 27,
-#: 20, 15, 12 and 11 s), so that two jobs finish close together.
+#: Topics, the most expensive to compile first, so that two jobs finish close together.
 TOPICS = {
     "marching cubes": _marching_cubes,
     "reconstruction": _reconstruction,

@@ -16,8 +16,7 @@ from volvis_ref.interpolate._domain import TOLERANCE
 _BIG = np.finfo(np.float64).max
 
 #: Unsigned 1, 2, 3 for sample offsets kept unsigned in the hot reads: numba
-#: then skips its negative-index wrap-around test on each read (measured
-#: 8-20 % faster in trilinear, 5-10 % in cubic).
+#: then skips its negative-index wrap-around test on each read.
 U1 = np.uint64(1)
 U2 = np.uint64(2)
 U3 = np.uint64(3)

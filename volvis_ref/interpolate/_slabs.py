@@ -16,11 +16,10 @@ blocks, so the order does not depend on the number of threads, and every
 point is computed exactly as it would be unsorted: the results are identical
 bit for bit.
 
-Measured on 256^3 float32 with 4,000,000 random points (2 threads): the sort
-takes about 40 ms and the unsort 12 ms, while the cubic kernel falls from
-210-240 ms to 97 ms (the whole call from about 220 to 160 ms). Trilinear
-reads only 4 rows a point: its kernel falls from 42 to 21 ms, less than the
-sort and unsort cost, so it does not sort.
+The cubic kernels read 16 rows a point and gain more from the visit in
+order than the sort and the unsort cost; trilinear reads 4 and gains less,
+so it does not sort. The figures are in ``benchmarks/RESULTS.md`` (topic
+``interpolate``), measured again with the hardware.
 """
 
 from __future__ import annotations
@@ -37,15 +36,15 @@ NO_ORDER = np.empty(0, dtype=np.int32)
 
 #: Bytes of samples one bucket's stencils may touch (within a core's L2).
 _BUCKET_BYTES = 1 << 20
-#: Sort only when the volume is larger than this (a core's L2; measured: at 1 MiB the
-#: sort costs more than it saves, from 3.8 MiB it saves 12-19 %) ...
+#: Sort only when the volume is larger than this (about a core's L2: a volume that
+#: fits there is read from the cache anyway, and the sort would only cost) ...
 _MIN_VOLUME_BYTES = 2 << 20
 #: ... and there are at least this many points (else the sort's set-up dominates).
 _MIN_POINTS = 1 << 16
 #: Blocks of points in the counting sort (fixed, so the order is too).
 _BLOCKS = 64
 #: Points sorted at a time by :func:`in_slab_order`: bounds the temporary
-#: memory (about 40 bytes a point, 340 MB) while leaving each batch many
+#: memory (40 bytes a point, at most about 340 MB) while leaving each batch many
 #: points per cache line of the volume.
 _BATCH = 1 << 23
 
@@ -61,8 +60,8 @@ def _bucket_keys(points, origin, inv_spacing, shape, width, keys):
     points). The division is a multiplication by ``1 / width``, whose
     rounding can move a point on a bucket's edge into its neighbour: that
     changes the order of the visit, never a result. A loop of its own,
-    without counting, so that it vectorises (3.7 ms for 4M points, against
-    11 ms with a look-up table and NaN-proof selects).
+    without counting, so that it vectorises (a look-up table with NaN-proof
+    selects does not).
     """
     m0 = shape[0] - 1.0
     m1 = shape[1] - 1.0
@@ -88,9 +87,8 @@ def _sort_by_key(keys, nbuckets, points, moved, order):
     ``order`` (n,) int32 come from the caller because NumPy asks the kernel
     for huge pages, which saves most of the page faults of their first touch.
     The points are moved, not just ranked: a kernel that read them through
-    ``order`` waits for memory on each (35 ms more for the cubic kernel on
-    4M points), and a separate gather pass took 18 ms against about 25 ms
-    for moving them here.
+    ``order`` would wait for memory on each, and moving them here costs less
+    than a separate gather pass.
     """
     n = keys.shape[0]
     per_block = (n + _BLOCKS - 1) // _BLOCKS

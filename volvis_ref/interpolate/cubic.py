@@ -135,7 +135,7 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
     every index. The k weights are applied last: four accumulators collect
     ``wi[a] * wj[b] * values[.., .., k - 1 + c]`` for ``c = 0..3`` (inside,
     the 16 products ``wi[a] * wj[b]`` are formed first and the 16 rows then
-    read in one loop, which measured a quarter faster than the nested one).
+    read in one loop, which is faster than the nested one).
     """
     n = points.shape[0]
     n0, n1, n2 = values.shape
@@ -282,10 +282,11 @@ def cubic(values, points, *, kind="catmull-rom", spacing=None, origin=None, grid
     In 3D, a batch of at least 65,536 points in a volume larger than 2 MiB
     is first sorted by slab (a counting sort), so that consecutive points
     read the same few slabs of samples from the cache instead of 16 rows
-    each from memory: about 1.4 times faster for 4M random points in
-    256^3, at the price of temporary memory (a copy of the points and the
-    permutation, about 40 bytes a point, sorted 8M points at a time, so at
-    most about 340 MB). The results are the same, bit for bit.
+    each from memory (faster for large batches of scattered points; see
+    ``benchmarks/RESULTS.md``), at the price of temporary memory (a copy of
+    the points and the permutation, 40 bytes a point, sorted 8M points at
+    a time, so at most about 340 MB). The results are the same, bit for
+    bit.
 
     References
     ----------

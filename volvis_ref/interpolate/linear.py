@@ -25,7 +25,8 @@ from volvis_ref.interpolate._prefetch import prefetch
 __all__ = ["linear", "bilinear", "trilinear"]
 
 #: Points per work item of the trilinear kernel, and how many points ahead it
-#: prefetches the corners (measured on 256^3 float32 with random points).
+#: prefetches the corners (chosen by the benchmark's random points in a volume
+#: larger than the cache).
 _CHUNK = 2048
 _AHEAD = 32
 

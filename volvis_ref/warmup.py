@@ -87,6 +87,8 @@ def _other_contouring():
     vr.contour.dual_contouring(ball.values, 0.0, gradient=lambda q: -q, **geometry)
     vr.contour.octree_dual_contouring(ball.values, 0.0, gradient=lambda q: -q, **geometry)
     nets = vr.contour.surface_nets(ball.values, 0.0, smooth=1, **geometry)
+    # lesson 05's QEF vertex (its check cell grades against it)
+    vr.contour.qef_vertex(np.eye(3) + 0.5, np.eye(3))
     nets.distance(nets.vertices[:5] * 1.1)
     nets.hausdorff(vr.contour.surface_nets(ball.values, 0.0, **geometry))
     vr.contour.dual_contouring(ball.values, 0.0, gradient=np.stack(np.gradient(ball.values), -1))

@@ -181,10 +181,14 @@ def _case_of(values):
     return sum(1 << c for c in range(8) if values[c] >= 0)
 
 
+def _sub_of_config(cfg):
+    """The face sub-entry a configuration of the flat table belongs to."""
+    return int(np.searchsorted(T.flat_tables()["cfg_base"], cfg, side="right")) - 1
+
+
 def _case_of_config(cfg):
-    flat = T.flat_tables()
-    sub = int(np.searchsorted(flat["cfg_base"], cfg, side="right")) - 1
-    return int(np.searchsorted(flat["sub_base"], sub, side="right")) - 1
+    return int(np.searchsorted(T.flat_tables()["sub_base"], _sub_of_config(cfg),
+                               side="right")) - 1
 
 
 def test_face_subentries_realisable_exactly_when_the_lp_says():
@@ -200,8 +204,7 @@ def test_face_subentries_realisable_exactly_when_the_lp_says():
             proved.append(case)
             continue
         # the witness lands in its own sub-entry under the table's decider
-        cfg = T.cell_config(list(v), "topological")
-        sub = int(np.searchsorted(flat["cfg_base"], cfg, side="right")) - 1
+        sub = _sub_of_config(T.cell_config(list(v), "topological"))
         assert sub == int(flat["sub_base"][case]) + bits, (case, bits)
         realised.append(case)
     assert len(realised) == 618 and len(proved) == 36

@@ -14,7 +14,7 @@ STAMP := $(ENV_DIR)/.volvis-installed
 export MPLBACKEND := Agg
 export PYVISTA_OFF_SCREEN := true
 
-.PHONY: install demo test browser-test lessons release bench emulate-hub clean
+.PHONY: install demo test browser-test lessons release bench emulate-hub clean clean-cache
 
 install: $(STAMP)
 
@@ -65,3 +65,8 @@ emulate-hub:
 
 clean:
 	rm -rf build .pytest_cache
+
+## clean-cache: drop the compiled kernels kept next to the sources (numba does not notice an edited
+## inline helper such as volvis_ref/_stencil.py; the next call, or the warm-up, recompiles)
+clean-cache:
+	find volvis_ref -name '*.nbi' -delete -o -name '*.nbc' -delete

@@ -49,7 +49,7 @@ import warnings
 import numba
 from numba.core import caching as _caching
 
-__all__ = ["FASTMATH", "kernel", "parallel_kernel", "exact_kernel", "prange"]
+__all__ = ["FASTMATH", "kernel", "parallel_kernel", "exact_kernel", "inline_kernel", "prange"]
 
 #: LLVM fast-math flags used by every kernel. Never ``nnan`` or ``ninf``.
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
@@ -155,6 +155,15 @@ exact_kernel = _decorator(fastmath=False)
 
 #: A multithreaded kernel: its loops over independent items use ``prange``.
 parallel_kernel = _decorator(fastmath=set(FASTMATH), parallel=True)
+
+#: A small helper inlined into its callers at numba's IR level before type
+#: inference (``inline="always"``): it costs no call, takes its caller's
+#: fast-math flags and types, and is compiled as part of each caller (so a
+#: caller's cache holds it). Used by :mod:`volvis_ref._stencil`.
+#:
+#: numba's cache does not track the callee: after editing an inline helper,
+#: clear the kernel caches (``make clean-cache``) so callers are recompiled.
+inline_kernel = _decorator(fastmath=set(FASTMATH), inline="always")
 
 prange = numba.prange
 

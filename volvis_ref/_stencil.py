@@ -36,8 +36,13 @@ NAN_ONE_SIDED = 1
 
 @inline_kernel
 def lerp(a, b, t):
-    """``a + t (b - a)``: ``a`` at ``t = 0``, ``b`` at ``t = 1``."""
-    return a + t * (b - a)
+    """``(1 - t) a + t b``: exactly ``a`` at ``t = 0`` and ``b`` at ``t = 1``.
+
+    The weighted form (not ``a + t (b - a)``, which can miss ``b`` by a
+    rounding at ``t = 1``): the formula of the interpolation lessons and of
+    ``scipy.ndimage.map_coordinates``.
+    """
+    return (1.0 - t) * a + t * b
 
 
 @inline_kernel

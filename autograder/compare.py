@@ -37,6 +37,8 @@ __all__ = [
     "Outcome",
     "Comparator",
     "arrays",
+    "EXACT",
+    "ROUNDING",
     "polylines",
     "meshes",
     "transforms",
@@ -100,7 +102,7 @@ _ALLOWED = {"biuf": "numbers (boolean, integer or floating point)",
 def _type_name(value) -> str:
     try:
         name = type.__getattribute__(type(value), "__name__")
-    except Exception:  # a hostile metaclass
+    except Exception:  # noqa: BLE001 - a hostile metaclass
         return "object"
     return name if isinstance(name, str) else "object"
 
@@ -153,14 +155,14 @@ def _student_sequence(value, what: str = "your result") -> list:
 # formatting                                                                  #
 # --------------------------------------------------------------------------- #
 
-def _g(x) -> str:
-    """A number in a message: 4 significant digits."""
+def _g(x, digits: int = 4, *, nan: str = "nan") -> str:
+    """A number in a message: ``digits`` significant digits; NaN and infinities by name."""
     x = float(x)
     if math.isnan(x):
-        return "nan"
+        return nan
     if math.isinf(x):
         return "inf" if x > 0 else "-inf"
-    return f"{x:.4g}"
+    return f"{x:.{digits}g}"
 
 
 def _index(idx) -> str:
@@ -200,7 +202,7 @@ class Comparator:
             return self._compare(student, reference, bool(hidden))
         except _Reject as reason:
             return Outcome(False, 0.0, str(reason), None, None)
-        except Exception as exc:  # never let a student value crash the grader
+        except Exception as exc:  # noqa: BLE001 - never let a student value crash the grader
             return Outcome(False, 0.0, "your result could not be compared "
                            f"({type(exc).__name__} while comparing)", None, None)
 
@@ -392,6 +394,12 @@ def arrays(*, rtol: float = 1e-7, atol: float = 0.0, equal_nan: bool = True,
     """
     return ArrayComparator(rtol=rtol, atol=atol, equal_nan=equal_nan,
                            check_dtype_kind=check_dtype_kind)
+
+
+#: Equal to the last bit: integers, booleans, and floats a formula fixes exactly.
+EXACT = arrays(rtol=0.0, atol=0.0)
+#: Equal but for rounding: the same arithmetic in another order or with other temporaries.
+ROUNDING = arrays(rtol=1e-12, atol=1e-12)
 
 
 # --------------------------------------------------------------------------- #
@@ -910,7 +918,8 @@ class ImageComparator(Comparator):
     def _expected(self, expected):
         arr = _expected_array(expected)
         if arr.ndim not in (2, 3):
-            raise ValueError(f"expected must be an (H, W) or (H, W, C) image, got shape {arr.shape}")
+            raise ValueError(f"expected must be an (H, W) or (H, W, C) image, "
+                             f"got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise ValueError("expected image contains NaN or infinite values")
         return arr.astype(np.float64)

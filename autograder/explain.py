@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from autograder import compare
+
 __all__ = ["Explanation", "explain_case", "kind_of", "case_inputs", "summarise",
            "first_difference", "error_text", "reproducer", "decode_case_index", "figure_png"]
 
@@ -194,12 +196,7 @@ def _num(x: Any) -> str:
         return str(bool(x))
     if isinstance(x, (int, np.integer)):
         return str(int(x))
-    x = float(x)
-    if math.isnan(x):
-        return "NaN"
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return f"{x:.6g}"
+    return compare._g(x, 6, nan="NaN")
 
 
 def _row(a: np.ndarray) -> str:

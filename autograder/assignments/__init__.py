@@ -6,19 +6,19 @@ A task says which function the student writes, how to call the reference
 (in the grader's own process, never in the sandbox), which cases to run and
 how to compare::
 
-    Task(
-        "trilinear(volume, points)",
-        reference=lambda volume, points: vr.interpolate.trilinear(volume, points),
-        cases=[
-            case("cell centre", volume=CUBE, points=[[0.5, 0.5, 0.5]]),
-            random_case("random points", seed=3, make=lambda rng: dict(
-                volume=rng.random((5, 6, 7)), points=rng.uniform(0, 4, (40, 3)))),
-            hidden_case("outside -> NaN", make=lambda rng: dict(
-                volume=rng.random((3, 4, 5)), points=_outside(rng, (3, 4, 5), 20))),
-        ],
-        compare=compare.arrays(rtol=1e-10, atol=1e-12),
-        points=2,
-    )
+    Task("trilinear(volume, points)",
+         reference=lambda volume, points: vr.interpolate.trilinear(volume, points),
+         compare=compare.arrays(rtol=1e-10, atol=1e-12), points=2, cases=[
+        case("cell centre", volume=CUBE, points=[[0.5, 0.5, 0.5]]),
+        random_case("random points", seed=3, make=lambda rng: dict(
+            volume=rng.random((5, 6, 7)), points=rng.uniform(0, 4, (40, 3)))),
+        hidden_case("outside -> NaN", make=lambda rng: dict(
+            volume=rng.random((3, 4, 5)), points=_outside(rng, (3, 4, 5), 20))),
+    ], hint="eight corners of the cell around floor(p)")
+
+The task's header line says what the student writes, what it is compared
+with and how; the cases follow, the hint (shown beside a failing case) closes
+it. ``compare.EXACT`` and ``compare.ROUNDING`` are the comparisons most tasks use.
 
 Visible and hidden cases
 ------------------------
@@ -50,8 +50,9 @@ from __future__ import annotations
 
 import importlib
 import re
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -292,7 +293,6 @@ class Assignment:
 
     def task_names(self) -> list[str]:
         return [t.name for t in self.tasks]
-
 
     @property
     def max_score(self) -> float:

@@ -22,9 +22,9 @@ from __future__ import annotations
 import numpy as np
 
 import volvis_ref as vr
-from volvis_ref._validate import read_only
 from autograder import compare
 from autograder.assignments import Assignment, Task, case, hidden_case, random_case
+from volvis_ref._validate import read_only
 
 
 def _qef_vertex(points, normals):
@@ -262,133 +262,110 @@ _ONE_CORNER[1, 1, 1] = 1.0
 _DIAGONAL = np.zeros((2, 2, 2))
 _DIAGONAL[0, 0, 0] = _DIAGONAL[1, 1, 1] = 2.0
 _AT_THE_LEVEL = np.array([[[0.5, 0.0], [1.0, 0.5]], [[0.0, 0.5], [0.5, 0.2]]])  # level 0.5
-_BALL = np.linalg.norm(np.stack(np.meshgrid(*[np.arange(5.0) - 2] * 3, indexing="ij")), axis=0) < 1.5
+_BALL = np.linalg.norm(np.stack(np.meshgrid(*[np.arange(5.0) - 2] * 3, indexing="ij")),
+                       axis=0) < 1.5
 
 ASSIGNMENT = Assignment(
-    "dual-contouring",
-    title="Dual contouring: the QEF vertex, cell crossings, surface nets and quads",
-    lesson="05",
-    tasks=[
-        Task(
-            "qef_vertex(points, normals)",
-            reference=_qef_vertex,
-            cases=[
-                case("three axis planes", points=[[0.3, 0.0, 0.0], [0.0, 0.7, 0.0],
-                                                  [0.0, 0.0, 0.2]],
-                     normals=np.eye(3)),
-                random_case("corner of a box", seed=60, make=_corner_of_a_box),
-                random_case("four planes through a point", seed=61,
-                            make=lambda rng: _planes_through(rng, rng.random(3), 4)),
-                random_case("edge of a box (free along the edge)", seed=62,
-                            make=_edge_of_a_box),
-                random_case("one plane: the mass point", seed=63, make=_one_plane),
-                random_case("nearly flat, tilted", seed=75, make=_nearly_flat_tilted),
-                random_case("singular values about the threshold 0.1", seed=76,
-                            make=_about_the_threshold),
-                case("a zero normal stays zero", points=[[0.3, 0.1, 0.2], [0.1, 0.7, 0.4],
-                                                         [0.5, 0.2, 0.9], [0.8, 0.8, 0.8]],
-                     normals=[[2.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0],
-                              [0.0, 0.0, 0.0]]),
-                case("no normals at all: the mass point", points=[[0.2, 0.4, 0.6],
-                                                                  [0.8, 0.0, 0.1]],
-                     normals=np.zeros((2, 3))),
-                random_case("integer points and normals", seed=64, make=_integer_planes),
-                random_case("float32 inputs", seed=66, make=_float32_planes),
-                hidden_case("nearly flat (small singular values dropped)",
-                            make=_nearly_flat_tilted),
-                hidden_case("one plane: the mass point projected on it", make=_one_plane),
-                hidden_case("many noisy planes", make=_many_planes),
-                hidden_case("singular values about the threshold", make=_about_the_threshold),
-                hidden_case("some zero normals", make=_with_zero_normals),
-                hidden_case("zero normals only", make=_no_normals),
-                hidden_case("integer inputs", make=_integer_planes),
-                hidden_case("float32 planes", make=_float32_planes),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=1e-9),
-            hint="work in float64 on copies (inputs may be integers or float32); "
-                 "c = points.mean(0) over all points; normalise the normals (a zero row stays "
-                 "zero; no plane at all gives c); U, s, Vt = svd(N); keep "
-                 "s >= 0.1 * s[0]; x = c + Vt_k.T @ diag(1 / s_k) @ U_k.T @ (N (p - c) "
-                 "row-wise dot)",
-        ),
-        Task(
-            "cell_crossings(corner_values, level)",
-            reference=_cell_crossings,
-            cases=[
-                case("one positive corner", corner_values=_ONE_CORNER, level=0.5),
-                case("opposite corners", corner_values=_DIAGONAL, level=1.0),
-                random_case("random", seed=65, make=lambda rng: dict(
-                    corner_values=rng.random((2, 2, 2)), level=0.5)),
-                case("corners exactly at the level", corner_values=_AT_THE_LEVEL, level=0.5),
-                case("all corners at the level: no crossing, all NaN",
-                     corner_values=np.full((2, 2, 2), 0.25), level=0.25),
-                random_case("uint8 corner values", seed=70, make=_uint8_corners),
-                random_case("float32 corner values", seed=71, make=_float32_corners),
-                hidden_case("values exactly at the level", make=_corners_at_the_level),
-                hidden_case("uint8 values", make=_uint8_corners),
-                hidden_case("float32 values", make=_float32_corners),
-                hidden_case("no sign change: all NaN", make=_no_sign_change),
-                hidden_case("random, another level", make=lambda rng: dict(
-                    corner_values=rng.normal(size=(2, 2, 2)),
-                    level=float(rng.uniform(-0.5, 0.5)))),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=1e-12),
-            hint="convert to float64 first (uint8 values wrap around in f1 - f0); "
-                 "edge e runs along axis e // 4 from the corner EDGE_LOWER[e] (see the "
-                 "lesson); t = (level - f0) / (f1 - f0) from the lower end; NaN rows for "
-                 "edges without a sign change",
-        ),
-        Task(
-            "surface_nets_vertex(corner_values, level)",
-            reference=_surface_nets_vertex,
-            cases=[
-                case("one positive corner", corner_values=_ONE_CORNER, level=0.5),
-                random_case("random", seed=67, make=lambda rng: dict(
-                    corner_values=rng.random((2, 2, 2)), level=0.5)),
-                case("corners exactly at the level", corner_values=_AT_THE_LEVEL, level=0.5),
-                case("all corners at the level: NaN", corner_values=np.full((2, 2, 2), 0.25),
-                     level=0.25),
-                random_case("uint8 corner values", seed=72, make=_uint8_corners),
-                random_case("float32 corner values", seed=73, make=_float32_corners),
-                hidden_case("opposite corners", make=_opposite_corners),
-                hidden_case("values exactly at the level", make=_corners_at_the_level),
-                hidden_case("uint8 values", make=_uint8_corners),
-                hidden_case("no sign change: NaN", make=_no_sign_change),
-                hidden_case("random normal values", make=_around_the_median),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=1e-12),
-            hint="convert to float64 first; a corner at the level is positive; "
-                 "the mean of the crossing points of the bipolar edges; (NaN, NaN, NaN) "
-                 "when the cell has none",
-        ),
-        Task(
-            "dc_quads(signs)",
-            reference=_dc_quads,
-            points=2.0,
-            dtype=False,
-            cases=[
-                case("one positive point", signs=np.pad(np.ones((1, 1, 1), bool), 1)),
-                case("a ball of points", signs=_BALL),
-                random_case("random", seed=69, make=lambda rng: dict(
-                    signs=rng.random((4, 5, 3)) > 0.5)),
-                case("no sign change: no quads", signs=np.ones((3, 4, 3), dtype=bool)),
-                random_case("elongated grid (3, 8, 5)", seed=77, make=lambda rng: dict(
-                    signs=rng.random((3, 8, 5)) > 0.5)),
-                random_case("one axis of two points: no quads", seed=74,
-                            make=_border_edges_only),
-                hidden_case("one negative point", make=_one_negative_point),
-                hidden_case("random, larger", make=lambda rng: dict(
-                    signs=rng.random(tuple(rng.integers(5, 9, 3))) > rng.uniform(0.4, 0.7))),
-                hidden_case("border edges only", make=_border_edges_only),
-                hidden_case("elongated grid, three different sizes", make=lambda rng: dict(
-                    signs=rng.random(tuple(np.array([3, int(rng.integers(7, 10)),
-                                                     int(rng.integers(4, 6))])[
-                        rng.permutation(3)])) > 0.5)),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="for each bipolar edge (lower end p in C order, then axis a) with four "
-                 "cells around it: cells p - e_b - e_c, p - e_c, p, p - e_b with b = (a+1)%3, "
-                 "c = (a+2)%3, reversed when signs[p] is False; shape (q, 4, 3)",
-        ),
+    "dual-contouring", lesson="05",
+    title="Dual contouring: the QEF vertex, cell crossings, surface nets and quads", tasks=[
+        Task("qef_vertex(points, normals)", reference=_qef_vertex,
+             compare=compare.arrays(rtol=0.0, atol=1e-9), cases=[
+            case("three axis planes", points=[[0.3, 0.0, 0.0], [0.0, 0.7, 0.0],
+                                              [0.0, 0.0, 0.2]],
+                 normals=np.eye(3)),
+            random_case("corner of a box", seed=60, make=_corner_of_a_box),
+            random_case("four planes through a point", seed=61,
+                        make=lambda rng: _planes_through(rng, rng.random(3), 4)),
+            random_case("edge of a box (free along the edge)", seed=62,
+                        make=_edge_of_a_box),
+            random_case("one plane: the mass point", seed=63, make=_one_plane),
+            random_case("nearly flat, tilted", seed=75, make=_nearly_flat_tilted),
+            random_case("singular values about the threshold 0.1", seed=76,
+                        make=_about_the_threshold),
+            case("a zero normal stays zero", points=[[0.3, 0.1, 0.2], [0.1, 0.7, 0.4],
+                                                     [0.5, 0.2, 0.9], [0.8, 0.8, 0.8]],
+                 normals=[[2.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0],
+                          [0.0, 0.0, 0.0]]),
+            case("no normals at all: the mass point", points=[[0.2, 0.4, 0.6],
+                                                              [0.8, 0.0, 0.1]],
+                 normals=np.zeros((2, 3))),
+            random_case("integer points and normals", seed=64, make=_integer_planes),
+            random_case("float32 inputs", seed=66, make=_float32_planes),
+            hidden_case("nearly flat (small singular values dropped)",
+                        make=_nearly_flat_tilted),
+            hidden_case("one plane: the mass point projected on it", make=_one_plane),
+            hidden_case("many noisy planes", make=_many_planes),
+            hidden_case("singular values about the threshold", make=_about_the_threshold),
+            hidden_case("some zero normals", make=_with_zero_normals),
+            hidden_case("zero normals only", make=_no_normals),
+            hidden_case("integer inputs", make=_integer_planes),
+            hidden_case("float32 planes", make=_float32_planes),
+        ], hint="work in float64 on copies (inputs may be integers or float32); "
+                "c = points.mean(0) over all points; normalise the normals (a zero row stays "
+                "zero; no plane at all gives c); U, s, Vt = svd(N); keep "
+                "s >= 0.1 * s[0]; x = c + Vt_k.T @ diag(1 / s_k) @ U_k.T @ (N (p - c) "
+                "row-wise dot)"),
+        Task("cell_crossings(corner_values, level)", reference=_cell_crossings,
+             compare=compare.arrays(rtol=0.0, atol=1e-12), cases=[
+            case("one positive corner", corner_values=_ONE_CORNER, level=0.5),
+            case("opposite corners", corner_values=_DIAGONAL, level=1.0),
+            random_case("random", seed=65, make=lambda rng: dict(
+                corner_values=rng.random((2, 2, 2)), level=0.5)),
+            case("corners exactly at the level", corner_values=_AT_THE_LEVEL, level=0.5),
+            case("all corners at the level: no crossing, all NaN",
+                 corner_values=np.full((2, 2, 2), 0.25), level=0.25),
+            random_case("uint8 corner values", seed=70, make=_uint8_corners),
+            random_case("float32 corner values", seed=71, make=_float32_corners),
+            hidden_case("values exactly at the level", make=_corners_at_the_level),
+            hidden_case("uint8 values", make=_uint8_corners),
+            hidden_case("float32 values", make=_float32_corners),
+            hidden_case("no sign change: all NaN", make=_no_sign_change),
+            hidden_case("random, another level", make=lambda rng: dict(
+                corner_values=rng.normal(size=(2, 2, 2)),
+                level=float(rng.uniform(-0.5, 0.5)))),
+        ], hint="convert to float64 first (uint8 values wrap around in f1 - f0); "
+                "edge e runs along axis e // 4 from the corner EDGE_LOWER[e] (see the "
+                "lesson); t = (level - f0) / (f1 - f0) from the lower end; NaN rows for "
+                "edges without a sign change"),
+        Task("surface_nets_vertex(corner_values, level)", reference=_surface_nets_vertex,
+             compare=compare.arrays(rtol=0.0, atol=1e-12), cases=[
+            case("one positive corner", corner_values=_ONE_CORNER, level=0.5),
+            random_case("random", seed=67, make=lambda rng: dict(
+                corner_values=rng.random((2, 2, 2)), level=0.5)),
+            case("corners exactly at the level", corner_values=_AT_THE_LEVEL, level=0.5),
+            case("all corners at the level: NaN", corner_values=np.full((2, 2, 2), 0.25),
+                 level=0.25),
+            random_case("uint8 corner values", seed=72, make=_uint8_corners),
+            random_case("float32 corner values", seed=73, make=_float32_corners),
+            hidden_case("opposite corners", make=_opposite_corners),
+            hidden_case("values exactly at the level", make=_corners_at_the_level),
+            hidden_case("uint8 values", make=_uint8_corners),
+            hidden_case("no sign change: NaN", make=_no_sign_change),
+            hidden_case("random normal values", make=_around_the_median),
+        ], hint="convert to float64 first; a corner at the level is positive; "
+                "the mean of the crossing points of the bipolar edges; (NaN, NaN, NaN) "
+                "when the cell has none"),
+        Task("dc_quads(signs)", reference=_dc_quads, compare=compare.EXACT, points=2.0, dtype=False,
+             cases=[
+            case("one positive point", signs=np.pad(np.ones((1, 1, 1), bool), 1)),
+            case("a ball of points", signs=_BALL),
+            random_case("random", seed=69, make=lambda rng: dict(
+                signs=rng.random((4, 5, 3)) > 0.5)),
+            case("no sign change: no quads", signs=np.ones((3, 4, 3), dtype=bool)),
+            random_case("elongated grid (3, 8, 5)", seed=77, make=lambda rng: dict(
+                signs=rng.random((3, 8, 5)) > 0.5)),
+            random_case("one axis of two points: no quads", seed=74,
+                        make=_border_edges_only),
+            hidden_case("one negative point", make=_one_negative_point),
+            hidden_case("random, larger", make=lambda rng: dict(
+                signs=rng.random(tuple(rng.integers(5, 9, 3))) > rng.uniform(0.4, 0.7))),
+            hidden_case("border edges only", make=_border_edges_only),
+            hidden_case("elongated grid, three different sizes", make=lambda rng: dict(
+                signs=rng.random(tuple(np.array([3, int(rng.integers(7, 10)),
+                                                 int(rng.integers(4, 6))])[
+                    rng.permutation(3)])) > 0.5)),
+        ], hint="for each bipolar edge (lower end p in C order, then axis a) with four "
+                "cells around it: cells p - e_b - e_c, p - e_c, p, p - e_b with b = (a+1)%3, "
+                "c = (a+2)%3, reversed when signs[p] is False; shape (q, 4, 3)"),
     ],
 )

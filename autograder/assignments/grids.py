@@ -54,7 +54,8 @@ def _inside_points(rng, tri):
 
 
 def _uniform_grid(rng, shape):
-    return dict(shape=tuple(int(n) for n in shape), spacing=tuple(rng.uniform(0.05, 2.0, len(shape))),
+    return dict(shape=tuple(int(n) for n in shape),
+                spacing=tuple(rng.uniform(0.05, 2.0, len(shape))),
                 origin=tuple(rng.uniform(-10.0, 10.0, len(shape))))
 
 
@@ -104,102 +105,77 @@ def _on_interior_grid_lines(rng):
 _NONUNIFORM = [np.array([0.0, 0.5, 2.0, 2.25, 4.0]), np.array([-1.0, 0.0, 3.0])]
 
 ASSIGNMENT = Assignment(
-    "grids",
-    title="Grids: points, cells and point location",
-    lesson="01",
-    tasks=[
-        Task(
-            "uniform_points(shape, spacing, origin)",
-            reference=_uniform_points,
-            cases=[
-                case("1D", shape=(4,), spacing=(0.5,), origin=(1.0,)),
-                case("2D, C order", shape=(3, 2), spacing=(1.0, 1.0), origin=(0.0, 0.0)),
-                case("2D, integer spacing and origin", shape=(2, 4), spacing=(3, 1),
-                     origin=(-2, 5)),
-                case("3D anisotropic", shape=(2, 3, 4), spacing=(1.0, 0.5, 2.0),
-                     origin=(-1.0, 0.0, 10.0)),
-                hidden_case("2D long axis", make=_long_axis_2d),
-                hidden_case("3D, random sizes", make=lambda rng: _uniform_grid(
-                    rng, rng.integers(2, 7, 3))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="point of index (i, j, k) is origin + (i, j, k) * spacing; the last index "
-                 "varies fastest (np.meshgrid(..., indexing='ij'))",
-        ),
-        Task(
-            "quad_cells(shape)",
-            reference=_quad_cells,
-            cases=[
-                case("one cell", shape=(2, 2)),
-                case("3 x 4 points", shape=(3, 4)),
-                case("2 x 5 points", shape=(2, 5)),
-                hidden_case("n x 2 or 2 x n points", make=lambda rng: (lambda n: dict(
-                    shape=(n, 2) if rng.random() < 0.5 else (2, n)))(int(rng.integers(3, 300)))),
-                hidden_case("random sizes", make=lambda rng: dict(
-                    shape=tuple(int(n) for n in rng.integers(3, 80, 2)))),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="point id = i * nj + j; corners (i, j), (i+1, j), (i+1, j+1), (i, j+1); "
-                 "int64",
-        ),
-        Task(
-            "locate_rectilinear(axes, points)",
-            reference=_locate_rectilinear,
-            points=2.0,
-            cases=[
-                case("1D, inside", axes=[np.array([0.0, 1.0, 3.0, 6.0])],
-                     points=[[0.5], [1.5], [5.0], [0.0]]),
-                case("on interior grid lines: the cell above",
-                     axes=[np.array([0.0, 1.0, 3.0, 6.0])],
-                     points=[[1.0], [3.0], [6.0], [0.0], [2.0]]),
-                case("2D on grid lines, outside on either side", axes=_NONUNIFORM,
-                     points=[[0.5, 0.0], [2.0, 3.0], [2.25, -1.0], [-0.01, 0.0], [4.01, 0.0],
-                             [1.0, -1.01], [1.0, 3.01], [4.0, 0.0]]),
-                case("2D non-uniform", axes=_NONUNIFORM,
-                     points=[[0.25, -0.5], [2.1, 1.0], [3.0, 2.5], [1.0, 0.5]]),
-                case("on the last grid line", axes=_NONUNIFORM,
-                     points=[[4.0, 3.0], [4.0, -0.5], [0.25, 3.0]]),
-                case("outside -> -1 and NaN", axes=_NONUNIFORM,
-                     points=[[-0.1, 0.0], [1.0, 3.5], [4.5, 5.0], [1.0, 1.0]]),
-                hidden_case("3D random", make=lambda rng: dict(
-                    axes=[np.sort(rng.choice(np.arange(0.0, 10.0, 0.125), n, replace=False))
-                          for n in rng.integers(3, 8, 3)],
-                    points=rng.uniform(-1.0, 11.0, (60, 3)))),
-                hidden_case("first grid line and NaN", make=_first_grid_line_and_nan),
-                hidden_case("interior grid lines, outside on either side",
-                            make=_on_interior_grid_lines),
-            ],
-            compare=tuple_of(compare.arrays(rtol=0.0, atol=0.0),
-                             compare.arrays(rtol=1e-9, atol=1e-12)),
-            hint="np.searchsorted(axis, x, side='right') - 1 per axis (a point on an interior "
-                 "grid line starts the cell above it); clip the cell index to [0, n - 2] so "
-                 "the last grid line belongs to the last cell; a row is outside if any "
-                 "coordinate is",
-        ),
-        Task(
-            "barycentric(triangles, points)",
-            reference=_barycentric,
-            cases=[
-                case("the vertices", triangles=np.array([[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]] * 3),
-                     points=[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]),
-                case("centroid", triangles=np.array([[[0.0, 0.0], [3.0, 0.0], [0.0, 3.0]],
-                                                     [[1.0, 1.0], [2.0, 4.0], [-1.0, 2.0]]]),
-                     points=[[1.0, 1.0], [2.0 / 3.0, 7.0 / 3.0]]),
-                random_case("random inside", seed=21, make=lambda rng: (lambda tri: dict(
-                    triangles=tri, points=_inside_points(rng, tri)))(
-                        _random_triangles(rng, 40))),
-                hidden_case("outside: negative weights", make=lambda rng: (lambda tri: dict(
-                    triangles=tri, points=rng.uniform(-3, 3, (len(tri), 2))))(
-                        _random_triangles(rng, 40))),
-                hidden_case("far from the origin", make=lambda rng: (lambda tri: dict(
-                    triangles=tri, points=_inside_points(rng, tri)))(
-                        _random_triangles(rng, 40, scale=10.0,
-                                          offset=rng.uniform(500.0, 2000.0, 2)
-                                          * rng.choice([-1.0, 1.0], 2)))),
-            ],
-            compare=compare.arrays(rtol=1e-9, atol=1e-9),
-            hint="solve p = a + w1 (b - a) + w2 (c - a) for w1, w2 (Cramer's rule); "
-                 "w0 = 1 - w1 - w2",
-        ),
+    "grids", lesson="01", title="Grids: points, cells and point location", tasks=[
+        Task("uniform_points(shape, spacing, origin)", reference=_uniform_points,
+             compare=compare.ROUNDING, cases=[
+            case("1D", shape=(4,), spacing=(0.5,), origin=(1.0,)),
+            case("2D, C order", shape=(3, 2), spacing=(1.0, 1.0), origin=(0.0, 0.0)),
+            case("2D, integer spacing and origin", shape=(2, 4), spacing=(3, 1),
+                 origin=(-2, 5)),
+            case("3D anisotropic", shape=(2, 3, 4), spacing=(1.0, 0.5, 2.0),
+                 origin=(-1.0, 0.0, 10.0)),
+            hidden_case("2D long axis", make=_long_axis_2d),
+            hidden_case("3D, random sizes", make=lambda rng: _uniform_grid(
+                rng, rng.integers(2, 7, 3))),
+        ], hint="point of index (i, j, k) is origin + (i, j, k) * spacing; the last index "
+                "varies fastest (np.meshgrid(..., indexing='ij'))"),
+        Task("quad_cells(shape)", reference=_quad_cells, compare=compare.EXACT, cases=[
+            case("one cell", shape=(2, 2)),
+            case("3 x 4 points", shape=(3, 4)),
+            case("2 x 5 points", shape=(2, 5)),
+            hidden_case("n x 2 or 2 x n points", make=lambda rng: (lambda n: dict(
+                shape=(n, 2) if rng.random() < 0.5 else (2, n)))(int(rng.integers(3, 300)))),
+            hidden_case("random sizes", make=lambda rng: dict(
+                shape=tuple(int(n) for n in rng.integers(3, 80, 2)))),
+        ], hint="point id = i * nj + j; corners (i, j), (i+1, j), (i+1, j+1), (i, j+1); "
+                "int64"),
+        Task("locate_rectilinear(axes, points)", reference=_locate_rectilinear,
+             compare=tuple_of(compare.EXACT, compare.arrays(rtol=1e-9, atol=1e-12)),
+             points=2.0, cases=[
+            case("1D, inside", axes=[np.array([0.0, 1.0, 3.0, 6.0])],
+                 points=[[0.5], [1.5], [5.0], [0.0]]),
+            case("on interior grid lines: the cell above",
+                 axes=[np.array([0.0, 1.0, 3.0, 6.0])],
+                 points=[[1.0], [3.0], [6.0], [0.0], [2.0]]),
+            case("2D on grid lines, outside on either side", axes=_NONUNIFORM,
+                 points=[[0.5, 0.0], [2.0, 3.0], [2.25, -1.0], [-0.01, 0.0], [4.01, 0.0],
+                         [1.0, -1.01], [1.0, 3.01], [4.0, 0.0]]),
+            case("2D non-uniform", axes=_NONUNIFORM,
+                 points=[[0.25, -0.5], [2.1, 1.0], [3.0, 2.5], [1.0, 0.5]]),
+            case("on the last grid line", axes=_NONUNIFORM,
+                 points=[[4.0, 3.0], [4.0, -0.5], [0.25, 3.0]]),
+            case("outside -> -1 and NaN", axes=_NONUNIFORM,
+                 points=[[-0.1, 0.0], [1.0, 3.5], [4.5, 5.0], [1.0, 1.0]]),
+            hidden_case("3D random", make=lambda rng: dict(
+                axes=[np.sort(rng.choice(np.arange(0.0, 10.0, 0.125), n, replace=False))
+                      for n in rng.integers(3, 8, 3)],
+                points=rng.uniform(-1.0, 11.0, (60, 3)))),
+            hidden_case("first grid line and NaN", make=_first_grid_line_and_nan),
+            hidden_case("interior grid lines, outside on either side",
+                        make=_on_interior_grid_lines),
+        ], hint="np.searchsorted(axis, x, side='right') - 1 per axis (a point on an interior "
+                "grid line starts the cell above it); clip the cell index to [0, n - 2] so "
+                "the last grid line belongs to the last cell; a row is outside if any "
+                "coordinate is"),
+        Task("barycentric(triangles, points)", reference=_barycentric,
+             compare=compare.arrays(rtol=1e-9, atol=1e-9), cases=[
+            case("the vertices", triangles=np.array([[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]] * 3),
+                 points=[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]),
+            case("centroid", triangles=np.array([[[0.0, 0.0], [3.0, 0.0], [0.0, 3.0]],
+                                                 [[1.0, 1.0], [2.0, 4.0], [-1.0, 2.0]]]),
+                 points=[[1.0, 1.0], [2.0 / 3.0, 7.0 / 3.0]]),
+            random_case("random inside", seed=21, make=lambda rng: (lambda tri: dict(
+                triangles=tri, points=_inside_points(rng, tri)))(
+                    _random_triangles(rng, 40))),
+            hidden_case("outside: negative weights", make=lambda rng: (lambda tri: dict(
+                triangles=tri, points=rng.uniform(-3, 3, (len(tri), 2))))(
+                    _random_triangles(rng, 40))),
+            hidden_case("far from the origin", make=lambda rng: (lambda tri: dict(
+                triangles=tri, points=_inside_points(rng, tri)))(
+                    _random_triangles(rng, 40, scale=10.0,
+                                      offset=rng.uniform(500.0, 2000.0, 2)
+                                      * rng.choice([-1.0, 1.0], 2)))),
+        ], hint="solve p = a + w1 (b - a) + w2 (c - a) for w1, w2 (Cramer's rule); "
+                "w0 = 1 - w1 - w2"),
     ],
 )

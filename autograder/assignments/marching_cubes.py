@@ -515,160 +515,131 @@ _TIES = np.array([[[0.5, 0.0, 1.0], [0.5, 0.5, 0.0]], [[0.0, 0.5, 0.2], [1.0, 0.
                   [[0.5, 0.49, 0.5], [0.0, 0.51, 0.5]]])  # many corners exactly at 0.5
 
 ASSIGNMENT = Assignment(
-    "marching-cubes",
+    "marching-cubes", lesson="04",
     title="Marching cubes: case indices, edge vertices, the asymptotic decider, watertight "
-          "surfaces",
-    lesson="04",
-    tasks=[
-        Task(
-            "mc_case_index(volume, level)",
-            reference=_mc_case_index,
-            cases=[
-                case("corner 1 only", volume=_SINGLE, level=0.5),
-                case("top face", volume=_TOP, level=0.5),
-                case("values at the level are positive", volume=_TIES, level=0.5),
-                random_case("random", seed=40, make=lambda rng: dict(
-                    volume=rng.random((4, 5, 3)), level=0.5)),
-                random_case("uint8 volume, whole-number level", seed=41, make=lambda rng: dict(
-                    volume=rng.integers(0, 4, (4, 3, 5)).astype(np.uint8), level=2.0)),
-                random_case("float32 volume just below the level", seed=43,
-                            make=_float32_near_the_level),
-                hidden_case("corner 7 only", make=_single_cube_corner7),
-                hidden_case("values equal to the level are positive", make=lambda rng: (
-                    lambda level: dict(volume=np.full(tuple(rng.integers(2, 6, 3)), level),
-                                       level=level))(float(rng.uniform(-2.0, 2.0)))),
-                hidden_case("a ball (inside is low: level below)", make=_random_ball),
-                hidden_case("random, larger", make=lambda rng: dict(
-                    volume=rng.normal(size=tuple(rng.integers(4, 9, 3))),
-                    level=float(rng.uniform(-0.5, 0.5)))),
-                hidden_case("integer volume, ties", make=_integer_volume),
-                hidden_case("float32 volume near the level", make=_float32_near_the_level),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="compare in float64 (np.asarray(volume, dtype=np.float64)): float32 and "
-                 "integer volumes too; bit v is set when the corner at offset VTK_CORNERS[v] is >= level: "
-                 "(0,0,0),(1,0,0),(1,1,0),(0,1,0),(0,0,1),(1,0,1),(1,1,1),(0,1,1); int64 "
-                 "of shape (ni-1, nj-1, nk-1)",
-        ),
-        Task(
-            "mc_edge_vertex(p0, p1, f0, f1, level)",
-            reference=_mc_edge_vertex,
-            cases=[
-                case("midpoint", p0=[[0.0, 0.0, 0.0]], p1=[[1.0, 0.0, 0.0]], f0=[-1.0],
-                     f1=[1.0], level=0.0),
-                case("a quarter along k", p0=[[2.0, 3.0, 4.0]], p1=[[2.0, 3.0, 5.0]],
-                     f0=[1.0], f1=[5.0], level=2.0),
-                random_case("random edges", seed=42, make=lambda rng: _edges(rng, 30)),
-                random_case("f0 at the level: the vertex is p0", seed=44,
-                            make=_f0_at_the_level),
-                random_case("f1 at the level: the vertex is p1", seed=46,
-                            make=_f1_at_the_level),
-                random_case("uint8 values, integer points", seed=47,
-                            make=lambda rng: _uint8_edges(rng, 20)),
-                random_case("float32 inputs", seed=48, make=lambda rng: _float32_edges(rng, 20)),
-                hidden_case("f0 equals the level: the vertex is p0", make=_f0_at_the_level),
-                hidden_case("f1 equals the level: the vertex is p1", make=_f1_at_the_level),
-                hidden_case("uint8 values falling along the edge", make=lambda rng: _uint8_edges(
-                    rng, int(rng.integers(10, 40)))),
-                hidden_case("float32 inputs, another level", make=lambda rng: _float32_edges(
-                    rng, int(rng.integers(10, 40)))),
-                hidden_case("random edges, another level", make=lambda rng: _edges(
-                    rng, 50, level=float(rng.uniform(-1.0, 1.0)))),
-                hidden_case("decreasing along the edge", make=lambda rng: (lambda level: dict(
-                    p0=rng.normal(size=(20, 3)), p1=rng.normal(size=(20, 3)),
-                    f0=level + rng.uniform(1, 2, 20), f1=level - rng.uniform(1, 2, 20),
-                    level=level))(float(rng.uniform(-1.0, 1.0)))),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=1e-12),
-            hint="convert everything to float64 first (uint8 values wrap around in f1 - f0; "
-                 "float32 stays float32); t = (level - f0) / (f1 - f0) is measured from p0: "
-                 "p0 + t (p1 - p0), shape (n, 3)",
-        ),
-        Task(
-            "face_saddle_decider(f00, f10, f11, f01, level)",
-            reference=_face_saddle_decider,
-            cases=[
-                case("strong positive diagonal: joined", f00=[3.0], f10=[-1.0], f11=[3.0],
-                     f01=[-1.0], level=0.0),
-                case("weak positive diagonal: separated", f00=[0.5], f10=[-2.0], f11=[0.5],
-                     f01=[-2.0], level=0.0),
-                random_case("random ambiguous faces", seed=45,
-                            make=lambda rng: _ambiguous_faces(rng, 40)),
-                case("a corner at the level counts as inside: separated", f00=[0.5, 2.0],
-                     f10=[-1.0, -0.25], f11=[2.0, 0.5], f01=[0.0, -1.0], level=0.5),
-                case("three saddles exactly at the level: joined", f00=[1.5, -0.5, 0.375],
-                     f10=[-0.25, 1.0, 0.0], f11=[0.75, -1.0, 0.75], f01=[-1.0, 1.5, 0.0],
-                     level=0.25),
-                random_case("uint8 values (products overflow)", seed=49,
-                            make=lambda rng: _uint8_faces(rng, 30)),
-                random_case("float32 values, level off the float32 grid", seed=50,
-                            make=_float32_faces_off_the_level),
-                hidden_case("saddle exactly at the level: joined",
-                            make=_faces_saddle_at_the_level),
-                hidden_case("a corner at the level is positive",
-                            make=_faces_corner_at_the_level),
-                hidden_case("random ambiguous faces, another level", make=lambda rng:
-                            _ambiguous_faces(rng, 60, level=float(rng.uniform(-1.0, 1.0)))),
-                hidden_case("uint8 values", make=lambda rng: _uint8_faces(
-                    rng, int(rng.integers(20, 50)))),
-                hidden_case("float32 values near a tie", make=_float32_faces_off_the_level),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="convert to float64 first (uint8 products overflow, float32 rounds the "
-                 "level); the saddle of the bilinear interpolant is (f00 f11 - f10 f01) / "
-                 "(f00 + f11 - f10 - f01); return saddle >= level (bool), or compare the "
-                 "products of the diagonals of the shifted values f - level",
-        ),
-        Task(
-            "marching_cubes(volume, level)",
-            reference=_marching_cubes,
-            points=2.0,
-            dtype=False,
-            time_limit=30.0,
-            cases=[*(case(name, volume=make(), level=level)
-                     for name, (make, level) in VISIBLE_MESH_CASES.items()),
-                   *(hidden_case(name, make=make) for name, make in HIDDEN_MESH_CASES.items())],
-            compare=compare.meshes(hausdorff_tol=0.25, area_rtol=0.02, topology=True),
-            hint="convert the volume to float64 first (uint8 values wrap around in f1 - f0); "
-                 "faces wound so that cross(v1 - v0, v2 - v0) points towards lower values "
-                 "(the table's order; its complements are flipped); "
-                 "one vertex per bipolar grid edge, shared by the cubes around it (number "
-                 "them once per axis), then the triangles of MC_TRIANGLES[case] of each cube, "
-                 "as indices into the shared vertices",
-        ),
-        Task(
-            "marching_cubes_asymptotic(volume, level)",
-            reference=_marching_cubes_asymptotic,
-            points=2.0,
-            dtype=False,
-            time_limit=30.0,
-            cases=[
-                random_case("smoothed noise: the classic table leaves holes", seed=51,
-                            make=lambda rng: _smoothed_noise(rng, 10, 1.0, 0.0)),
-                random_case("finer noise, another level", seed=52,
-                            make=lambda rng: _smoothed_noise(rng, 12, 0.8, 0.3)),
-                random_case("uint8 noise (convert to float64 first)", seed=53,
-                            make=lambda rng: _smoothed_noise(rng, 10, 0.9, 0.2, "uint8")),
-                random_case("float32 noise", seed=54,
-                            make=lambda rng: _smoothed_noise(rng, 9, 1.0, -0.2, "float32")),
-                random_case("grid values exactly at the level (inside)", seed=55,
-                            make=_noise_with_ties),
-                hidden_case("smoothed noise", make=lambda rng: _smoothed_noise(
-                    rng, 11, float(rng.uniform(0.8, 1.2)), float(rng.uniform(-0.3, 0.3)))),
-                hidden_case("many ambiguous faces", make=lambda rng: _smoothed_noise(
-                    rng, 13, 0.7, float(rng.uniform(-0.2, 0.2)))),
-                hidden_case("uint8 noise, another level", make=lambda rng: _smoothed_noise(
-                    rng, 10, 1.0, float(rng.uniform(-0.3, 0.3)), "uint8")),
-                hidden_case("float32 noise, another level", make=lambda rng: _smoothed_noise(
-                    rng, 10, 0.9, float(rng.uniform(-0.3, 0.3)), "float32")),
-                hidden_case("values exactly at the level", make=_noise_with_ties),
-            ],
-            compare=ClosedMeshComparator(hausdorff_tol=0.6, area_rtol=0.02, topology=True),
-            hint="on every face with four bipolar edges decide with face_saddle_decider: "
-                 "joined, the segments cut off the two outside corners; separated, the two "
-                 "inside corners. Chain each cube's face segments into closed polygons (a "
-                 "polygon of six or more vertices crossing an ambiguous face: triangulate it "
-                 "around its centroid) and wind them as marching_cubes does",
-        ),
+          "surfaces", tasks=[
+        Task("mc_case_index(volume, level)", reference=_mc_case_index, compare=compare.EXACT,
+             cases=[
+            case("corner 1 only", volume=_SINGLE, level=0.5),
+            case("top face", volume=_TOP, level=0.5),
+            case("values at the level are positive", volume=_TIES, level=0.5),
+            random_case("random", seed=40, make=lambda rng: dict(
+                volume=rng.random((4, 5, 3)), level=0.5)),
+            random_case("uint8 volume, whole-number level", seed=41, make=lambda rng: dict(
+                volume=rng.integers(0, 4, (4, 3, 5)).astype(np.uint8), level=2.0)),
+            random_case("float32 volume just below the level", seed=43,
+                        make=_float32_near_the_level),
+            hidden_case("corner 7 only", make=_single_cube_corner7),
+            hidden_case("values equal to the level are positive", make=lambda rng: (
+                lambda level: dict(volume=np.full(tuple(rng.integers(2, 6, 3)), level),
+                                   level=level))(float(rng.uniform(-2.0, 2.0)))),
+            hidden_case("a ball (inside is low: level below)", make=_random_ball),
+            hidden_case("random, larger", make=lambda rng: dict(
+                volume=rng.normal(size=tuple(rng.integers(4, 9, 3))),
+                level=float(rng.uniform(-0.5, 0.5)))),
+            hidden_case("integer volume, ties", make=_integer_volume),
+            hidden_case("float32 volume near the level", make=_float32_near_the_level),
+        ], hint="compare in float64 (np.asarray(volume, dtype=np.float64)): float32 and "
+                "integer volumes too; bit v is set when the corner at offset VTK_CORNERS[v] "
+                "is >= level: (0,0,0),(1,0,0),(1,1,0),(0,1,0),(0,0,1),(1,0,1),(1,1,1),"
+                "(0,1,1); int64 of shape (ni-1, nj-1, nk-1)"),
+        Task("mc_edge_vertex(p0, p1, f0, f1, level)", reference=_mc_edge_vertex,
+             compare=compare.arrays(rtol=0.0, atol=1e-12), cases=[
+            case("midpoint", p0=[[0.0, 0.0, 0.0]], p1=[[1.0, 0.0, 0.0]], f0=[-1.0],
+                 f1=[1.0], level=0.0),
+            case("a quarter along k", p0=[[2.0, 3.0, 4.0]], p1=[[2.0, 3.0, 5.0]],
+                 f0=[1.0], f1=[5.0], level=2.0),
+            random_case("random edges", seed=42, make=lambda rng: _edges(rng, 30)),
+            random_case("f0 at the level: the vertex is p0", seed=44,
+                        make=_f0_at_the_level),
+            random_case("f1 at the level: the vertex is p1", seed=46,
+                        make=_f1_at_the_level),
+            random_case("uint8 values, integer points", seed=47,
+                        make=lambda rng: _uint8_edges(rng, 20)),
+            random_case("float32 inputs", seed=48, make=lambda rng: _float32_edges(rng, 20)),
+            hidden_case("f0 equals the level: the vertex is p0", make=_f0_at_the_level),
+            hidden_case("f1 equals the level: the vertex is p1", make=_f1_at_the_level),
+            hidden_case("uint8 values falling along the edge", make=lambda rng: _uint8_edges(
+                rng, int(rng.integers(10, 40)))),
+            hidden_case("float32 inputs, another level", make=lambda rng: _float32_edges(
+                rng, int(rng.integers(10, 40)))),
+            hidden_case("random edges, another level", make=lambda rng: _edges(
+                rng, 50, level=float(rng.uniform(-1.0, 1.0)))),
+            hidden_case("decreasing along the edge", make=lambda rng: (lambda level: dict(
+                p0=rng.normal(size=(20, 3)), p1=rng.normal(size=(20, 3)),
+                f0=level + rng.uniform(1, 2, 20), f1=level - rng.uniform(1, 2, 20),
+                level=level))(float(rng.uniform(-1.0, 1.0)))),
+        ], hint="convert everything to float64 first (uint8 values wrap around in f1 - f0; "
+                "float32 stays float32); t = (level - f0) / (f1 - f0) is measured from p0: "
+                "p0 + t (p1 - p0), shape (n, 3)"),
+        Task("face_saddle_decider(f00, f10, f11, f01, level)", reference=_face_saddle_decider,
+             compare=compare.EXACT, cases=[
+            case("strong positive diagonal: joined", f00=[3.0], f10=[-1.0], f11=[3.0],
+                 f01=[-1.0], level=0.0),
+            case("weak positive diagonal: separated", f00=[0.5], f10=[-2.0], f11=[0.5],
+                 f01=[-2.0], level=0.0),
+            random_case("random ambiguous faces", seed=45,
+                        make=lambda rng: _ambiguous_faces(rng, 40)),
+            case("a corner at the level counts as inside: separated", f00=[0.5, 2.0],
+                 f10=[-1.0, -0.25], f11=[2.0, 0.5], f01=[0.0, -1.0], level=0.5),
+            case("three saddles exactly at the level: joined", f00=[1.5, -0.5, 0.375],
+                 f10=[-0.25, 1.0, 0.0], f11=[0.75, -1.0, 0.75], f01=[-1.0, 1.5, 0.0],
+                 level=0.25),
+            random_case("uint8 values (products overflow)", seed=49,
+                        make=lambda rng: _uint8_faces(rng, 30)),
+            random_case("float32 values, level off the float32 grid", seed=50,
+                        make=_float32_faces_off_the_level),
+            hidden_case("saddle exactly at the level: joined",
+                        make=_faces_saddle_at_the_level),
+            hidden_case("a corner at the level is positive",
+                        make=_faces_corner_at_the_level),
+            hidden_case("random ambiguous faces, another level", make=lambda rng:
+                        _ambiguous_faces(rng, 60, level=float(rng.uniform(-1.0, 1.0)))),
+            hidden_case("uint8 values", make=lambda rng: _uint8_faces(
+                rng, int(rng.integers(20, 50)))),
+            hidden_case("float32 values near a tie", make=_float32_faces_off_the_level),
+        ], hint="convert to float64 first (uint8 products overflow, float32 rounds the "
+                "level); the saddle of the bilinear interpolant is (f00 f11 - f10 f01) / "
+                "(f00 + f11 - f10 - f01); return saddle >= level (bool), or compare the "
+                "products of the diagonals of the shifted values f - level"),
+        Task("marching_cubes(volume, level)", reference=_marching_cubes,
+             compare=compare.meshes(hausdorff_tol=0.25, area_rtol=0.02, topology=True),
+             points=2.0, dtype=False, time_limit=30.0, cases=[
+            *(case(name, volume=make(), level=level)
+              for name, (make, level) in VISIBLE_MESH_CASES.items()),
+            *(hidden_case(name, make=make) for name, make in HIDDEN_MESH_CASES.items()),
+        ], hint="convert the volume to float64 first (uint8 values wrap around in f1 - f0); "
+                "faces wound so that cross(v1 - v0, v2 - v0) points towards lower values "
+                "(the table's order; its complements are flipped); "
+                "one vertex per bipolar grid edge, shared by the cubes around it (number "
+                "them once per axis), then the triangles of MC_TRIANGLES[case] of each cube, "
+                "as indices into the shared vertices"),
+        Task("marching_cubes_asymptotic(volume, level)", reference=_marching_cubes_asymptotic,
+             compare=ClosedMeshComparator(hausdorff_tol=0.6, area_rtol=0.02, topology=True),
+             points=2.0, dtype=False, time_limit=30.0, cases=[
+            random_case("smoothed noise: the classic table leaves holes", seed=51,
+                        make=lambda rng: _smoothed_noise(rng, 10, 1.0, 0.0)),
+            random_case("finer noise, another level", seed=52,
+                        make=lambda rng: _smoothed_noise(rng, 12, 0.8, 0.3)),
+            random_case("uint8 noise (convert to float64 first)", seed=53,
+                        make=lambda rng: _smoothed_noise(rng, 10, 0.9, 0.2, "uint8")),
+            random_case("float32 noise", seed=54,
+                        make=lambda rng: _smoothed_noise(rng, 9, 1.0, -0.2, "float32")),
+            random_case("grid values exactly at the level (inside)", seed=55,
+                        make=_noise_with_ties),
+            hidden_case("smoothed noise", make=lambda rng: _smoothed_noise(
+                rng, 11, float(rng.uniform(0.8, 1.2)), float(rng.uniform(-0.3, 0.3)))),
+            hidden_case("many ambiguous faces", make=lambda rng: _smoothed_noise(
+                rng, 13, 0.7, float(rng.uniform(-0.2, 0.2)))),
+            hidden_case("uint8 noise, another level", make=lambda rng: _smoothed_noise(
+                rng, 10, 1.0, float(rng.uniform(-0.3, 0.3)), "uint8")),
+            hidden_case("float32 noise, another level", make=lambda rng: _smoothed_noise(
+                rng, 10, 0.9, float(rng.uniform(-0.3, 0.3)), "float32")),
+            hidden_case("values exactly at the level", make=_noise_with_ties),
+        ], hint="on every face with four bipolar edges decide with face_saddle_decider: "
+                "joined, the segments cut off the two outside corners; separated, the two "
+                "inside corners. Chain each cube's face segments into closed polygons (a "
+                "polygon of six or more vertices crossing an ambiguous face: triangulate it "
+                "around its centroid) and wind them as marching_cubes does"),
     ],
 )

@@ -302,7 +302,7 @@ def _segments_cross(p, q, a, b, atol):
     if proper:
         return True
     # the same segment twice (or reversed): they overlap along their whole length
-    return bool((is_end(p, a, b) and is_end(q, a, b) and np.hypot(*(p - q)) > atol))
+    return bool(is_end(p, a, b) and is_end(q, a, b) and np.hypot(*(p - q)) > atol)
 
 
 def wenger_properties(lines, image, level, *, atol=1e-9):
@@ -496,107 +496,80 @@ def wenger_properties(lines, image, level, *, atol=1e-9):
 
 
 ASSIGNMENT = Assignment(
-    "marching-squares",
-    title="Marching squares: cases, edge vertices, saddles and isolines",
-    lesson="03",
-    tasks=[
-        Task(
-            "ms_case_index(image, level)",
-            reference=_case_index,
-            dtype=False,
-            cases=[
-                case("one positive corner", image=[[1.0, 0.0], [0.0, 0.0]], level=0.5),
-                case("every corner alone", image=[[0.0, 1.0, 0.0], [1.0, 0.0, 1.0],
-                                                 [0.0, 1.0, 0.0]], level=0.5),
-                random_case("random", seed=50, make=lambda rng: dict(
-                    image=rng.random((6, 8)), level=0.5)),
-                case("values equal to the level are positive", image=_ON_LEVEL, level=0.5),
-                case("integer image", image=np.array([[0, 2, 1, 3], [1, 1, 0, 2], [3, 0, 2, 1]]),
-                     level=1.0),
-                hidden_case("values exactly at the level are positive", make=_on_level_values),
-                hidden_case("integers", make=lambda rng: dict(
-                    image=rng.integers(0, 4, size=(int(rng.integers(5, 12)),
-                                               int(rng.integers(5, 12)))).astype(np.float64),
-                    level=float(rng.integers(1, 3)))),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="bit 0: corner (i, j), bit 1: (i+1, j), bit 2: (i+1, j+1), bit 3: "
-                 "(i, j+1); a corner is positive when its value is >= level",
-        ),
-        Task(
-            "ms_edge_vertex(p0, p1, f0, f1, level)",
-            reference=_edge_vertex,
-            cases=[
-                case("midpoint", p0=[[0.0, 0.0]], p1=[[1.0, 0.0]], f0=[0.0], f1=[2.0],
-                     level=1.0),
-                random_case("random edges", seed=52, make=lambda rng: dict(
-                    p0=rng.random((20, 2)), p1=rng.random((20, 2)),
-                    f0=rng.random(20), f1=1.0 + rng.random(20), level=1.0)),
-                case("f0 > f1 and values at the level",
-                     p0=[[0.0, 0.0], [2.0, 1.0], [1.0, 3.0], [0.0, 1.0]],
-                     p1=[[1.0, 0.0], [2.0, 2.0], [0.0, 3.0], [1.0, 1.0]],
-                     f0=[3.0, 1.0, 2.5, 0.0], f1=[0.0, 0.0, 1.0, 1.0], level=1.0),
-                hidden_case("f0 exactly at the level", make=_f0_at_the_level),
-                hidden_case("f0 > f1, f0 or f1 at the level", make=_decreasing_and_on_level),
-                hidden_case("decreasing values", make=lambda rng: (lambda level: dict(
-                    p0=rng.normal(size=(30, 2)), p1=rng.normal(size=(30, 2)),
-                    f0=level + 0.01 + rng.random(30), f1=level - 0.01 - rng.random(30),
-                    level=level))(float(rng.uniform(-2.0, 2.0)))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="t = (level - f0) / (f1 - f0), vertex p0 + t (p1 - p0) for every row",
-        ),
-        Task(
-            "asymptotic_decider(f00, f10, f11, f01, level)",
-            reference=_asymptotic_decider,
-            dtype=False,
-            cases=[
-                case("connected and not", f00=[3.0, 1.5], f10=[0.5, 0.0], f11=[3.0, 1.5],
-                     f01=[0.5, 0.0], level=1.0),
-                random_case("random, positives on (0,0)-(1,1)", seed=54,
-                            make=lambda rng: _saddles(rng, 40, diagonal="00-11")),
-                random_case("random, positives on (1,0)-(0,1)", seed=55,
-                            make=lambda rng: _saddles(rng, 40, diagonal="10-01")),
-                case("saddle value equal to the level: connected",
-                     f00=[1.5, 0.5, 1.25, 0.75], f10=[0.5, 1.5, 0.75, 1.25],
-                     f11=[1.5, 0.5, 1.25, 0.75], f01=[0.5, 1.5, 0.75, 1.25], level=1.0),
-                hidden_case("saddle exactly at the level is connected",
-                            make=_saddles_at_the_level),
-                hidden_case("many saddles", make=_many_saddles),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=0.0),
-            hint="write the bilinear interpolant as a + b u + c v + d u v, find the point "
-                 "where both partial derivatives vanish and evaluate it there; connected "
-                 "when that saddle value is >= level",
-        ),
-        Task(
-            "marching_squares(image, level)",
-            reference=_marching_squares,
-            points=3.0,
-            time_limit=60.0,
-            dtype=False,
-            cases=[
-                case("one blob", image=_BLOB, level=1.5),
-                case("border crossings (open lines)", image=np.add.outer(
-                    np.arange(5.0), np.arange(4.0)), level=3.5),
-                case("saddle, connected", image=_SADDLE_JOINED, level=1.0),
-                case("saddle, separated", image=_SADDLE_SEPARATED, level=1.0),
-                case("topography", image=_TOPO, level=0.0),
-                case("grid values equal to the level", image=_ON_LEVEL, level=0.5),
-                case("an isolated grid point at the level", image=_ISOLATED_ON_LEVEL,
-                     level=1.0),
-                case("saddles at the level, non-square", image=_SADDLE_AT_LEVEL, level=1.0),
-                case("saddle, separated, transposed", image=_SADDLE_SEPARATED[:, ::-1][:3],
-                     level=1.0),
-                hidden_case("random bumps", make=_bumps_image),
-                hidden_case("noise, many saddles", make=_noise_with_saddles),
-                hidden_case("grid values exactly at the level", make=_on_level_image),
-                hidden_case("isolated grid points at the level", make=_isolated_on_level),
-            ],
-            compare=compare.polylines(atol=1e-9),
-            hint="one vertex per bipolar edge; join segments through shared edges; "
-                 "resolve cases 5 and 10 with the asymptotic decider; close loops by "
-                 "repeating the first point",
-        ),
+    "marching-squares", lesson="03",
+    title="Marching squares: cases, edge vertices, saddles and isolines", tasks=[
+        Task("ms_case_index(image, level)", reference=_case_index, compare=compare.EXACT,
+             dtype=False, cases=[
+            case("one positive corner", image=[[1.0, 0.0], [0.0, 0.0]], level=0.5),
+            case("every corner alone", image=[[0.0, 1.0, 0.0], [1.0, 0.0, 1.0],
+                                             [0.0, 1.0, 0.0]], level=0.5),
+            random_case("random", seed=50, make=lambda rng: dict(
+                image=rng.random((6, 8)), level=0.5)),
+            case("values equal to the level are positive", image=_ON_LEVEL, level=0.5),
+            case("integer image", image=np.array([[0, 2, 1, 3], [1, 1, 0, 2], [3, 0, 2, 1]]),
+                 level=1.0),
+            hidden_case("values exactly at the level are positive", make=_on_level_values),
+            hidden_case("integers", make=lambda rng: dict(
+                image=rng.integers(0, 4, size=(int(rng.integers(5, 12)),
+                                           int(rng.integers(5, 12)))).astype(np.float64),
+                level=float(rng.integers(1, 3)))),
+        ], hint="bit 0: corner (i, j), bit 1: (i+1, j), bit 2: (i+1, j+1), bit 3: "
+                "(i, j+1); a corner is positive when its value is >= level"),
+        Task("ms_edge_vertex(p0, p1, f0, f1, level)", reference=_edge_vertex,
+             compare=compare.ROUNDING, cases=[
+            case("midpoint", p0=[[0.0, 0.0]], p1=[[1.0, 0.0]], f0=[0.0], f1=[2.0],
+                 level=1.0),
+            random_case("random edges", seed=52, make=lambda rng: dict(
+                p0=rng.random((20, 2)), p1=rng.random((20, 2)),
+                f0=rng.random(20), f1=1.0 + rng.random(20), level=1.0)),
+            case("f0 > f1 and values at the level",
+                 p0=[[0.0, 0.0], [2.0, 1.0], [1.0, 3.0], [0.0, 1.0]],
+                 p1=[[1.0, 0.0], [2.0, 2.0], [0.0, 3.0], [1.0, 1.0]],
+                 f0=[3.0, 1.0, 2.5, 0.0], f1=[0.0, 0.0, 1.0, 1.0], level=1.0),
+            hidden_case("f0 exactly at the level", make=_f0_at_the_level),
+            hidden_case("f0 > f1, f0 or f1 at the level", make=_decreasing_and_on_level),
+            hidden_case("decreasing values", make=lambda rng: (lambda level: dict(
+                p0=rng.normal(size=(30, 2)), p1=rng.normal(size=(30, 2)),
+                f0=level + 0.01 + rng.random(30), f1=level - 0.01 - rng.random(30),
+                level=level))(float(rng.uniform(-2.0, 2.0)))),
+        ], hint="t = (level - f0) / (f1 - f0), vertex p0 + t (p1 - p0) for every row"),
+        Task("asymptotic_decider(f00, f10, f11, f01, level)", reference=_asymptotic_decider,
+             compare=compare.EXACT, dtype=False, cases=[
+            case("connected and not", f00=[3.0, 1.5], f10=[0.5, 0.0], f11=[3.0, 1.5],
+                 f01=[0.5, 0.0], level=1.0),
+            random_case("random, positives on (0,0)-(1,1)", seed=54,
+                        make=lambda rng: _saddles(rng, 40, diagonal="00-11")),
+            random_case("random, positives on (1,0)-(0,1)", seed=55,
+                        make=lambda rng: _saddles(rng, 40, diagonal="10-01")),
+            case("saddle value equal to the level: connected",
+                 f00=[1.5, 0.5, 1.25, 0.75], f10=[0.5, 1.5, 0.75, 1.25],
+                 f11=[1.5, 0.5, 1.25, 0.75], f01=[0.5, 1.5, 0.75, 1.25], level=1.0),
+            hidden_case("saddle exactly at the level is connected",
+                        make=_saddles_at_the_level),
+            hidden_case("many saddles", make=_many_saddles),
+        ], hint="write the bilinear interpolant as a + b u + c v + d u v, find the point "
+                "where both partial derivatives vanish and evaluate it there; connected "
+                "when that saddle value is >= level"),
+        Task("marching_squares(image, level)", reference=_marching_squares,
+             compare=compare.polylines(atol=1e-9), points=3.0, dtype=False, time_limit=60.0, cases=[
+            case("one blob", image=_BLOB, level=1.5),
+            case("border crossings (open lines)", image=np.add.outer(
+                np.arange(5.0), np.arange(4.0)), level=3.5),
+            case("saddle, connected", image=_SADDLE_JOINED, level=1.0),
+            case("saddle, separated", image=_SADDLE_SEPARATED, level=1.0),
+            case("topography", image=_TOPO, level=0.0),
+            case("grid values equal to the level", image=_ON_LEVEL, level=0.5),
+            case("an isolated grid point at the level", image=_ISOLATED_ON_LEVEL,
+                 level=1.0),
+            case("saddles at the level, non-square", image=_SADDLE_AT_LEVEL, level=1.0),
+            case("saddle, separated, transposed", image=_SADDLE_SEPARATED[:, ::-1][:3],
+                 level=1.0),
+            hidden_case("random bumps", make=_bumps_image),
+            hidden_case("noise, many saddles", make=_noise_with_saddles),
+            hidden_case("grid values exactly at the level", make=_on_level_image),
+            hidden_case("isolated grid points at the level", make=_isolated_on_level),
+        ], hint="one vertex per bipolar edge; join segments through shared edges; "
+                "resolve cases 5 and 10 with the asymptotic decider; close loops by "
+                "repeating the first point"),
     ],
 )

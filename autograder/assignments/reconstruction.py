@@ -206,147 +206,116 @@ def _tangent_poles(rng):
 _FIELD = np.stack(np.meshgrid(*[np.linspace(0, 1, 5)] * 3, indexing="ij"), axis=-1) ** 2
 
 ASSIGNMENT = Assignment(
-    "reconstruction",
+    "reconstruction", lesson="09",
     title=("Surface reconstruction: normals, orientation, Poisson's divergence, poles, "
            "MLS projection"),
-    lesson="09",
     allowed=("numpy", "numba", "scipy"),  # scipy.spatial for neighbour search
     tasks=[
-        Task(
-            "pca_normal(neighbours)",
-            reference=_pca_normal,
-            cases=[
-                case("plane z = 0", neighbours=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]),
-                case("plane x = 2, sign", neighbours=[[2, 0, 0], [2, 1, 0], [2, 0, 1],
-                                                      [2, 1, 1], [2, 3, 2]]),
-                random_case("tilted noisy patch", seed=1,
-                            make=lambda rng: dict(neighbours=_plane_patch(rng, 30, [1, 2, -3]))),
-                random_case("sign: largest |component|, not largest component", seed=11,
-                            make=lambda rng: _sign_trap(rng, "largest")),
-                random_case("sign: largest |component|, not the first", seed=12,
-                            make=lambda rng: _sign_trap(rng, "first")),
-                random_case("sign: largest |component|, not the sum", seed=20,
-                            make=lambda rng: _sign_trap(rng, "sum")),
-                random_case("integer points on a plane", seed=13, make=_lattice_plane),
-                random_case("float32 points", seed=14, make=lambda rng: dict(
-                    neighbours=_plane_patch(rng, 20, [-2, 1, 0.5]).astype(np.float32))),
-                hidden_case("patch, negative dominant", make=lambda rng: dict(
-                    neighbours=_plane_patch(rng, int(rng.integers(10, 30)),
-                                            _negative_dominant(rng)))),
-                hidden_case("sign trap: largest component", make=lambda rng: _sign_trap(
-                    rng, "largest")),
-                hidden_case("sign trap: first component", make=lambda rng: _sign_trap(
-                    rng, "first")),
-                hidden_case("integer lattice plane", make=_lattice_plane),
-            ],
-            compare=compare.arrays(rtol=1e-6, atol=1e-8),
-            points=1,
-            hint="work in float64 on a copy (integer and float32 points too); the eigenvector "
-                 "of the smallest eigenvalue, negated when its component of largest "
-                 "magnitude (np.argmax(np.abs(n))) is negative",
-        ),
-        Task(
-            "orient_towards(normals, viewpoint, points)",
-            reference=_orient_towards,
-            cases=[
-                case("two points", normals=[[0, 0, 1], [0, 0, 1]], viewpoint=[0, 0, 5],
-                     points=[[0, 0, 0], [0, 0, 10]]),
-                case("perpendicular keeps", normals=[[1, 0, 0]], viewpoint=[0, 0, 5],
-                     points=[[0, 0, 0]]),
-                random_case("random", seed=3, make=lambda rng: dict(
-                    normals=rng.standard_normal((50, 3)), viewpoint=rng.uniform(-3, 3, 3),
-                    points=rng.standard_normal((50, 3)))),
-                random_case("exactly perpendicular: kept", seed=15, make=_perpendicular_normals),
-                case("integer normals", normals=np.array([[0, 0, 1], [0, 1, 0], [1, 0, 0],
-                                                          [0, 0, -2]]),
-                     viewpoint=[0.0, 0.0, -5.0], points=[[0, 0, 0], [0, 0, 0], [1, 1, 1],
-                                                         [2, 2, 2]]),
-                hidden_case("scanner far away", make=lambda rng: dict(
-                    normals=rng.standard_normal((40, 3)), viewpoint=_far_viewpoint(rng),
-                    points=rng.standard_normal((40, 3)))),
-                hidden_case("perpendicular normals, whole numbers", make=_perpendicular_normals),
-                hidden_case("integer normals, random", make=lambda rng: dict(
-                    normals=rng.integers(-3, 4, (30, 3)), viewpoint=rng.uniform(-3, 3, 3),
-                    points=rng.standard_normal((30, 3)))),
-            ],
-            compare=compare.arrays(rtol=0, atol=0),
-            points=1,
-            hint="a new float64 array (never change the caller's normals in place); negate "
-                 "where (viewpoint - p) . n < 0, keep where it is 0",
-        ),
-        Task(
-            "divergence(field, spacing)",
-            reference=_divergence,
-            cases=[
-                case("x^2 + y^2 + z^2 components", field=_FIELD, spacing=(0.25, 0.25, 0.25)),
-                random_case("random, anisotropic", seed=5, make=lambda rng: dict(
-                    field=rng.standard_normal((4, 5, 6, 3)), spacing=(0.5, 1.0, 2.0))),
-                random_case("two samples along k", seed=16, make=lambda rng: dict(
-                    field=rng.standard_normal((4, 3, 2, 3)), spacing=(0.5, 2.0, 0.25))),
-                random_case("float32 field", seed=17, make=lambda rng: dict(
-                    field=rng.standard_normal((3, 4, 5, 3)).astype(np.float32),
-                    spacing=(1.0, 0.5, 0.25))),
-                random_case("integer field, whole-number spacing", seed=18, make=lambda rng: dict(
-                    field=rng.integers(-5, 6, (4, 4, 3, 3)), spacing=(1, 2, 3))),
-                hidden_case("two samples along an axis", make=lambda rng: (lambda shape: dict(
-                    field=rng.standard_normal(shape + (3,)), spacing=_distinct_spacings(rng)))(
-                        tuple(np.where(np.arange(3) == rng.integers(0, 3), 2,
-                                       rng.integers(3, 7, 3)).tolist()))),
-                hidden_case("float32 field, anisotropic", make=lambda rng: dict(
-                    field=rng.standard_normal(tuple(rng.integers(2, 6, 3)) + (3,)).astype(
-                        np.float32), spacing=_distinct_spacings(rng))),
-            ],
-            compare=compare.arrays(rtol=1e-9, atol=1e-12),
-            points=1,
-            hint="float64 (np.asarray(field, dtype=np.float64)); spacing[a] along axis a; "
-                 "one-sided differences at the borders, as np.gradient",
-        ),
-        Task(
-            "pole_is_inside(poles, samples, normals)",
-            reference=_pole_is_inside,
-            cases=[
-                case("one in, one out", poles=[[0, 0, 0], [0, 0, 3]],
-                     samples=[[0, 0, 1], [0, 0, 1]], normals=[[0, 0, 1], [0, 0, 1]]),
-                random_case("sphere", seed=7, make=lambda rng: _sphere_poles(rng, 60)),
-                case("pole on the tangent plane: not inside", poles=[[1, 0, 1], [0, 2, 0]],
-                     samples=[[0, 0, 1], [0, 0, 0]], normals=[[0, 0, 1], [1, 0, 0]]),
-                random_case("whole numbers, some on the tangent plane", seed=19,
-                            make=_tangent_poles),
-                hidden_case("sphere, many", make=lambda rng: _sphere_poles(
-                    rng, int(rng.integers(200, 400)))),
-                hidden_case("on the tangent plane", make=_tangent_poles),
-            ],
-            compare=compare.arrays(rtol=0, atol=0),
-            points=1,
-            hint="d = poles - samples, one dot product per row with its normal; strictly "
-                 "negative is inside (a pole on the tangent plane, product 0, is not)",
-        ),
-        Task(
-            "mls_step(points, normals, queries, h)",
-            reference=_mls_step,
-            cases=[
-                case("flat patch z = 0, queries above and below",
-                     points=np.array([[i, j, 0.0] for i in np.linspace(-1, 1, 9)
-                                      for j in np.linspace(-1, 1, 9)]),
-                     normals=np.tile([0.0, 0.0, 1.0], (81, 1)),
-                     queries=[[0.1, 0.2, 0.5], [-0.3, 0.0, -0.25]], h=0.5),
-                random_case("noisy sphere", seed=21, make=lambda rng: _noisy_sphere(rng, 400, 15)),
-                random_case("noisy curve in the plane k = 0", seed=22, make=_wavy_curve),
-                random_case("queries with no sample within 3 h: NaN", seed=23,
-                            make=_with_far_queries),
-                random_case("normals of length 2: normalise the mean normal", seed=24,
-                            make=lambda rng: _noisy_sphere(rng, 300, 10, scale=2.0)),
-                hidden_case("noisy sphere, many queries", make=lambda rng: _noisy_sphere(
-                    rng, int(rng.integers(300, 600)), int(rng.integers(20, 40)))),
-                hidden_case("far queries", make=_with_far_queries),
-                hidden_case("curve", make=_wavy_curve),
-            ],
-            compare=compare.arrays(rtol=1e-9, atol=1e-9),
-            points=2,
-            hint="for one query x: d2 = ((points - x)**2).sum(1); keep d2 <= (3 h)**2; "
-                 "w = exp(-d2 / h**2); a = (w[:, None] * p).sum(0) / w.sum(); "
-                 "n = (w[:, None] * normals).sum(0), then n / |n|; return x - ((x - a) @ n) * n. "
-                 "Loop over the queries; a row of NaN where no sample is kept",
-        ),
+        Task("pca_normal(neighbours)", reference=_pca_normal,
+             compare=compare.arrays(rtol=1e-6, atol=1e-8), points=1, cases=[
+            case("plane z = 0", neighbours=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]),
+            case("plane x = 2, sign", neighbours=[[2, 0, 0], [2, 1, 0], [2, 0, 1],
+                                                  [2, 1, 1], [2, 3, 2]]),
+            random_case("tilted noisy patch", seed=1,
+                        make=lambda rng: dict(neighbours=_plane_patch(rng, 30, [1, 2, -3]))),
+            random_case("sign: largest |component|, not largest component", seed=11,
+                        make=lambda rng: _sign_trap(rng, "largest")),
+            random_case("sign: largest |component|, not the first", seed=12,
+                        make=lambda rng: _sign_trap(rng, "first")),
+            random_case("sign: largest |component|, not the sum", seed=20,
+                        make=lambda rng: _sign_trap(rng, "sum")),
+            random_case("integer points on a plane", seed=13, make=_lattice_plane),
+            random_case("float32 points", seed=14, make=lambda rng: dict(
+                neighbours=_plane_patch(rng, 20, [-2, 1, 0.5]).astype(np.float32))),
+            hidden_case("patch, negative dominant", make=lambda rng: dict(
+                neighbours=_plane_patch(rng, int(rng.integers(10, 30)),
+                                        _negative_dominant(rng)))),
+            hidden_case("sign trap: largest component", make=lambda rng: _sign_trap(
+                rng, "largest")),
+            hidden_case("sign trap: first component", make=lambda rng: _sign_trap(
+                rng, "first")),
+            hidden_case("integer lattice plane", make=_lattice_plane),
+        ], hint="work in float64 on a copy (integer and float32 points too); the eigenvector "
+                "of the smallest eigenvalue, negated when its component of largest "
+                "magnitude (np.argmax(np.abs(n))) is negative"),
+        Task("orient_towards(normals, viewpoint, points)", reference=_orient_towards,
+             compare=compare.EXACT, points=1, cases=[
+            case("two points", normals=[[0, 0, 1], [0, 0, 1]], viewpoint=[0, 0, 5],
+                 points=[[0, 0, 0], [0, 0, 10]]),
+            case("perpendicular keeps", normals=[[1, 0, 0]], viewpoint=[0, 0, 5],
+                 points=[[0, 0, 0]]),
+            random_case("random", seed=3, make=lambda rng: dict(
+                normals=rng.standard_normal((50, 3)), viewpoint=rng.uniform(-3, 3, 3),
+                points=rng.standard_normal((50, 3)))),
+            random_case("exactly perpendicular: kept", seed=15, make=_perpendicular_normals),
+            case("integer normals", normals=np.array([[0, 0, 1], [0, 1, 0], [1, 0, 0],
+                                                      [0, 0, -2]]),
+                 viewpoint=[0.0, 0.0, -5.0], points=[[0, 0, 0], [0, 0, 0], [1, 1, 1],
+                                                     [2, 2, 2]]),
+            hidden_case("scanner far away", make=lambda rng: dict(
+                normals=rng.standard_normal((40, 3)), viewpoint=_far_viewpoint(rng),
+                points=rng.standard_normal((40, 3)))),
+            hidden_case("perpendicular normals, whole numbers", make=_perpendicular_normals),
+            hidden_case("integer normals, random", make=lambda rng: dict(
+                normals=rng.integers(-3, 4, (30, 3)), viewpoint=rng.uniform(-3, 3, 3),
+                points=rng.standard_normal((30, 3)))),
+        ], hint="a new float64 array (never change the caller's normals in place); negate "
+                "where (viewpoint - p) . n < 0, keep where it is 0"),
+        Task("divergence(field, spacing)", reference=_divergence,
+             compare=compare.arrays(rtol=1e-9, atol=1e-12), points=1, cases=[
+            case("x^2 + y^2 + z^2 components", field=_FIELD, spacing=(0.25, 0.25, 0.25)),
+            random_case("random, anisotropic", seed=5, make=lambda rng: dict(
+                field=rng.standard_normal((4, 5, 6, 3)), spacing=(0.5, 1.0, 2.0))),
+            random_case("two samples along k", seed=16, make=lambda rng: dict(
+                field=rng.standard_normal((4, 3, 2, 3)), spacing=(0.5, 2.0, 0.25))),
+            random_case("float32 field", seed=17, make=lambda rng: dict(
+                field=rng.standard_normal((3, 4, 5, 3)).astype(np.float32),
+                spacing=(1.0, 0.5, 0.25))),
+            random_case("integer field, whole-number spacing", seed=18, make=lambda rng: dict(
+                field=rng.integers(-5, 6, (4, 4, 3, 3)), spacing=(1, 2, 3))),
+            hidden_case("two samples along an axis", make=lambda rng: (lambda shape: dict(
+                field=rng.standard_normal(shape + (3,)), spacing=_distinct_spacings(rng)))(
+                    tuple(np.where(np.arange(3) == rng.integers(0, 3), 2,
+                                   rng.integers(3, 7, 3)).tolist()))),
+            hidden_case("float32 field, anisotropic", make=lambda rng: dict(
+                field=rng.standard_normal(tuple(rng.integers(2, 6, 3)) + (3,)).astype(
+                    np.float32), spacing=_distinct_spacings(rng))),
+        ], hint="float64 (np.asarray(field, dtype=np.float64)); spacing[a] along axis a; "
+                "one-sided differences at the borders, as np.gradient"),
+        Task("pole_is_inside(poles, samples, normals)", reference=_pole_is_inside,
+             compare=compare.EXACT, points=1, cases=[
+            case("one in, one out", poles=[[0, 0, 0], [0, 0, 3]],
+                 samples=[[0, 0, 1], [0, 0, 1]], normals=[[0, 0, 1], [0, 0, 1]]),
+            random_case("sphere", seed=7, make=lambda rng: _sphere_poles(rng, 60)),
+            case("pole on the tangent plane: not inside", poles=[[1, 0, 1], [0, 2, 0]],
+                 samples=[[0, 0, 1], [0, 0, 0]], normals=[[0, 0, 1], [1, 0, 0]]),
+            random_case("whole numbers, some on the tangent plane", seed=19,
+                        make=_tangent_poles),
+            hidden_case("sphere, many", make=lambda rng: _sphere_poles(
+                rng, int(rng.integers(200, 400)))),
+            hidden_case("on the tangent plane", make=_tangent_poles),
+        ], hint="d = poles - samples, one dot product per row with its normal; strictly "
+                "negative is inside (a pole on the tangent plane, product 0, is not)"),
+        Task("mls_step(points, normals, queries, h)", reference=_mls_step,
+             compare=compare.arrays(rtol=1e-9, atol=1e-9), points=2, cases=[
+            case("flat patch z = 0, queries above and below",
+                 points=np.array([[i, j, 0.0] for i in np.linspace(-1, 1, 9)
+                                  for j in np.linspace(-1, 1, 9)]),
+                 normals=np.tile([0.0, 0.0, 1.0], (81, 1)),
+                 queries=[[0.1, 0.2, 0.5], [-0.3, 0.0, -0.25]], h=0.5),
+            random_case("noisy sphere", seed=21, make=lambda rng: _noisy_sphere(rng, 400, 15)),
+            random_case("noisy curve in the plane k = 0", seed=22, make=_wavy_curve),
+            random_case("queries with no sample within 3 h: NaN", seed=23,
+                        make=_with_far_queries),
+            random_case("normals of length 2: normalise the mean normal", seed=24,
+                        make=lambda rng: _noisy_sphere(rng, 300, 10, scale=2.0)),
+            hidden_case("noisy sphere, many queries", make=lambda rng: _noisy_sphere(
+                rng, int(rng.integers(300, 600)), int(rng.integers(20, 40)))),
+            hidden_case("far queries", make=_with_far_queries),
+            hidden_case("curve", make=_wavy_curve),
+        ], hint="for one query x: d2 = ((points - x)**2).sum(1); keep d2 <= (3 h)**2; "
+                "w = exp(-d2 / h**2); a = (w[:, None] * p).sum(0) / w.sum(); "
+                "n = (w[:, None] * normals).sum(0), then n / |n|; return x - ((x - a) @ n) * n. "
+                "Loop over the queries; a row of NaN where no sample is kept"),
     ],
 )

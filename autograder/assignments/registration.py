@@ -66,7 +66,8 @@ def _step_case(rng, n, angle, min_start=0.0, shift=0.0):
     src = rng.uniform(-1, 1, (n, 3)) * [1.5, 1.0, 0.6]
     true = vr.registration.rotation_about(rng.normal(size=3), angle,
                                           translation=rng.normal(0, 0.05, 3))
-    dst = vr.registration.apply_transform(true, rng.permutation(src)) + rng.normal(0, 0.01, src.shape)
+    dst = (vr.registration.apply_transform(true, rng.permutation(src))
+           + rng.normal(0, 0.01, src.shape))
     if shift:  # a start with a translation (its sign and place in the matrix matter)
         init = vr.registration.rotation_about(rng.normal(size=3), rng.uniform(min_start, 2),
                                               translation=rng.uniform(-shift, shift, 3))
@@ -195,109 +196,83 @@ def _integer_cycle(rng, k):
 _TRANSFORMS = compare.transforms(max_angle_deg=1e-4, max_translation=1e-6)
 
 ASSIGNMENT = Assignment(
-    "registration",
-    title="Registration: rigid fits, ICP, RANSAC and loop consistency",
-    lesson="08",
+    "registration", lesson="08", title="Registration: rigid fits, ICP, RANSAC and loop consistency",
     allowed=("numpy", "numba", "scipy"),  # scipy.spatial for neighbour search
     tasks=[
-        Task(
-            "rigid_fit(source, target)",
-            reference=_rigid_fit,
-            cases=[
-                case("three points", source=[[0.0, 0, 0], [1, 0, 0], [0, 1, 0]],
-                     target=[[1.0, 2, 3], [1, 3, 3], [0, 2, 3]]),
-                random_case("exact, 10 points", seed=80, make=lambda rng: _fit_case(rng, 10, 0.0)),
-                random_case("noisy, 200 points", seed=82,
-                            make=lambda rng: _fit_case(rng, 200, 0.05)),
-                random_case("coplanar points (a flat scan)", seed=83, make=_coplanar_case),
-                random_case("integer coordinates", seed=89, make=_integer_case),
-                random_case("float32 points", seed=90, make=_float32_fit),
-                hidden_case("mirror image: still a rotation", make=_mirror_case),
-                hidden_case("coplanar points", make=_coplanar_case),
-                hidden_case("three coplanar points", make=lambda rng: _coplanar_case(rng, 3)),
-                hidden_case("integer coordinates, another turn", make=_integer_case),
-                hidden_case("float32 points, another motion", make=_float32_fit),
-                hidden_case("large offsets", make=lambda rng: (lambda offset: {
-                    k: v + offset for k, v in _fit_case(rng, 50, 0.01).items()})(
-                        rng.uniform(500.0, 2000.0, 3) * rng.choice([-1.0, 1.0], 3))),
-            ],
-            compare=_TRANSFORMS,
-            points=2.0,
-            hint="convert to float64 first (integer and float32 points too); "
-                 "centre both clouds, H = sum (s - s̄)(t - t̄)ᵀ = U S Vᵀ, "
-                 "R = V diag(1, 1, det(V Uᵀ)) Uᵀ, t = t̄ - R s̄",
-        ),
-        Task(
-            "icp_step(source, target, transform)",
-            reference=_icp_step,
-            cases=[
-                random_case("small rotation", seed=84, make=lambda rng: _step_case(rng, 60, 5.0)),
-                random_case("identity start, 300 points", seed=85,
-                            make=lambda rng: {**_step_case(rng, 300, 10.0),
-                                              "transform": np.eye(4)}),
-                random_case("flat cloud (det correction)", seed=86, make=_flat_step_case),
-                random_case("a start with a translation", seed=96,
-                            make=lambda rng: _step_case(rng, 80, 6.0, shift=0.1)),
-                hidden_case("a start with a translation, another cloud", make=lambda rng:
-                            _step_case(rng, int(rng.integers(60, 120)), rng.uniform(3.0, 8.0),
-                                       shift=0.1)),
-                hidden_case("flat cloud", make=_flat_step_case),
-                hidden_case("larger rotation", make=lambda rng: _step_case(
-                    rng, int(rng.integers(150, 250)), rng.uniform(20.0, 30.0), min_start=0.5)),
-            ],
-            compare=_TRANSFORMS,
-            points=2.0,
-            hint="move the source by transform, pair each moved point with its nearest target "
-                 "point, fit a rigid transform to the pairs and return fit @ transform",
-        ),
-        Task(
-            "ransac_trials(p, confidence)",
-            reference=_ransac_trials,
-            cases=[
-                case("half inliers", p=0.5, confidence=0.99),
-                case("few inliers", p=0.1, confidence=0.999),
-                case("many inliers", p=0.9, confidence=0.95),
-                case("a whole number of trials: 2", p=0.5, confidence=0.234375),
-                case("a whole number of trials: 16", p=0.25, confidence=0.22273482905658715),
-                case("tiny confidence: at least 1", p=0.5, confidence=1e-20),
-                random_case("just above a whole number: rounded up", seed=94,
-                            make=_near_whole_trials),
-                random_case("just below a whole number", seed=95,
-                            make=lambda rng: _near_whole_trials(rng, above=False)),
-                hidden_case("almost all inliers", make=lambda rng: _trials_case(
-                    rng, (0.99, 0.9999), (0.1, 0.6))),
-                hidden_case("very few inliers", make=lambda rng: _trials_case(
-                    rng, (0.01, 0.05), (0.99, 0.9999))),
-                hidden_case("a whole number of trials", make=_exact_trials),
-                hidden_case("just above a whole number", make=_near_whole_trials),
-                hidden_case("middling", make=lambda rng: _trials_case(
-                    rng, (0.2, 0.8), (0.5, 0.99))),
-            ],
-            compare=compare.arrays(rtol=0.0, atol=0.0),
-            dtype=False,
-            hint="N = ceil(log(1 - confidence) / log(1 - p**3)), at least 1 (math.ceil: a "
-                 "whole-number ratio is not rounded up further)",
-        ),
-        Task(
-            "compose_cycle(transforms)",
-            reference=_compose_cycle,
-            cases=[
-                random_case("consistent triangle", seed=87,
-                            make=lambda rng: _cycle_case(rng, 3, 0.0)),
-                random_case("inconsistent square", seed=88,
-                            make=lambda rng: _cycle_case(rng, 4, 12.0)),
-                random_case("two views", seed=91, make=lambda rng: _cycle_case(rng, 2, 7.0)),
-                random_case("one view: the transform itself", seed=92,
-                            make=lambda rng: dict(transforms=[_random_transform(rng)])),
-                random_case("integer matrices", seed=93, make=lambda rng: _integer_cycle(rng, 4)),
-                hidden_case("long cycle", make=lambda rng: _cycle_case(
-                    rng, int(rng.integers(6, 10)), rng.uniform(1.0, 5.0))),
-                hidden_case("integer matrices, longer", make=lambda rng: _integer_cycle(
-                    rng, int(rng.integers(3, 8)))),
-            ],
-            compare=_TRANSFORMS,
-            hint="transforms[0] is applied first: T_k @ ... @ T_2 @ T_1, as float64 "
-                 "(start from np.eye(4); the matrices may hold integers)",
-        ),
+        Task("rigid_fit(source, target)", reference=_rigid_fit, compare=_TRANSFORMS, points=2.0,
+             cases=[
+            case("three points", source=[[0.0, 0, 0], [1, 0, 0], [0, 1, 0]],
+                 target=[[1.0, 2, 3], [1, 3, 3], [0, 2, 3]]),
+            random_case("exact, 10 points", seed=80, make=lambda rng: _fit_case(rng, 10, 0.0)),
+            random_case("noisy, 200 points", seed=82,
+                        make=lambda rng: _fit_case(rng, 200, 0.05)),
+            random_case("coplanar points (a flat scan)", seed=83, make=_coplanar_case),
+            random_case("integer coordinates", seed=89, make=_integer_case),
+            random_case("float32 points", seed=90, make=_float32_fit),
+            hidden_case("mirror image: still a rotation", make=_mirror_case),
+            hidden_case("coplanar points", make=_coplanar_case),
+            hidden_case("three coplanar points", make=lambda rng: _coplanar_case(rng, 3)),
+            hidden_case("integer coordinates, another turn", make=_integer_case),
+            hidden_case("float32 points, another motion", make=_float32_fit),
+            hidden_case("large offsets", make=lambda rng: (lambda offset: {
+                k: v + offset for k, v in _fit_case(rng, 50, 0.01).items()})(
+                    rng.uniform(500.0, 2000.0, 3) * rng.choice([-1.0, 1.0], 3))),
+        ], hint="convert to float64 first (integer and float32 points too); "
+                "centre both clouds, H = sum (s - s̄)(t - t̄)ᵀ = U S Vᵀ, "
+                "R = V diag(1, 1, det(V Uᵀ)) Uᵀ, t = t̄ - R s̄"),
+        Task("icp_step(source, target, transform)", reference=_icp_step, compare=_TRANSFORMS,
+             points=2.0, cases=[
+            random_case("small rotation", seed=84, make=lambda rng: _step_case(rng, 60, 5.0)),
+            random_case("identity start, 300 points", seed=85,
+                        make=lambda rng: {**_step_case(rng, 300, 10.0),
+                                          "transform": np.eye(4)}),
+            random_case("flat cloud (det correction)", seed=86, make=_flat_step_case),
+            random_case("a start with a translation", seed=96,
+                        make=lambda rng: _step_case(rng, 80, 6.0, shift=0.1)),
+            hidden_case("a start with a translation, another cloud", make=lambda rng:
+                        _step_case(rng, int(rng.integers(60, 120)), rng.uniform(3.0, 8.0),
+                                   shift=0.1)),
+            hidden_case("flat cloud", make=_flat_step_case),
+            hidden_case("larger rotation", make=lambda rng: _step_case(
+                rng, int(rng.integers(150, 250)), rng.uniform(20.0, 30.0), min_start=0.5)),
+        ], hint="move the source by transform, pair each moved point with its nearest target "
+                "point, fit a rigid transform to the pairs and return fit @ transform"),
+        Task("ransac_trials(p, confidence)", reference=_ransac_trials, compare=compare.EXACT,
+             dtype=False, cases=[
+            case("half inliers", p=0.5, confidence=0.99),
+            case("few inliers", p=0.1, confidence=0.999),
+            case("many inliers", p=0.9, confidence=0.95),
+            case("a whole number of trials: 2", p=0.5, confidence=0.234375),
+            case("a whole number of trials: 16", p=0.25, confidence=0.22273482905658715),
+            case("tiny confidence: at least 1", p=0.5, confidence=1e-20),
+            random_case("just above a whole number: rounded up", seed=94,
+                        make=_near_whole_trials),
+            random_case("just below a whole number", seed=95,
+                        make=lambda rng: _near_whole_trials(rng, above=False)),
+            hidden_case("almost all inliers", make=lambda rng: _trials_case(
+                rng, (0.99, 0.9999), (0.1, 0.6))),
+            hidden_case("very few inliers", make=lambda rng: _trials_case(
+                rng, (0.01, 0.05), (0.99, 0.9999))),
+            hidden_case("a whole number of trials", make=_exact_trials),
+            hidden_case("just above a whole number", make=_near_whole_trials),
+            hidden_case("middling", make=lambda rng: _trials_case(
+                rng, (0.2, 0.8), (0.5, 0.99))),
+        ], hint="N = ceil(log(1 - confidence) / log(1 - p**3)), at least 1 (math.ceil: a "
+                "whole-number ratio is not rounded up further)"),
+        Task("compose_cycle(transforms)", reference=_compose_cycle, compare=_TRANSFORMS, cases=[
+            random_case("consistent triangle", seed=87,
+                        make=lambda rng: _cycle_case(rng, 3, 0.0)),
+            random_case("inconsistent square", seed=88,
+                        make=lambda rng: _cycle_case(rng, 4, 12.0)),
+            random_case("two views", seed=91, make=lambda rng: _cycle_case(rng, 2, 7.0)),
+            random_case("one view: the transform itself", seed=92,
+                        make=lambda rng: dict(transforms=[_random_transform(rng)])),
+            random_case("integer matrices", seed=93, make=lambda rng: _integer_cycle(rng, 4)),
+            hidden_case("long cycle", make=lambda rng: _cycle_case(
+                rng, int(rng.integers(6, 10)), rng.uniform(1.0, 5.0))),
+            hidden_case("integer matrices, longer", make=lambda rng: _integer_cycle(
+                rng, int(rng.integers(3, 8)))),
+        ], hint="transforms[0] is applied first: T_k @ ... @ T_2 @ T_1, as float64 "
+                "(start from np.eye(4); the matrices may hold integers)"),
     ],
 )

@@ -330,323 +330,262 @@ def _opaque_first(rng):
 
 
 ASSIGNMENT = Assignment(
-    "volume-rendering",
-    title="Volume rendering: rays, samples, compositing and transfer functions",
-    lesson="06",
-    tasks=[
-        Task(
-            "ray_box_intersection(origin, direction, lo, hi)",
-            reference=_ray_box_intersection,
-            points=2.0,
-            cases=[
-                case("straight through the unit cube",
-                     origin=[[-1.0, 0.5, 0.5], [0.5, 3.0, 0.5], [0.5, 0.5, 2.0]],
-                     direction=[[1.0, 0.0, 0.0], [0.0, -2.0, 0.0], [0.0, 0.0, -0.5]],
-                     lo=_UNIT_LO, hi=_UNIT_HI),
-                case("misses and a box behind the ray -> NaN",
-                     origin=[[-1.0, 2.0, 0.5], [2.0, 0.5, 0.5], [-1.0, -1.0, -1.0]],
-                     direction=[[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 5.0]],
-                     lo=_UNIT_LO, hi=_UNIT_HI),
-                case("origin inside the box: tnear = 0",
-                     origin=[[0.5, 0.5, 0.5], [0.25, 0.75, 0.5]],
-                     direction=[[1.0, 1.0, 0.0], [-1.0, 0.0, 0.0]],
-                     lo=_UNIT_LO, hi=_UNIT_HI),
-                case("touching an edge: tnear = tfar",
-                     origin=[[-0.5, 0.5, 0.5]], direction=[[1.0, 1.0, 0.0]],
-                     lo=_UNIT_LO, hi=_UNIT_HI),
-                case("d = 0 on a slab face (a hit) and off the slab (a miss)",
-                     origin=[[0.0, 0.5, -1.0], [1.0, 0.5, -1.0], [1.5, 0.5, -1.0],
-                             [-0.5, 0.5, -1.0], [0.5, 0.5, -1.0], [0.5, 1.0, 2.0],
-                             [0.0, 0.0, 0.5], [0.5, -1.0, 0.0]],
-                     direction=[[0.0, 0.0, 1.0], [0.0, 0.0, 2.0], [0.0, 0.0, 1.0],
-                                [0.0, 0.0, 1.0], [0.0, 0.0, 0.5], [0.0, 0.0, -1.0],
-                                [0.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
-                     lo=_UNIT_LO, hi=_UNIT_HI),
-                case("a box that is not a cube, integer inputs",
-                     origin=np.array([[-2, 1, 1], [1, -3, 2], [0, 0, 0]]),
-                     direction=np.array([[1, 0, 0], [0, 2, 0], [1, 2, 3]]),
-                     lo=np.array([-1, 0, 1]), hi=np.array([3, 2, 4])),
-                random_case("random rays, a shifted box", seed=61, make=lambda rng: _rays_at_box(
-                    rng, 40, np.array([-1.0, 0.5, 2.0]), np.array([1.0, 2.0, 2.5]))),
-                hidden_case("parallel to a face: inside and outside the slab",
-                            make=_parallel_to_a_face),
-                hidden_case("random rays, many", make=_rays_some_inside),
-                hidden_case("directions of any length", make=_rays_ahead_of_any_length),
-            ],
-            compare=tuple_of(compare.arrays(rtol=1e-9, atol=1e-12),
-                             compare.arrays(rtol=1e-9, atol=1e-12)),
-            hint="slab method: per axis t = (lo - o) / d and (hi - o) / d, sorted; tnear = "
-                 "max of the entries (and of 0), tfar = min of the exits; a zero direction "
-                 "component misses unless lo <= o <= hi on that axis; NaN when tnear > tfar",
-        ),
-        Task(
-            "trilinear_sample(volume, point)",
-            reference=_trilinear_sample,
-            cases=[
-                case("a grid point", volume=_CUBE, point=[1.0, 0.0, 1.0]),
-                case("the cell centre", volume=_CUBE, point=[0.5, 0.5, 0.5]),
-                case("on the far faces", volume=np.arange(24.0).reshape(2, 3, 4),
-                     point=[1.0, 2.0, 3.0]),
-                case("outside -> NaN", volume=_CUBE, point=[0.5, 1.2, 0.5]),
-                case("just outside, below 0 -> NaN (no wrap-around)",
-                     volume=np.arange(24.0).reshape(2, 3, 4), point=[0.5, -0.25, 1.5]),
-                case("a float32 volume, not a cube", volume=(np.arange(60.0).reshape(3, 4, 5) ** 1.5
-                                                           / 7.0).astype(np.float32),
-                     point=[1.25, 2.5, 0.75]),
-                random_case("random point", seed=63, make=lambda rng: dict(
-                    volume=rng.random((4, 5, 6)), point=rng.uniform(0, 3, 3))),
-                hidden_case("random point, bigger volume", make=lambda rng: (lambda shape: dict(
-                    volume=rng.normal(size=shape),
-                    point=rng.uniform(0.0, 1.0, 3) * (np.array(shape) - 1)))(
-                        tuple(int(n) for n in rng.integers(3, 9, 3)))),
-                hidden_case("just outside, negative", make=_just_outside_negative),
-                hidden_case("the far corner of a float32 volume", make=_far_corner_float32),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="cell i = min(floor(p), n - 2) per axis, t = p - i; blend the 8 corners",
-        ),
-        Task(
-            "over(front_rgba, back_rgba)",
-            reference=_over,
-            cases=[
-                case("opaque front hides the back", front_rgba=[1.0, 0.0, 0.0, 1.0],
-                     back_rgba=[0.0, 0.0, 1.0, 1.0]),
-                case("transparent front shows the back", front_rgba=[1.0, 0.0, 0.0, 0.0],
-                     back_rgba=[0.0, 0.0, 1.0, 0.5]),
-                case("half and half", front_rgba=[1.0, 0.0, 0.0, 0.5],
-                     back_rgba=[0.0, 0.0, 1.0, 0.5]),
-                random_case("random rows", seed=65, make=lambda rng: dict(
-                    front_rgba=_rgba(rng, (20,)), back_rgba=_rgba(rng, (20,)))),
-                random_case("float32 rows", seed=66, make=lambda rng: dict(
-                    front_rgba=_rgba(rng, (7,)).astype(np.float32),
-                    back_rgba=_rgba(rng, (7,)).astype(np.float32))),
-                hidden_case("a float32 image", make=lambda rng: (lambda shape: dict(
-                    front_rgba=_rgba(rng, shape).astype(np.float32),
-                    back_rgba=_rgba(rng, shape).astype(np.float32)))(
-                        tuple(int(n) for n in rng.integers(2, 6, 2)))),
-                hidden_case("an image of pixels", make=lambda rng: (lambda shape: dict(
-                    front_rgba=_rgba(rng, shape), back_rgba=_rgba(rng, shape)))(
-                        tuple(int(n) for n in rng.integers(2, 9, 2)))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="c = a_f c_f + (1 - a_f) a_b c_b and a = a_f + (1 - a_f) a_b, on the last axis",
-        ),
-        Task(
-            "composite_ray(samples_rgba)",
-            reference=_composite_ray,
-            cases=[
-                case("one sample", samples_rgba=[[0.2, 0.4, 0.6, 0.5]]),
-                case("no samples (m = 0)", samples_rgba=np.zeros((0, 4))),
-                case("two samples: front over back",
-                     samples_rgba=[[1.0, 0.0, 0.0, 0.5], [0.0, 0.0, 1.0, 0.5]]),
-                case("an opaque sample hides the rest",
-                     samples_rgba=[[0.0, 1.0, 0.0, 0.2], [1.0, 1.0, 1.0, 1.0],
-                                   [1.0, 0.0, 0.0, 0.9]]),
-                random_case("random ray", seed=67, make=lambda rng: dict(
-                    samples_rgba=_rgba(rng, (30,)) * [1.0, 1.0, 1.0, 0.2])),
-                hidden_case("long ray", make=lambda rng: dict(
-                    samples_rgba=_rgba(rng, (int(rng.integers(300, 700)),))
-                    * [1.0, 1.0, 1.0, 0.02])),
-                hidden_case("fully transparent", make=_transparent_ray),
-                case("nearly opaque samples",
-                     samples_rgba=[[1.0, 0.0, 0.0, 0.9], [0.0, 1.0, 0.0, 0.9],
-                                   [0.0, 0.0, 1.0, 0.9], [1.0, 1.0, 1.0, 0.9]]),
-                hidden_case("an opaque first sample", make=_opaque_first),
-                hidden_case("short rays, float32", make=lambda rng: dict(
-                    samples_rgba=_rgba(rng, (int(rng.integers(0, 3)),)).astype(np.float32))),
-            ],
-            compare=compare.arrays(rtol=1e-10, atol=1e-12),
-            hint="front to back: C += (1 - A) a c, A += (1 - A) a, starting from 0",
-        ),
-        Task(
-            "tf_lookup(values, points, colors, opacities)",
-            reference=_tf_lookup,
-            cases=[
-                case("at the control points", values=_TF_POINTS, points=_TF_POINTS,
-                     colors=_TF_COLORS, opacities=_TF_ALPHAS),
-                case("between control points", values=[0.15, 0.45, 0.8], points=_TF_POINTS,
-                     colors=_TF_COLORS, opacities=_TF_ALPHAS),
-                case("outside: clamped", values=[-1.0, 2.0], points=_TF_POINTS,
-                     colors=_TF_COLORS, opacities=_TF_ALPHAS),
-                random_case("random transfer function", seed=69, make=lambda rng: dict(
-                    values=rng.uniform(-100, 1100, 50),
-                    points=np.sort(rng.choice(np.arange(0.0, 1000.0, 10.0), 6, replace=False)),
-                    colors=rng.random((6, 3)), opacities=rng.random(6))),
-                hidden_case("many values, uneven points", make=lambda rng: dict(
-                    values=rng.normal(0, 2, 400),
-                    points=np.cumsum(rng.uniform(0.05, 1.0, 9)) - rng.uniform(1.0, 3.0),
-                    colors=rng.random((9, 3)), opacities=rng.random(9))),
-                case("a single value", values=[0.5], points=_TF_POINTS, colors=_TF_COLORS,
-                     opacities=_TF_ALPHAS),
-                hidden_case("values exactly on the ends", make=_tf_on_the_ends),
-                hidden_case("two control points", make=_tf_two_points),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="per channel np.interp(values, points, channel); np.interp clamps outside",
-        ),
-        Task(
-            "ray_first_hit(samples, t, level)",
-            reference=_ray_first_hit,
-            cases=[
-                case("a crossing between two samples", samples=[[0.0, 0.5, 1.5, 2.0]],
-                     t=[[0.0, 1.0, 2.0, 3.0]], level=1.0),
-                case("inside at the first sample: its t", samples=[[2.0, 1.0, 0.0]],
-                     t=[[0.5, 1.0, 1.5]], level=1.0),
-                case("never reaches the level -> NaN", samples=[[0.0, 0.9, 0.2], [0.1, 0.2, 0.3]],
-                     t=[[0.0, 1.0, 2.0], [0.0, 0.5, 1.0]], level=1.0),
-                case("a sample exactly at the level (inside)", samples=[[0.0, 1.0, 3.0]],
-                     t=[[1.0, 1.25, 1.5]], level=1.0),
-                case("the first crossing, not the largest sample",
-                     samples=[[0.0, 2.0, 0.0, 9.0, 0.0]], t=[[0.0, 1.0, 2.0, 3.0, 4.0]],
-                     level=1.5),
-                case("rays of different lengths (NaN after the exit), falling values",
-                     samples=[[3.0, 1.0, np.nan, np.nan], [np.nan] * 4, [-1.0, 0.0, 2.0, np.nan]],
-                     t=[[2.0, 2.5, np.nan, np.nan], [np.nan] * 4, [0.0, 0.3, 0.6, np.nan]],
-                     level=1.0),
-                random_case("random smooth rays", seed=71,
-                            make=lambda rng: _first_hit_rays(rng, 20, 12, 0.5)),
-                random_case("float32 rays (interpolate in float64)", seed=79,
-                            make=lambda rng: _float32_rays(rng, 20, 12, 0.3)),
-                hidden_case("smooth rays, another level", make=lambda rng: _first_hit_rays(
-                    rng, int(rng.integers(20, 40)), int(rng.integers(8, 20)),
-                    float(rng.uniform(-1.0, 1.0)))),
-                hidden_case("samples exactly at the level", make=_first_hit_ties),
-                hidden_case("float32 rays", make=lambda rng: _float32_rays(
-                    rng, 15, 10, float(rng.uniform(-0.5, 0.5)))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="per ray: k = the first index with samples >= level (NaN samples never are); "
-                 "k = 0 gives t[0]; else t[k-1] + (level - s[k-1]) / (s[k] - s[k-1]) * "
-                 "(t[k] - t[k-1]); no such k: NaN",
-        ),
-        Task(
-            "ray_mip(samples)",
-            reference=_ray_mip,
-            cases=[
-                case("one ray", samples=[[0.1, 0.5, 0.3]]),
-                case("rays of different lengths (NaN after the exit)",
-                     samples=[[1.0, 2.0, np.nan], [3.0, np.nan, np.nan], [0.5, 0.2, 0.9]]),
-                case("negative values, and a ray that misses -> NaN",
-                     samples=[[np.nan, np.nan], [-1.0, -2.0]]),
-                case("no samples at all (m = 0)", samples=np.zeros((3, 0))),
-                random_case("random rays", seed=72,
-                            make=lambda rng: dict(samples=_padded_rays(rng, 30, 16))),
-                hidden_case("negative values", make=lambda rng: dict(
-                    samples=_padded_rays(rng, 25, 20, low=-1000.0, high=-10.0))),
-                hidden_case("long rays", make=lambda rng: dict(
-                    samples=_padded_rays(rng, 10, int(rng.integers(100, 300)), high=255.0))),
-                hidden_case("float32 rays", make=lambda rng: dict(
-                    samples=_padded_rays(rng, 12, 9).astype(np.float32))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="the largest sample of each row that is not NaN (np.nanmax, or np.where(valid, "
-                 "s, -inf).max(axis=1)); NaN for a row without samples",
-        ),
-        Task(
-            "ray_average(samples)",
-            reference=_ray_average,
-            cases=[
-                case("one ray", samples=[[0.1, 0.5, 0.3]]),
-                case("rays of different lengths: the mean of the samples there",
-                     samples=[[1.0, 2.0, np.nan], [3.0, np.nan, np.nan], [0.5, 0.2, 0.9]]),
-                case("a ray that misses -> NaN", samples=[[np.nan, np.nan], [-1.0, -2.0]]),
-                case("no samples at all (m = 0)", samples=np.zeros((2, 0))),
-                random_case("random rays", seed=74,
-                            make=lambda rng: dict(samples=_padded_rays(rng, 30, 16))),
-                random_case("float32 samples (average in float64)", seed=76,
-                            make=lambda rng: dict(
-                                samples=_padded_rays(rng, 8, 50, high=1000.0).astype(np.float32))),
-                hidden_case("long rays", make=lambda rng: dict(
-                    samples=_padded_rays(rng, 10, int(rng.integers(100, 300)), high=255.0))),
-                hidden_case("negative values", make=lambda rng: dict(
-                    samples=_padded_rays(rng, 25, 20, low=-1000.0, high=-10.0))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="the mean of the samples of each row that are not NaN (divide by how many "
-                 "there are, not by m); NaN for a row without samples",
-        ),
-        Task(
-            "log_histogram(values, bins, lo, hi)",
-            reference=_log_histogram,
-            cases=[
-                case("a few values", values=[0.0, 0.5, 1.0, 1.0, 2.5, 4.0], bins=5, lo=0.0, hi=5.0),
-                case("the last bin includes hi", values=[0.0, 1.0, 2.0, 2.0], bins=2, lo=0.0,
-                     hi=2.0),
-                case("values outside [lo, hi] are not counted",
-                     values=[-1.0, 0.5, 3.0, 1.5, 2.1], bins=4, lo=0.0, hi=2.0),
-                case("NaN samples are skipped", values=[np.nan, 0.2, 0.4, np.nan], bins=2,
-                     lo=0.0, hi=1.0),
-                random_case("a volume (any shape)", seed=75, make=lambda rng: dict(
-                    values=rng.normal(0.0, 300.0, (12, 10, 8)), bins=40, lo=-1000.0, hi=1000.0)),
-                hidden_case("a uint8 volume, 256 bins", make=lambda rng: dict(
-                    values=rng.integers(0, 256, (10, 9, 11)).astype(np.uint8), bins=256,
-                    lo=0.0, hi=256.0)),
-                hidden_case("a skewed volume: counts over orders of magnitude",
-                            make=_skewed_volume),
-                hidden_case("samples on the bin edges", make=lambda rng: (lambda bins: dict(
-                    values=rng.integers(0, bins + 1, 60) * 0.25, bins=bins, lo=0.0,
-                    hi=bins * 0.25))(int(rng.integers(3, 12)))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="numpy.histogram of the samples that are not NaN with bins equal bins over "
-                 "range=(lo, hi) (the last bin includes hi), then log10(1 + counts)",
-        ),
-        Task(
-            "tf2d_rectangles(values, gradients, boxes, colors, opacities)",
-            reference=_tf2d_rectangles,
-            cases=[
-                case("inside one box", values=[5.0], gradients=[1.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
-                     colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
-                case("outside every box: black and transparent", values=[5.0, 20.0],
-                     gradients=[3.0, 1.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
-                     colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
-                case("on the border: inside (closed boxes)", values=[0.0, 10.0, 4.0, 4.0],
-                     gradients=[1.0, 1.0, 0.0, 2.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
-                     colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
-                case("two boxes overlap: opacities add, colours weighted by opacity",
-                     values=[5.0, 5.0, 12.0], gradients=[1.0, 3.0, 1.0],
-                     boxes=[[0.0, 10.0, 0.0, 4.0], [4.0, 15.0, 0.0, 2.0]],
-                     colors=[[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], opacities=[0.3, 0.1]),
-                case("the opacity is at most 1", values=[1.0], gradients=[1.0],
-                     boxes=[[0.0, 2.0, 0.0, 2.0], [0.5, 3.0, 0.5, 3.0]],
-                     colors=[[1.0, 1.0, 0.0], [0.0, 1.0, 1.0]], opacities=[0.7, 0.6]),
-                random_case("random boxes", seed=77,
-                            make=lambda rng: _tf2d_points(rng, 60, _random_boxes(rng, 4))),
-                hidden_case("many boxes", make=lambda rng: _tf2d_points(
-                    rng, 200, _random_boxes(rng, int(rng.integers(3, 8))))),
-                hidden_case("one box, points on its border", make=lambda rng: _tf2d_points(
-                    rng, 40, _random_boxes(rng, 1))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="box w holds (v, g) when v0 <= v <= v1 and g0 <= g <= g1; sum the opacities a_w "
-                 "of the boxes that hold a point: its opacity is min(1, sum), its colour "
-                 "sum(a_w c_w) / sum(a_w) (black where the sum is 0)",
-        ),
-        Task(
-            "correct_opacity(alpha, step, reference_step)",
-            reference=_correct_opacity,
-            cases=[
-                case("step = reference_step: unchanged", alpha=[0.0, 0.3, 1.0], step=0.5,
-                     reference_step=0.5),
-                case("half a step", alpha=[0.19, 0.75], step=0.5, reference_step=1.0),
-                case("a longer step is more opaque", alpha=[0.1, 0.5], step=3.0,
-                     reference_step=1.0),
-                case("transparent and opaque stay so", alpha=[0.0, 1.0], step=0.1,
-                     reference_step=2.0),
-                random_case("random opacities and steps", seed=78, make=lambda rng: dict(
-                    alpha=rng.random(50), step=float(rng.uniform(0.05, 2.0)),
-                    reference_step=float(rng.uniform(0.05, 2.0)))),
-                hidden_case("a lookup table of opacities", make=lambda rng: dict(
-                    alpha=rng.random((int(rng.integers(64, 257)),)) ** 3,
-                    step=float(rng.uniform(0.1, 1.0)),
-                    reference_step=float(rng.uniform(0.01, 0.2)))),
-                hidden_case("float32 opacities", make=lambda rng: dict(
-                    alpha=rng.random(30).astype(np.float32), step=float(rng.uniform(0.1, 1.0)),
-                    reference_step=float(rng.uniform(0.5, 3.0)))),
-            ],
-            compare=compare.arrays(rtol=1e-12, atol=1e-12),
-            hint="1 - (1 - alpha) ** (step / reference_step), in float64: transmittances "
-                 "multiply along the ray",
-        ),
+    "volume-rendering", lesson="06",
+    title="Volume rendering: rays, samples, compositing and transfer functions", tasks=[
+        Task("ray_box_intersection(origin, direction, lo, hi)", reference=_ray_box_intersection,
+             compare=tuple_of(compare.arrays(rtol=1e-9, atol=1e-12),
+                              compare.arrays(rtol=1e-9, atol=1e-12)), points=2.0, cases=[
+            case("straight through the unit cube",
+                 origin=[[-1.0, 0.5, 0.5], [0.5, 3.0, 0.5], [0.5, 0.5, 2.0]],
+                 direction=[[1.0, 0.0, 0.0], [0.0, -2.0, 0.0], [0.0, 0.0, -0.5]],
+                 lo=_UNIT_LO, hi=_UNIT_HI),
+            case("misses and a box behind the ray -> NaN",
+                 origin=[[-1.0, 2.0, 0.5], [2.0, 0.5, 0.5], [-1.0, -1.0, -1.0]],
+                 direction=[[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 5.0]],
+                 lo=_UNIT_LO, hi=_UNIT_HI),
+            case("origin inside the box: tnear = 0",
+                 origin=[[0.5, 0.5, 0.5], [0.25, 0.75, 0.5]],
+                 direction=[[1.0, 1.0, 0.0], [-1.0, 0.0, 0.0]],
+                 lo=_UNIT_LO, hi=_UNIT_HI),
+            case("touching an edge: tnear = tfar",
+                 origin=[[-0.5, 0.5, 0.5]], direction=[[1.0, 1.0, 0.0]],
+                 lo=_UNIT_LO, hi=_UNIT_HI),
+            case("d = 0 on a slab face (a hit) and off the slab (a miss)",
+                 origin=[[0.0, 0.5, -1.0], [1.0, 0.5, -1.0], [1.5, 0.5, -1.0],
+                         [-0.5, 0.5, -1.0], [0.5, 0.5, -1.0], [0.5, 1.0, 2.0],
+                         [0.0, 0.0, 0.5], [0.5, -1.0, 0.0]],
+                 direction=[[0.0, 0.0, 1.0], [0.0, 0.0, 2.0], [0.0, 0.0, 1.0],
+                            [0.0, 0.0, 1.0], [0.0, 0.0, 0.5], [0.0, 0.0, -1.0],
+                            [0.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+                 lo=_UNIT_LO, hi=_UNIT_HI),
+            case("a box that is not a cube, integer inputs",
+                 origin=np.array([[-2, 1, 1], [1, -3, 2], [0, 0, 0]]),
+                 direction=np.array([[1, 0, 0], [0, 2, 0], [1, 2, 3]]),
+                 lo=np.array([-1, 0, 1]), hi=np.array([3, 2, 4])),
+            random_case("random rays, a shifted box", seed=61, make=lambda rng: _rays_at_box(
+                rng, 40, np.array([-1.0, 0.5, 2.0]), np.array([1.0, 2.0, 2.5]))),
+            hidden_case("parallel to a face: inside and outside the slab",
+                        make=_parallel_to_a_face),
+            hidden_case("random rays, many", make=_rays_some_inside),
+            hidden_case("directions of any length", make=_rays_ahead_of_any_length),
+        ], hint="slab method: per axis t = (lo - o) / d and (hi - o) / d, sorted; tnear = "
+                "max of the entries (and of 0), tfar = min of the exits; a zero direction "
+                "component misses unless lo <= o <= hi on that axis; NaN when tnear > tfar"),
+        Task("trilinear_sample(volume, point)", reference=_trilinear_sample,
+             compare=compare.ROUNDING, cases=[
+            case("a grid point", volume=_CUBE, point=[1.0, 0.0, 1.0]),
+            case("the cell centre", volume=_CUBE, point=[0.5, 0.5, 0.5]),
+            case("on the far faces", volume=np.arange(24.0).reshape(2, 3, 4),
+                 point=[1.0, 2.0, 3.0]),
+            case("outside -> NaN", volume=_CUBE, point=[0.5, 1.2, 0.5]),
+            case("just outside, below 0 -> NaN (no wrap-around)",
+                 volume=np.arange(24.0).reshape(2, 3, 4), point=[0.5, -0.25, 1.5]),
+            case("a float32 volume, not a cube", volume=(np.arange(60.0).reshape(3, 4, 5) ** 1.5
+                                                       / 7.0).astype(np.float32),
+                 point=[1.25, 2.5, 0.75]),
+            random_case("random point", seed=63, make=lambda rng: dict(
+                volume=rng.random((4, 5, 6)), point=rng.uniform(0, 3, 3))),
+            hidden_case("random point, bigger volume", make=lambda rng: (lambda shape: dict(
+                volume=rng.normal(size=shape),
+                point=rng.uniform(0.0, 1.0, 3) * (np.array(shape) - 1)))(
+                    tuple(int(n) for n in rng.integers(3, 9, 3)))),
+            hidden_case("just outside, negative", make=_just_outside_negative),
+            hidden_case("the far corner of a float32 volume", make=_far_corner_float32),
+        ], hint="cell i = min(floor(p), n - 2) per axis, t = p - i; blend the 8 corners"),
+        Task("over(front_rgba, back_rgba)", reference=_over, compare=compare.ROUNDING, cases=[
+            case("opaque front hides the back", front_rgba=[1.0, 0.0, 0.0, 1.0],
+                 back_rgba=[0.0, 0.0, 1.0, 1.0]),
+            case("transparent front shows the back", front_rgba=[1.0, 0.0, 0.0, 0.0],
+                 back_rgba=[0.0, 0.0, 1.0, 0.5]),
+            case("half and half", front_rgba=[1.0, 0.0, 0.0, 0.5],
+                 back_rgba=[0.0, 0.0, 1.0, 0.5]),
+            random_case("random rows", seed=65, make=lambda rng: dict(
+                front_rgba=_rgba(rng, (20,)), back_rgba=_rgba(rng, (20,)))),
+            random_case("float32 rows", seed=66, make=lambda rng: dict(
+                front_rgba=_rgba(rng, (7,)).astype(np.float32),
+                back_rgba=_rgba(rng, (7,)).astype(np.float32))),
+            hidden_case("a float32 image", make=lambda rng: (lambda shape: dict(
+                front_rgba=_rgba(rng, shape).astype(np.float32),
+                back_rgba=_rgba(rng, shape).astype(np.float32)))(
+                    tuple(int(n) for n in rng.integers(2, 6, 2)))),
+            hidden_case("an image of pixels", make=lambda rng: (lambda shape: dict(
+                front_rgba=_rgba(rng, shape), back_rgba=_rgba(rng, shape)))(
+                    tuple(int(n) for n in rng.integers(2, 9, 2)))),
+        ], hint="c = a_f c_f + (1 - a_f) a_b c_b and a = a_f + (1 - a_f) a_b, on the last axis"),
+        Task("composite_ray(samples_rgba)", reference=_composite_ray,
+             compare=compare.arrays(rtol=1e-10, atol=1e-12), cases=[
+            case("one sample", samples_rgba=[[0.2, 0.4, 0.6, 0.5]]),
+            case("no samples (m = 0)", samples_rgba=np.zeros((0, 4))),
+            case("two samples: front over back",
+                 samples_rgba=[[1.0, 0.0, 0.0, 0.5], [0.0, 0.0, 1.0, 0.5]]),
+            case("an opaque sample hides the rest",
+                 samples_rgba=[[0.0, 1.0, 0.0, 0.2], [1.0, 1.0, 1.0, 1.0],
+                               [1.0, 0.0, 0.0, 0.9]]),
+            random_case("random ray", seed=67, make=lambda rng: dict(
+                samples_rgba=_rgba(rng, (30,)) * [1.0, 1.0, 1.0, 0.2])),
+            hidden_case("long ray", make=lambda rng: dict(
+                samples_rgba=_rgba(rng, (int(rng.integers(300, 700)),))
+                * [1.0, 1.0, 1.0, 0.02])),
+            hidden_case("fully transparent", make=_transparent_ray),
+            case("nearly opaque samples",
+                 samples_rgba=[[1.0, 0.0, 0.0, 0.9], [0.0, 1.0, 0.0, 0.9],
+                               [0.0, 0.0, 1.0, 0.9], [1.0, 1.0, 1.0, 0.9]]),
+            hidden_case("an opaque first sample", make=_opaque_first),
+            hidden_case("short rays, float32", make=lambda rng: dict(
+                samples_rgba=_rgba(rng, (int(rng.integers(0, 3)),)).astype(np.float32))),
+        ], hint="front to back: C += (1 - A) a c, A += (1 - A) a, starting from 0"),
+        Task("tf_lookup(values, points, colors, opacities)", reference=_tf_lookup,
+             compare=compare.ROUNDING, cases=[
+            case("at the control points", values=_TF_POINTS, points=_TF_POINTS,
+                 colors=_TF_COLORS, opacities=_TF_ALPHAS),
+            case("between control points", values=[0.15, 0.45, 0.8], points=_TF_POINTS,
+                 colors=_TF_COLORS, opacities=_TF_ALPHAS),
+            case("outside: clamped", values=[-1.0, 2.0], points=_TF_POINTS,
+                 colors=_TF_COLORS, opacities=_TF_ALPHAS),
+            random_case("random transfer function", seed=69, make=lambda rng: dict(
+                values=rng.uniform(-100, 1100, 50),
+                points=np.sort(rng.choice(np.arange(0.0, 1000.0, 10.0), 6, replace=False)),
+                colors=rng.random((6, 3)), opacities=rng.random(6))),
+            hidden_case("many values, uneven points", make=lambda rng: dict(
+                values=rng.normal(0, 2, 400),
+                points=np.cumsum(rng.uniform(0.05, 1.0, 9)) - rng.uniform(1.0, 3.0),
+                colors=rng.random((9, 3)), opacities=rng.random(9))),
+            case("a single value", values=[0.5], points=_TF_POINTS, colors=_TF_COLORS,
+                 opacities=_TF_ALPHAS),
+            hidden_case("values exactly on the ends", make=_tf_on_the_ends),
+            hidden_case("two control points", make=_tf_two_points),
+        ], hint="per channel np.interp(values, points, channel); np.interp clamps outside"),
+        Task("ray_first_hit(samples, t, level)", reference=_ray_first_hit, compare=compare.ROUNDING,
+             cases=[
+            case("a crossing between two samples", samples=[[0.0, 0.5, 1.5, 2.0]],
+                 t=[[0.0, 1.0, 2.0, 3.0]], level=1.0),
+            case("inside at the first sample: its t", samples=[[2.0, 1.0, 0.0]],
+                 t=[[0.5, 1.0, 1.5]], level=1.0),
+            case("never reaches the level -> NaN", samples=[[0.0, 0.9, 0.2], [0.1, 0.2, 0.3]],
+                 t=[[0.0, 1.0, 2.0], [0.0, 0.5, 1.0]], level=1.0),
+            case("a sample exactly at the level (inside)", samples=[[0.0, 1.0, 3.0]],
+                 t=[[1.0, 1.25, 1.5]], level=1.0),
+            case("the first crossing, not the largest sample",
+                 samples=[[0.0, 2.0, 0.0, 9.0, 0.0]], t=[[0.0, 1.0, 2.0, 3.0, 4.0]],
+                 level=1.5),
+            case("rays of different lengths (NaN after the exit), falling values",
+                 samples=[[3.0, 1.0, np.nan, np.nan], [np.nan] * 4, [-1.0, 0.0, 2.0, np.nan]],
+                 t=[[2.0, 2.5, np.nan, np.nan], [np.nan] * 4, [0.0, 0.3, 0.6, np.nan]],
+                 level=1.0),
+            random_case("random smooth rays", seed=71,
+                        make=lambda rng: _first_hit_rays(rng, 20, 12, 0.5)),
+            random_case("float32 rays (interpolate in float64)", seed=79,
+                        make=lambda rng: _float32_rays(rng, 20, 12, 0.3)),
+            hidden_case("smooth rays, another level", make=lambda rng: _first_hit_rays(
+                rng, int(rng.integers(20, 40)), int(rng.integers(8, 20)),
+                float(rng.uniform(-1.0, 1.0)))),
+            hidden_case("samples exactly at the level", make=_first_hit_ties),
+            hidden_case("float32 rays", make=lambda rng: _float32_rays(
+                rng, 15, 10, float(rng.uniform(-0.5, 0.5)))),
+        ], hint="per ray: k = the first index with samples >= level (NaN samples never are); "
+                "k = 0 gives t[0]; else t[k-1] + (level - s[k-1]) / (s[k] - s[k-1]) * "
+                "(t[k] - t[k-1]); no such k: NaN"),
+        Task("ray_mip(samples)", reference=_ray_mip, compare=compare.ROUNDING, cases=[
+            case("one ray", samples=[[0.1, 0.5, 0.3]]),
+            case("rays of different lengths (NaN after the exit)",
+                 samples=[[1.0, 2.0, np.nan], [3.0, np.nan, np.nan], [0.5, 0.2, 0.9]]),
+            case("negative values, and a ray that misses -> NaN",
+                 samples=[[np.nan, np.nan], [-1.0, -2.0]]),
+            case("no samples at all (m = 0)", samples=np.zeros((3, 0))),
+            random_case("random rays", seed=72,
+                        make=lambda rng: dict(samples=_padded_rays(rng, 30, 16))),
+            hidden_case("negative values", make=lambda rng: dict(
+                samples=_padded_rays(rng, 25, 20, low=-1000.0, high=-10.0))),
+            hidden_case("long rays", make=lambda rng: dict(
+                samples=_padded_rays(rng, 10, int(rng.integers(100, 300)), high=255.0))),
+            hidden_case("float32 rays", make=lambda rng: dict(
+                samples=_padded_rays(rng, 12, 9).astype(np.float32))),
+        ], hint="the largest sample of each row that is not NaN (np.nanmax, or np.where(valid, "
+                "s, -inf).max(axis=1)); NaN for a row without samples"),
+        Task("ray_average(samples)", reference=_ray_average, compare=compare.ROUNDING, cases=[
+            case("one ray", samples=[[0.1, 0.5, 0.3]]),
+            case("rays of different lengths: the mean of the samples there",
+                 samples=[[1.0, 2.0, np.nan], [3.0, np.nan, np.nan], [0.5, 0.2, 0.9]]),
+            case("a ray that misses -> NaN", samples=[[np.nan, np.nan], [-1.0, -2.0]]),
+            case("no samples at all (m = 0)", samples=np.zeros((2, 0))),
+            random_case("random rays", seed=74,
+                        make=lambda rng: dict(samples=_padded_rays(rng, 30, 16))),
+            random_case("float32 samples (average in float64)", seed=76,
+                        make=lambda rng: dict(
+                            samples=_padded_rays(rng, 8, 50, high=1000.0).astype(np.float32))),
+            hidden_case("long rays", make=lambda rng: dict(
+                samples=_padded_rays(rng, 10, int(rng.integers(100, 300)), high=255.0))),
+            hidden_case("negative values", make=lambda rng: dict(
+                samples=_padded_rays(rng, 25, 20, low=-1000.0, high=-10.0))),
+        ], hint="the mean of the samples of each row that are not NaN (divide by how many "
+                "there are, not by m); NaN for a row without samples"),
+        Task("log_histogram(values, bins, lo, hi)", reference=_log_histogram,
+             compare=compare.ROUNDING, cases=[
+            case("a few values", values=[0.0, 0.5, 1.0, 1.0, 2.5, 4.0], bins=5, lo=0.0, hi=5.0),
+            case("the last bin includes hi", values=[0.0, 1.0, 2.0, 2.0], bins=2, lo=0.0,
+                 hi=2.0),
+            case("values outside [lo, hi] are not counted",
+                 values=[-1.0, 0.5, 3.0, 1.5, 2.1], bins=4, lo=0.0, hi=2.0),
+            case("NaN samples are skipped", values=[np.nan, 0.2, 0.4, np.nan], bins=2,
+                 lo=0.0, hi=1.0),
+            random_case("a volume (any shape)", seed=75, make=lambda rng: dict(
+                values=rng.normal(0.0, 300.0, (12, 10, 8)), bins=40, lo=-1000.0, hi=1000.0)),
+            hidden_case("a uint8 volume, 256 bins", make=lambda rng: dict(
+                values=rng.integers(0, 256, (10, 9, 11)).astype(np.uint8), bins=256,
+                lo=0.0, hi=256.0)),
+            hidden_case("a skewed volume: counts over orders of magnitude",
+                        make=_skewed_volume),
+            hidden_case("samples on the bin edges", make=lambda rng: (lambda bins: dict(
+                values=rng.integers(0, bins + 1, 60) * 0.25, bins=bins, lo=0.0,
+                hi=bins * 0.25))(int(rng.integers(3, 12)))),
+        ], hint="numpy.histogram of the samples that are not NaN with bins equal bins over "
+                "range=(lo, hi) (the last bin includes hi), then log10(1 + counts)"),
+        Task("tf2d_rectangles(values, gradients, boxes, colors, opacities)",
+             reference=_tf2d_rectangles, compare=compare.ROUNDING, cases=[
+            case("inside one box", values=[5.0], gradients=[1.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
+                 colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
+            case("outside every box: black and transparent", values=[5.0, 20.0],
+                 gradients=[3.0, 1.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
+                 colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
+            case("on the border: inside (closed boxes)", values=[0.0, 10.0, 4.0, 4.0],
+                 gradients=[1.0, 1.0, 0.0, 2.0], boxes=[[0.0, 10.0, 0.0, 2.0]],
+                 colors=[[0.2, 0.5, 1.0]], opacities=[0.8]),
+            case("two boxes overlap: opacities add, colours weighted by opacity",
+                 values=[5.0, 5.0, 12.0], gradients=[1.0, 3.0, 1.0],
+                 boxes=[[0.0, 10.0, 0.0, 4.0], [4.0, 15.0, 0.0, 2.0]],
+                 colors=[[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], opacities=[0.3, 0.1]),
+            case("the opacity is at most 1", values=[1.0], gradients=[1.0],
+                 boxes=[[0.0, 2.0, 0.0, 2.0], [0.5, 3.0, 0.5, 3.0]],
+                 colors=[[1.0, 1.0, 0.0], [0.0, 1.0, 1.0]], opacities=[0.7, 0.6]),
+            random_case("random boxes", seed=77,
+                        make=lambda rng: _tf2d_points(rng, 60, _random_boxes(rng, 4))),
+            hidden_case("many boxes", make=lambda rng: _tf2d_points(
+                rng, 200, _random_boxes(rng, int(rng.integers(3, 8))))),
+            hidden_case("one box, points on its border", make=lambda rng: _tf2d_points(
+                rng, 40, _random_boxes(rng, 1))),
+        ], hint="box w holds (v, g) when v0 <= v <= v1 and g0 <= g <= g1; sum the opacities a_w "
+                "of the boxes that hold a point: its opacity is min(1, sum), its colour "
+                "sum(a_w c_w) / sum(a_w) (black where the sum is 0)"),
+        Task("correct_opacity(alpha, step, reference_step)", reference=_correct_opacity,
+             compare=compare.ROUNDING, cases=[
+            case("step = reference_step: unchanged", alpha=[0.0, 0.3, 1.0], step=0.5,
+                 reference_step=0.5),
+            case("half a step", alpha=[0.19, 0.75], step=0.5, reference_step=1.0),
+            case("a longer step is more opaque", alpha=[0.1, 0.5], step=3.0,
+                 reference_step=1.0),
+            case("transparent and opaque stay so", alpha=[0.0, 1.0], step=0.1,
+                 reference_step=2.0),
+            random_case("random opacities and steps", seed=78, make=lambda rng: dict(
+                alpha=rng.random(50), step=float(rng.uniform(0.05, 2.0)),
+                reference_step=float(rng.uniform(0.05, 2.0)))),
+            hidden_case("a lookup table of opacities", make=lambda rng: dict(
+                alpha=rng.random((int(rng.integers(64, 257)),)) ** 3,
+                step=float(rng.uniform(0.1, 1.0)),
+                reference_step=float(rng.uniform(0.01, 0.2)))),
+            hidden_case("float32 opacities", make=lambda rng: dict(
+                alpha=rng.random(30).astype(np.float32), step=float(rng.uniform(0.1, 1.0)),
+                reference_step=float(rng.uniform(0.5, 3.0)))),
+        ], hint="1 - (1 - alpha) ** (step / reference_step), in float64: transmittances "
+                "multiply along the ray"),
     ],
 )

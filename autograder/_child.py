@@ -95,42 +95,29 @@ def _apply_limits(limits):
 # SysV IPC and POSIX message queues (they outlive the process), new sessions
 # (each would get its own scheduler group and escape the CPU share), and
 # swap, reboot, clock and accounting calls. Numbers per architecture.
-_DENIED = {
-    "x86_64": {
-        "open_by_handle_at": 304, "name_to_handle_at": 303, "ptrace": 101,
-        "process_vm_readv": 310, "process_vm_writev": 311, "kcmp": 312,
-        "mount": 165, "umount2": 166, "pivot_root": 155, "chroot": 161,
-        "unshare": 272, "setns": 308, "bpf": 321, "perf_event_open": 298,
-        "keyctl": 250, "add_key": 248, "request_key": 249,
-        "kexec_load": 246, "kexec_file_load": 320, "init_module": 175,
-        "finit_module": 313, "delete_module": 176, "userfaultfd": 323,
-        "io_uring_setup": 425, "io_uring_enter": 426, "io_uring_register": 427,
-        "open_tree": 428, "move_mount": 429, "fsopen": 430, "fsconfig": 431,
-        "fsmount": 432, "fspick": 433, "mount_setattr": 442,
-        "shmget": 29, "semget": 64, "msgget": 68, "mq_open": 240,
-        "setsid": 112, "swapon": 167, "swapoff": 168, "reboot": 169, "acct": 163,
-        "settimeofday": 164, "clock_settime": 227, "clock_adjtime": 305, "adjtimex": 159,
-        "syslog": 103, "quotactl": 179, "iopl": 172, "ioperm": 173, "personality": 135,
-        "lookup_dcookie": 212, "vhangup": 153, "pidfd_getfd": 438,
-    },
-    "aarch64": {
-        "open_by_handle_at": 265, "name_to_handle_at": 264, "ptrace": 117,
-        "process_vm_readv": 270, "process_vm_writev": 271, "kcmp": 272,
-        "mount": 40, "umount2": 39, "pivot_root": 41, "chroot": 51,
-        "unshare": 97, "setns": 268, "bpf": 280, "perf_event_open": 241,
-        "keyctl": 219, "add_key": 217, "request_key": 218,
-        "kexec_load": 104, "kexec_file_load": 294, "init_module": 105,
-        "finit_module": 273, "delete_module": 106, "userfaultfd": 282,
-        "io_uring_setup": 425, "io_uring_enter": 426, "io_uring_register": 427,
-        "open_tree": 428, "move_mount": 429, "fsopen": 430, "fsconfig": 431,
-        "fsmount": 432, "fspick": 433, "mount_setattr": 442,
-        "shmget": 194, "semget": 190, "msgget": 186, "mq_open": 180,
-        "setsid": 157, "swapon": 224, "swapoff": 225, "reboot": 142, "acct": 89,
-        "settimeofday": 170, "clock_settime": 112, "clock_adjtime": 266, "adjtimex": 171,
-        "syslog": 116, "quotactl": 60, "personality": 92,
-        "lookup_dcookie": 18, "vhangup": 58, "pidfd_getfd": 438,
-    },
+_MACHINES = ("x86_64", "aarch64")
+#: Syscall name -> its number on each of :data:`_MACHINES` (None: the machine has no such call).
+_DENIED_CALLS = {
+    "open_by_handle_at": (304, 265), "name_to_handle_at": (303, 264), "ptrace": (101, 117),
+    "process_vm_readv": (310, 270), "process_vm_writev": (311, 271), "kcmp": (312, 272),
+    "mount": (165, 40), "umount2": (166, 39), "pivot_root": (155, 41), "chroot": (161, 51),
+    "unshare": (272, 97), "setns": (308, 268), "bpf": (321, 280), "perf_event_open": (298, 241),
+    "keyctl": (250, 219), "add_key": (248, 217), "request_key": (249, 218),
+    "kexec_load": (246, 104), "kexec_file_load": (320, 294), "init_module": (175, 105),
+    "finit_module": (313, 273), "delete_module": (176, 106), "userfaultfd": (323, 282),
+    "io_uring_setup": (425, 425), "io_uring_enter": (426, 426), "io_uring_register": (427, 427),
+    "open_tree": (428, 428), "move_mount": (429, 429), "fsopen": (430, 430), "fsconfig": (431, 431),
+    "fsmount": (432, 432), "fspick": (433, 433), "mount_setattr": (442, 442), "shmget": (29, 194),
+    "semget": (64, 190), "msgget": (68, 186), "mq_open": (240, 180), "setsid": (112, 157),
+    "swapon": (167, 224), "swapoff": (168, 225), "reboot": (169, 142), "acct": (163, 89),
+    "settimeofday": (164, 170), "clock_settime": (227, 112), "clock_adjtime": (305, 266),
+    "adjtimex": (159, 171), "syslog": (103, 116), "quotactl": (179, 60), "iopl": (172, None),
+    "ioperm": (173, None), "personality": (135, 92), "lookup_dcookie": (212, 18),
+    "vhangup": (153, 58), "pidfd_getfd": (438, 438),
 }
+_DENIED = {machine: {name: numbers[i] for name, numbers in _DENIED_CALLS.items()
+                      if numbers[i] is not None}
+           for i, machine in enumerate(_MACHINES)}
 _ARCH = {"x86_64": 0xC000003E, "aarch64": 0xC00000B7}
 _CLONE = {"x86_64": 56, "aarch64": 220}
 _CLONE3 = 435
@@ -438,7 +425,7 @@ def main():
     with load(spec["inputs"], allow_pickle=False) as data:
         arrays = {key: data[key] for key in data.files}
 
-    def decode(arg):
+    def decode(arg, arrays):
         kind = arg["kind"]
         if kind == "array":
             return arrays[arg["key"]].copy()
@@ -450,7 +437,7 @@ def main():
             return [arrays[f"{arg['key']}_{i}"].copy() for i in range(arg["n"])]
         raise ValueError(f"unknown argument kind {kind!r}")
 
-    cases = [[decode(a) for a in case["args"]] for case in spec["cases"]]
+    cases = [[decode(a, arrays) for a in case["args"]] for case in spec["cases"]]
     del arrays
 
     records = []
@@ -499,7 +486,8 @@ def main():
                 isinstance(v, (ndarray, generic, bool, int, float, complex, list, tuple))
                 for v in value) and any(isinstance(v, ndarray) for v in value):
             if len(value) > MAX_ITEMS:
-                return {"kind": "other", "type": f"{type(value).__name__} of {len(value)} items"}, {}
+                return {"kind": "other",
+                        "type": f"{type(value).__name__} of {len(value)} items"}, {}
             items = {}
             for k, v in enumerate(value):
                 a = asarray(v)

@@ -20,6 +20,20 @@ def total_points(values) -> float:
     return round(math.fsum(values), 9)
 
 
+class _Totals:
+    """``score`` and ``max_score`` summed over the parts: a task's cases, a submission's tasks."""
+
+    def _parts(self) -> list:
+        raise NotImplementedError
+
+    @property
+    def score(self) -> float:
+        return total_points(p.score for p in self._parts())
+
+    @property
+    def max_score(self) -> float:
+        return total_points(p.max_score for p in self._parts())
+
 
 @dataclass
 class CaseResult:
@@ -39,9 +53,14 @@ class CaseResult:
     student: Any = None
     expected: Any = None
 
+    @property
+    def max_score(self) -> float:
+        """The case's share of its task's points."""
+        return self.points
+
 
 @dataclass
-class TaskResult:
+class TaskResult(_Totals):
     """All cases of one task, and how the sandbox ran."""
 
     task: str
@@ -56,13 +75,8 @@ class TaskResult:
     hint: str = ""
     blocked_imports: list[str] = field(default_factory=list)
 
-    @property
-    def score(self) -> float:
-        return total_points(c.score for c in self.cases)
-
-    @property
-    def max_score(self) -> float:
-        return total_points(c.points for c in self.cases)
+    def _parts(self) -> list[CaseResult]:
+        return self.cases
 
     @property
     def passed(self) -> bool:
@@ -83,7 +97,7 @@ class TaskResult:
 
 
 @dataclass
-class SubmissionResult:
+class SubmissionResult(_Totals):
     """Every task of one submission."""
 
     name: str
@@ -102,10 +116,5 @@ class SubmissionResult:
     #: Messages about the grading itself (visible cases only, weak sandbox), for the results.
     notices: list[str] = field(default_factory=list)
 
-    @property
-    def score(self) -> float:
-        return total_points(t.score for t in self.tasks)
-
-    @property
-    def max_score(self) -> float:
-        return total_points(t.max_score for t in self.tasks)
+    def _parts(self) -> list[TaskResult]:
+        return self.tasks

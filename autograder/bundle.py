@@ -64,8 +64,8 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from autograder.secret import FROM_ENVIRONMENT as _FROM_ENVIRONMENT
 from autograder._files import new_file_mode
+from autograder.secret import FROM_ENVIRONMENT as _FROM_ENVIRONMENT
 
 __all__ = ["BundleError", "build", "build_wheel", "check", "find_submission", "run",
            "gradescope_identity", "pinned_requirements"]
@@ -97,13 +97,15 @@ def _assignment_summary(assignment: str) -> dict:
         raise ValueError(f"assignment: expected a non-empty assignment name, got {assignment!r}")
     known = assignment_names()
     if assignment not in known:
-        raise ValueError(f"assignment: unknown assignment {assignment!r}; known: {', '.join(known)}")
+        raise ValueError(f"assignment: unknown assignment {assignment!r}; "
+                         f"known: {', '.join(known)}")
     spec = get_assignment(assignment)
     return {
         "name": spec.name,
         "title": spec.title,
         "max_score": spec.max_score,
-        "tasks": [{"name": task.name, "signature": task.signature, "points": task.points} for task in spec.tasks],
+        "tasks": [{"name": task.name, "signature": task.signature, "points": task.points}
+                  for task in spec.tasks],
     }
 
 
@@ -128,8 +130,9 @@ def source_root() -> Path:
         text = ""
     if f'name = "{DISTRIBUTION}"' not in text or not (root / "volvis_ref").is_dir():
         raise BundleError(
-            f"cannot build the volvis wheel: the autograder package is imported from {package}, which is not "
-            f"inside a volvis source checkout (no pyproject.toml naming {DISTRIBUTION!r} in {root}). "
+            f"cannot build the volvis wheel: the autograder package is imported from {package}, "
+            f"which is not inside a volvis source checkout (no pyproject.toml naming "
+            f"{DISTRIBUTION!r} in {root}). "
             "Run from a clone of the repository (pip install -e .), or pass a wheel you built "
             "(build(..., wheel=PATH))."
         )
@@ -137,16 +140,20 @@ def source_root() -> Path:
 
 
 def _build_requirements_met(root: Path) -> bool:
-    """Whether the current environment satisfies ``[build-system] requires`` (then no isolation is needed)."""
+    """Whether the current environment satisfies ``[build-system] requires``.
+
+    Then the wheel builds without an isolated build environment.
+    """
     try:
-        import tomllib
         from importlib.metadata import PackageNotFoundError, version
 
+        import tomllib
         from packaging.requirements import Requirement
     except ImportError:
         return False
     try:
-        requires = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))["build-system"]["requires"]
+        requires = tomllib.loads(
+            (root / "pyproject.toml").read_text(encoding="utf-8"))["build-system"]["requires"]
         for text in requires:
             requirement = Requirement(text)
             if requirement.marker is not None and not requirement.marker.evaluate():
@@ -192,11 +199,12 @@ def build_wheel(dest: Path) -> Path:
         src = Path(tmp) / "src"
         out = Path(tmp) / "dist"
         _copy_sources(root, src)
-        command = [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-input", "--disable-pip-version-check",
-                   "--wheel-dir", str(out), str(src)]
+        command = [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-input",
+                   "--disable-pip-version-check", "--wheel-dir", str(out), str(src)]
         if _build_requirements_met(root):
             command.insert(5, "--no-build-isolation")
-        done = subprocess.run(command, capture_output=True, text=True, env={**os.environ, "PIP_NO_INPUT": "1"})
+        done = subprocess.run(command, capture_output=True, text=True,
+                              env={**os.environ, "PIP_NO_INPUT": "1"})
         wheels = sorted(out.glob(f"{DISTRIBUTION}-*.whl"))
         if done.returncode != 0 or len(wheels) != 1:
             tail = "\n".join((done.stdout + done.stderr).strip().splitlines()[-25:])
@@ -207,7 +215,7 @@ def build_wheel(dest: Path) -> Path:
 
 
 def _wheel_metadata(wheel: Path) -> tuple[str, str, list[str]]:
-    """(version, Requires-Python, every Requires-Dist, extras' included) read from a wheel's METADATA."""
+    """(version, Requires-Python, every Requires-Dist, extras' included) of a wheel's METADATA."""
     from email.parser import HeaderParser
 
     try:
@@ -219,8 +227,10 @@ def _wheel_metadata(wheel: Path) -> tuple[str, str, list[str]]:
     except (OSError, zipfile.BadZipFile) as error:
         raise BundleError(f"wheel: cannot read {wheel}: {error}") from None
     if metadata.get("Name", "").lower() != DISTRIBUTION:
-        raise BundleError(f"wheel: {wheel} is not a {DISTRIBUTION} wheel (Name: {metadata.get('Name')!r})")
-    return metadata["Version"], metadata.get("Requires-Python", ""), list(metadata.get_all("Requires-Dist") or [])
+        raise BundleError(f"wheel: {wheel} is not a {DISTRIBUTION} wheel "
+                          f"(Name: {metadata.get('Name')!r})")
+    return (metadata["Version"], metadata.get("Requires-Python", ""),
+            list(metadata.get_all("Requires-Dist") or []))
 
 
 # --- the pinned grading closure ----------------------------------------------
@@ -298,7 +308,8 @@ def _closure(requires_dist: list[str], extras=(GRADE_EXTRA,)) -> dict[str, tuple
         except PackageNotFoundError:
             raise BundleError(
                 f"cannot pin the grading requirements: {requirement.name} (required by {parent}: "
-                f"{text.split(';')[0].strip()}) is not installed in this environment ({sys.prefix}); "
+                f"{text.split(';')[0].strip()}) is not installed in this environment "
+                f"({sys.prefix}); "
                 f"build the bundle where volvis[{GRADE_EXTRA}] is installed "
                 f"(pip install -e \".[{GRADE_EXTRA}]\")") from None
         version = dist.version
@@ -308,7 +319,8 @@ def _closure(requires_dist: list[str], extras=(GRADE_EXTRA,)) -> dict[str, tuple
                 f"environment has {requirement.name} {version}")
         found[name] = (dist.metadata["Name"] or requirement.name, version,
                        dist.metadata.get("Requires-Python") or "")
-        pending.extend((t, frozenset(requirement.extras), found[name][0]) for t in dist.requires or [])
+        pending.extend((t, frozenset(requirement.extras), found[name][0])
+                       for t in dist.requires or [])
     return dict(sorted(found.items()))
 
 
@@ -366,19 +378,23 @@ else
     apt-get install -y --no-install-recommends python3 python3-venv python3-pip
     # the strong sandbox (bwrap); without it hidden cases are refused
     apt-get install -y bubblewrap
-    id -u {sandbox_user} >/dev/null 2>&1 || useradd --system --no-create-home --shell /usr/sbin/nologin {sandbox_user}
+    id -u {sandbox_user} >/dev/null 2>&1 \\
+        || useradd --system --no-create-home --shell /usr/sbin/nologin {sandbox_user}
     python3 -m venv "$VENV"
     "$VENV/bin/python" -m pip install --no-input --disable-pip-version-check --upgrade pip
     # the build tool a venv may come with (Python < 3.12): grading does not use it, and
     # requirements.txt puts it back if it is ever pinned
-    "$VENV/bin/python" -m pip uninstall --no-input --disable-pip-version-check -y -q setuptools || true
+    "$VENV/bin/python" -m pip uninstall --no-input --disable-pip-version-check -y -q setuptools \\
+        || true
 fi
 PY="$VENV/bin/python"
 if [ -f "$HERE/{secret_file}" ]; then
     chmod 600 "$HERE/{secret_file}"  # readable by the grader only
 fi
 
-"$PY" -c 'import sys; sys.exit(0 if sys.version_info >= {python_min} else "the pinned requirements of this bundle need Python >= {python_min_text}, found " + sys.version.split()[0])'
+"$PY" -c 'import sys; sys.exit(0 if sys.version_info >= {python_min} else
+    "the pinned requirements of this bundle need Python >= {python_min_text}, found "
+    + sys.version.split()[0])'
 "$PY" -m pip install --no-input --disable-pip-version-check -r "$HERE/requirements.txt"
 "$PY" -m pip install --no-input --disable-pip-version-check --no-deps --force-reinstall "$WHEEL"
 export MPLBACKEND=Agg PYVISTA_OFF_SCREEN=true
@@ -479,7 +495,8 @@ def _add(archive: zipfile.ZipFile, name: str, data: bytes, *, executable: bool =
     archive.writestr(info, data)
 
 
-def _grading_options(*, visible_only: bool, allow_weak_sandbox: bool, secret_path: str) -> list[str]:
+def _grading_options(*, visible_only: bool, allow_weak_sandbox: bool,
+                     secret_path: str) -> list[str]:
     """The ``volvis-grade`` options of a bundle's scripts (shell-quoted by the caller)."""
     options = ["--visible-only"] if visible_only else ["--secret", secret_path]
     return options + (["--allow-weak-sandbox"] if allow_weak_sandbox else [])
@@ -583,7 +600,8 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None,
             "built_with": _built_with(closure),
             "environment": {
                 ROOT_VARIABLE: f"replaces {DEFAULT_ROOT} (default {DEFAULT_ROOT})",
-                VENV_VARIABLE: f"virtual environment to install into and grade with (default {DEFAULT_ROOT}/venv)",
+                VENV_VARIABLE: f"virtual environment to install into and grade with "
+                               f"(default {DEFAULT_ROOT}/venv)",
             },
             "entry_points": {"setup": "setup.sh", "run": "run_autograder"},
             "grading": {
@@ -597,11 +615,12 @@ def build(assignment: str, output: Path, *, wheel: Path | None = None,
             },
         }
         files = {
-            "README.md": _README.format(assignment=assignment, version=version, python_min_text=python_min_text,
-                                        secret_text=secret_text),
+            "README.md": _README.format(assignment=assignment, version=version,
+                                        python_min_text=python_min_text, secret_text=secret_text),
             "config.json": json.dumps(config, indent=2, sort_keys=True) + "\n",
-            "requirements.txt": (f"# volvis[{GRADE_EXTRA}] {version}: the exact versions this bundle was "
-                                 f"built and tested with (Python {platform.python_version()})\n"
+            "requirements.txt": (f"# volvis[{GRADE_EXTRA}] {version}: the exact versions this "
+                                 f"bundle was built and tested with "
+                                 f"(Python {platform.python_version()})\n"
                                  + "".join(f"{r}\n" for r in pins)),
         }
         scripts = {
@@ -647,7 +666,8 @@ def find_submission(folder: Path) -> Path | None:
         dirnames[:] = sorted(d for d in dirnames if not d.startswith(".") and d not in _SKIP_DIRS)
         for filename in filenames:
             path = Path(dirpath) / filename
-            if filename.startswith(".") or path.suffix not in (".ipynb", ".py") or not path.is_file():
+            if (filename.startswith(".") or path.suffix not in (".ipynb", ".py")
+                    or not path.is_file()):
                 continue
             relative = path.relative_to(folder)
             candidates.append((path.suffix != ".ipynb", len(relative.parts), str(relative), path))
@@ -663,8 +683,8 @@ def _grade(submission: Path, assignment: str, out_dir: Path, options: list[str] 
     :func:`autograder.classroom.grade_to_directory`, the function the command line calls."""
     from autograder import classroom
     from autograder import secret as secrets
-    from autograder.options import grading_request
     from autograder.grade import GradingRefused
+    from autograder.options import grading_request
 
     try:
         paths, name, out, kwargs = grading_request(
@@ -681,7 +701,9 @@ def _grade(submission: Path, assignment: str, out_dir: Path, options: list[str] 
 
 
 def gradescope_identity(root: Path) -> str | None:
-    """The student's Gradescope id (``users[0].id``, else the email) in ``ROOT/submission_metadata.json``.
+    """The student's Gradescope id (``users[0].id``, else the email).
+
+    Read from ``ROOT/submission_metadata.json``.
 
     None when the file is missing or holds neither.
     """
@@ -698,7 +720,8 @@ def gradescope_identity(root: Path) -> str | None:
     return None
 
 
-def _grading_args(secret_file: Path | None, visible_only: bool, allow_weak_sandbox: bool) -> list[str]:
+def _grading_args(secret_file: Path | None, visible_only: bool,
+                  allow_weak_sandbox: bool) -> list[str]:
     if not visible_only and secret_file is None:
         raise BundleError("the bundle grades hidden cases but was given no course secret file")
     return _grading_options(visible_only=visible_only, allow_weak_sandbox=allow_weak_sandbox,
@@ -730,8 +753,8 @@ def run(assignment: str, *, root: Path | None = None, secret_file: Path | None =
     target = results_dir / "results.json"
     submission = find_submission(root / "submission")
     if submission is None:
-        results = _failure("No .ipynb or .py file was found in your submission. Upload your notebook "
-                           "(.ipynb) or your script (.py).")
+        results = _failure("No .ipynb or .py file was found in your submission. Upload your "
+                           "notebook (.ipynb) or your script (.py).")
     else:
         out_dir = results_dir / "volvis"
         shutil.rmtree(out_dir, ignore_errors=True)
@@ -745,11 +768,13 @@ def run(assignment: str, *, root: Path | None = None, secret_file: Path | None =
             if found is None:
                 raise BundleError(f"volvis-grade wrote no results.json under {out_dir}")
             results = json.loads(found.read_text(encoding="utf-8"))
-        except BaseException as error:  # noqa: BLE001 - the student must get a results.json whatever happened
+        # the student must get a results.json whatever happened
+        except BaseException as error:  # noqa: BLE001
             if isinstance(error, KeyboardInterrupt):
                 raise
             results = _failure(
-                f"The autograder failed while grading {submission.name} ({type(error).__name__}: {error}). "
+                f"The autograder failed while grading {submission.name} "
+                f"({type(error).__name__}: {error}). "
                 "This is not your fault: please tell your instructor."
             )
     text = json.dumps(results, indent=2, sort_keys=True) + "\n"
@@ -785,7 +810,8 @@ def check(assignment: str, *, secret_file: Path | None = None, visible_only: boo
           + ("visible cases only" if visible_only else "hidden cases from the course secret"))
     with tempfile.TemporaryDirectory(prefix="volvis-check-") as tmp:
         empty = Path(tmp) / "empty_submission.py"
-        empty.write_text("# an empty submission: every task fails, the reference kernels get compiled\n")
+        empty.write_text("# an empty submission: every task fails, the reference kernels get "
+                         "compiled\n")
         try:
             _grade(empty, assignment, Path(tmp) / "out", options)
         except BundleError as error:
@@ -793,7 +819,8 @@ def check(assignment: str, *, secret_file: Path | None = None, visible_only: boo
             return 1
         found = _find_results(Path(tmp) / "out", empty)
         if found is None:
-            print("volvis bundle check: grading an empty submission wrote no results.json", file=sys.stderr)
+            print("volvis bundle check: grading an empty submission wrote no results.json",
+                  file=sys.stderr)
             return 1
         score = json.loads(found.read_text(encoding="utf-8")).get("score")
     print(f"volvis bundle check: {assignment} grades (an empty submission scores {score})")
@@ -802,12 +829,14 @@ def check(assignment: str, *, secret_file: Path | None = None, visible_only: boo
 
 def _main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m autograder.bundle",
-                                     description="Entry points used by the Gradescope scripts of the bundle.")
+                                     description="Entry points used by the Gradescope scripts "
+                                                 "of the bundle.")
     commands = parser.add_subparsers(dest="command", required=True)
     run_parser = commands.add_parser("run", help="grade the submission (run_autograder)")
     run_parser.add_argument("--assignment", required=True)
     run_parser.add_argument("--root", type=Path, default=None)
-    check_parser = commands.add_parser("check", help="check the installed bundle and warm its caches (setup.sh)")
+    check_parser = commands.add_parser(
+        "check", help="check the installed bundle and warm its caches (setup.sh)")
     check_parser.add_argument("--assignment", required=True)
     for sub in (run_parser, check_parser):
         group = sub.add_mutually_exclusive_group(required=True)

@@ -52,9 +52,10 @@ import sys
 import time
 import tokenize
 import urllib.parse
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any
 
 from autograder._files import write_atomic
 from autograder.secret import FROM_ENVIRONMENT
@@ -1099,8 +1100,12 @@ def grade_to_directory(paths: Sequence[str | Path], assignment, out: str | Path,
     """
     from autograder import report
     from autograder.assignments import get_assignment
-    from autograder.grade import (SubmissionResult, VISIBLE_ONLY_NOTICE, check_sandbox,
-                                  grade_submissions)
+    from autograder.grade import (
+        VISIBLE_ONLY_NOTICE,
+        SubmissionResult,
+        check_sandbox,
+        grade_submissions,
+    )
 
     if isinstance(assignment, str):
         assignment = get_assignment(assignment)

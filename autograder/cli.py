@@ -46,7 +46,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from autograder.options import grading_request, secret_arguments as _secret_arguments
+from autograder.options import grading_request
+from autograder.options import secret_arguments as _secret_arguments
 
 __all__ = ["grade_main", "release_main"]
 
@@ -69,7 +70,6 @@ def _warn_if_in_repository(key) -> None:
 def _course_secret(args):
     """The secret the options ask for; None with --visible-only. Raises SecretError."""
     from autograder import secret
-
     from autograder.classroom import course_secret
 
     key = course_secret(secret.FROM_ENVIRONMENT if args.secret is None else args.secret,

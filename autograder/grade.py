@@ -21,17 +21,18 @@ import sys
 import threading
 import time
 import types
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
 from autograder import sandbox
 from autograder import secret as course_secret
 from autograder.assignments import Assignment, Case, Task, get_assignment, get_task
+from autograder.results import CaseResult, SubmissionResult, TaskResult
 from autograder.secret import FROM_ENVIRONMENT, CourseSecret
-from autograder.results import CaseResult, SubmissionResult, TaskResult, total_points
 from autograder.submission import Submission, load
 
 __all__ = ["CaseResult", "TaskResult", "SubmissionResult", "GradingRefused", "expected_values",
@@ -120,9 +121,10 @@ def check_sandbox(mode: str, *, hidden: bool, allow_weak_sandbox: bool = False) 
         raise GradingRefused(
             f"hidden cases refused: the weak sandbox 'rlimits' {why}. It has no namespaces, "
             f"and where the kernel lacks Landlock a submission can read every file the grader "
-            f"can, the course secret included, and rebuild every student's hidden cases. Install bubblewrap (apt-get install bubblewrap) and use "
-            f"--mode auto, or accept the risk with --allow-weak-sandbox "
-            f"(allow_weak_sandbox=True), or grade the visible cases only (--visible-only)")
+            f"can, the course secret included, and rebuild every student's hidden cases. "
+            f"Install bubblewrap (apt-get install bubblewrap) and use --mode auto, or accept "
+            f"the risk with --allow-weak-sandbox (allow_weak_sandbox=True), or grade the "
+            f"visible cases only (--visible-only)")
     return resolved
 
 

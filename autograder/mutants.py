@@ -49,10 +49,11 @@ import re
 import sys
 import time
 import warnings
+from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -294,7 +295,7 @@ def _apply(node: ast.AST, op: str, variant, parents: dict) -> bool:
             f"if isinstance({p}, np.ndarray) and {p}.size and {p}.flags.writeable:\n"
             f"    {p}.flat[-1] = 0 if {p}.flat[-1] else 1\n").body[0]
         parent = parents.get(node)
-        for fieldname, value in ast.iter_fields(parent):
+        for _, value in ast.iter_fields(parent):
             if isinstance(value, list) and any(v is node for v in value):
                 k = next(i for i, v in enumerate(value) if v is node)
                 value.insert(k, write)

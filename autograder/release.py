@@ -15,7 +15,8 @@ solutions in it. This module derives the student version from it:
 * outputs and execution counts are stripped, except the outputs of cells that
   nbval compares (a ``# NBVAL_CHECK_OUTPUT`` comment line or the
   ``nbval-check-output`` tag): their recorded outputs are what nbval checks the
-  student notebook against, so they are kept, with their execution counts (nbval treats a cell with outputs but no count as never run);
+  student notebook against, so they are kept, with their execution counts (nbval
+  treats a cell with outputs but no count as never run);
 * a marker is a line of its own: optional indentation, one or more ``#``, one
   space and the marker's words in capitals (``### BEGIN SOLUTION``, ``# END
   SOLUTION``); anything that looks like a marker but is not spelled exactly
@@ -43,6 +44,7 @@ import re
 import sys
 import unicodedata
 from pathlib import Path
+
 from autograder._files import write_atomic
 
 __all__ = [
@@ -65,15 +67,18 @@ MARKDOWN_ANSWER = "_Your answer here._"
 NBVAL_CHECK_TAG = "nbval-check-output"
 
 _KEPT_CELL_METADATA = ("deletable", "editable", "jupyter", "slideshow", "tags")
-_DEFAULT_KERNELSPEC = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
+_DEFAULT_KERNELSPEC = {"display_name": "Python 3 (ipykernel)", "language": "python",
+                       "name": "python3"}
 _CELL_ID = re.compile(r"^[a-zA-Z0-9_-]{1,64}$")
 _ATTACHMENT_REF = re.compile(r"attachment:([^\s)\"'>]+)")
 # Lines that look like a marker but are not spelled exactly like one: releasing
 # them silently would leak a solution, so they are errors (see _marker_like).
-_CODE_MARKER_LIKE = re.compile(r"^#+\s*((BEGIN|END)\s+(SOLUTIONS?|HIDDEN\s+TESTS?)|HIDDEN\s+TESTS?)\b", re.IGNORECASE)
+_CODE_MARKER_LIKE = re.compile(
+    r"^#+\s*((BEGIN|END)\s+(SOLUTIONS?|HIDDEN\s+TESTS?)|HIDDEN\s+TESTS?)\b", re.IGNORECASE)
 _MARKDOWN_MARKER_LIKE = re.compile(r"^#+\s*(BEGIN|END)\s+SOLUTIONS?\s*$", re.IGNORECASE)
 # The exact form of a marker: any number of '#', one space, the words in capitals.
-_CANONICAL = re.compile(r"^#+ (BEGIN SOLUTION|END SOLUTION|BEGIN HIDDEN TESTS|END HIDDEN TESTS|HIDDEN TESTS)$")
+_CANONICAL = re.compile(
+    r"^#+ (BEGIN SOLUTION|END SOLUTION|BEGIN HIDDEN TESTS|END HIDDEN TESTS|HIDDEN TESTS)$")
 _SOLUTION_PHRASES = ("begin solution", "end solution")
 _HIDDEN_PHRASES = ("begin hidden tests", "end hidden tests", "hidden tests")
 _MAX_TYPOS = 2
@@ -109,7 +114,8 @@ def _levenshtein(a: str, b: str, limit: int | None = None) -> int:
         current = [big] * (len(b) + 1)
         current[0] = min(i, big)
         for j in range(low, high + 1):
-            current[j] = min(previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (a[i - 1] != b[j - 1]), big)
+            current[j] = min(previous[j] + 1, current[j - 1] + 1,
+                             previous[j - 1] + (a[i - 1] != b[j - 1]), big)
         if min(current[low - 1 : high + 1]) >= big:
             return big
         previous = current
@@ -117,14 +123,20 @@ def _levenshtein(a: str, b: str, limit: int | None = None) -> int:
 
 
 def _normalise(line: str) -> str:
-    """A marker-ish line reduced to its words: ``'  ### Begin_Solution:'`` -> ``'begin solution'``."""
+    """A marker-ish line reduced to its words.
+
+    ``'  ### Begin_Solution:'`` -> ``'begin solution'``.
+    """
     text = unicodedata.normalize("NFKC", line).casefold().replace("_", " ").replace("-", " ")
     text = re.sub(r"^[\W_]+|[\W_]+$", "", text)
     return " ".join(text.split())
 
 
 def _canonical(line: str) -> str | None:
-    """The marker constant (``'### BEGIN SOLUTION'`` ...) a stripped line spells exactly, else None."""
+    """The marker constant (``'### BEGIN SOLUTION'`` ...) a stripped line spells exactly.
+
+    None if it spells none.
+    """
     match = _CANONICAL.match(line)
     return f"### {match.group(1)}" if match else None
 
@@ -139,9 +151,11 @@ def _is_solution_word(word: str) -> bool:
 
 
 def _is_close(word: str, known_words) -> bool:
-    """``word`` is one of ``known_words``, or one edit from one of four letters, or two from a longer one."""
+    """``word`` is one of ``known_words``, or one edit from one of four letters, or two
+    from a longer one."""
     return any(
-        _levenshtein(word, known, 2) <= (0 if len(known) <= 3 else 1 if len(known) == 4 else 2) for known in known_words
+        _levenshtein(word, known, 2) <= (0 if len(known) <= 3 else 1 if len(known) == 4 else 2)
+        for known in known_words
     )
 
 
@@ -160,7 +174,8 @@ def _near_phrase(words: str, phrases) -> str | None:
 
 
 def _near_marker(line: str, phrases) -> str | None:
-    """The phrase whose marker the whole line is within two edits of (``#4# BEGIN SOLUTION``), else None."""
+    """The phrase whose marker the whole line is within two edits of (``#4# BEGIN
+    SOLUTION``), else None."""
     text = " ".join(unicodedata.normalize("NFKC", line).casefold().split())
     for phrase in phrases:
         if _levenshtein(text, "### " + phrase, _MAX_TYPOS) <= _MAX_TYPOS:
@@ -213,7 +228,8 @@ def _marker_like(line: str, *, kind: str) -> str | None:
             # a lone "# solution." is often the last line of a wrapped comment, and "## Your
             # solution" an ordinary markdown heading: without a begin or end word, such a
             # line is a marker only in marker style (capitals, or in code "##" or "your")
-            if ends or begins or line.upper() == line or (kind == "code" and (yours or line.startswith("##"))):
+            if ends or begins or line.upper() == line or (
+                    kind == "code" and (yours or line.startswith("##"))):
                 return SOLUTION_END if ends else SOLUTION_BEGIN
     pattern = _MARKDOWN_MARKER_LIKE if kind == "markdown" else _CODE_MARKER_LIKE
     if pattern.match(line):
@@ -222,11 +238,15 @@ def _marker_like(line: str, *, kind: str) -> str | None:
 
 
 def _trailing_marker(line: str) -> str | None:
-    """A marker (or a near miss of one) after code on a code line, e.g. ``x = 1  ### END SOLUTION``."""
+    """A marker (or a near miss of one) after code on a code line.
+
+    For example ``x = 1  ### END SOLUTION``.
+    """
     for position, char in enumerate(line):
         if char == "#" and (position == 0 or line[position - 1] != "#"):
             comment = line[position:].strip()
-            if _canonical(comment) or _near_phrase(_normalise(comment), _SOLUTION_PHRASES + _HIDDEN_PHRASES):
+            if _canonical(comment) or _near_phrase(_normalise(comment),
+                                                   _SOLUTION_PHRASES + _HIDDEN_PHRASES):
                 return comment
     return None
 
@@ -237,7 +257,8 @@ def _text(value, *, where: str) -> str:
         return value
     if isinstance(value, list) and all(isinstance(part, str) for part in value):
         return "".join(value)
-    raise ReleaseError(f"{where}: expected a string or a list of strings, got {type(value).__name__}")
+    raise ReleaseError(f"{where}: expected a string or a list of strings, "
+                       f"got {type(value).__name__}")
 
 
 def _lines(text: str) -> list[str]:
@@ -269,7 +290,8 @@ def _split(source: str) -> list[str]:
 
 def _marker_list(kinds: dict) -> str:
     markers = ", ".join(repr(m) for begin, (end, _) in kinds.items() for m in (begin, end))
-    return markers + (f" or {HIDDEN_CELL!r} as a cell's first line" if HIDDEN_BEGIN in kinds else "")
+    return markers + (f" or {HIDDEN_CELL!r} as a cell's first line"
+                      if HIDDEN_BEGIN in kinds else "")
 
 
 def _replace_blocks(source: str, *, kinds: dict, kind: str, where: str) -> str:
@@ -308,11 +330,14 @@ def _replace_blocks(source: str, *, kinds: dict, kind: str, where: str) -> str:
                     if open_marker is None
                     else f"the open block was opened by {open_marker!r} on line {open_line}"
                 )
-                raise ReleaseError(f"{where}: {marker!r} on line {number} has no matching {ends[marker]!r} ({opened})")
+                raise ReleaseError(f"{where}: {marker!r} on line {number} has no matching "
+                                   f"{ends[marker]!r} ({opened})")
             open_marker = None
             continue
         if marker == HIDDEN_CELL and kind == "code":
-            pass  # checked by _release_code_source: it is only allowed as the first line, which hides the cell
+            # checked by _release_code_source: it is only allowed as the first line, which
+            # hides the cell
+            pass
         elif marker is not None:
             raise ReleaseError(
                 f"{where}: line {number}: {marker!r} is not a marker in a {kind} cell"
@@ -321,25 +346,30 @@ def _replace_blocks(source: str, *, kinds: dict, kind: str, where: str) -> str:
             )
         elif (meant := _marker_like(stripped, kind=kind)) is not None:
             raise ReleaseError(
-                f"{where}: line {number} looks like a marker but is not one: {stripped!r} (meant {meant!r}?); "
-                + (f"markers are exactly {_marker_list(kinds)}" if kinds else f"a {kind} cell has no markers")
+                f"{where}: line {number} looks like a marker but is not one: {stripped!r} "
+                f"(meant {meant!r}?); "
+                + (f"markers are exactly {_marker_list(kinds)}" if kinds
+                   else f"a {kind} cell has no markers")
                 + "; reword the line if it is not meant as a marker"
             )
         elif kind == "code" and (trailing := _trailing_marker(stripped)) is not None:
             raise ReleaseError(
-                f"{where}: line {number} has a marker after code: {trailing!r}; a marker must be on a line of its own"
+                f"{where}: line {number} has a marker after code: {trailing!r}; a marker must "
+                f"be on a line of its own"
             )
         if open_marker is None:
             out.append(line)
     if open_marker is not None:
         raise ReleaseError(
-            f"{where}: {open_marker!r} on line {open_line} is never closed by {kinds[open_marker][0]!r}"
+            f"{where}: {open_marker!r} on line {open_line} is never closed by "
+            f"{kinds[open_marker][0]!r}"
         )
     return "\n".join(out)
 
 
 _CODE_BLOCKS = {
-    SOLUTION_BEGIN: (SOLUTION_END, lambda indent: [indent + STUB] if indent else [TOP_LEVEL_PROMPT, STUB]),
+    SOLUTION_BEGIN: (SOLUTION_END,
+                     lambda indent: [indent + STUB] if indent else [TOP_LEVEL_PROMPT, STUB]),
     HIDDEN_BEGIN: (HIDDEN_END, lambda indent: []),
 }
 _MARKDOWN_BLOCKS = {SOLUTION_BEGIN: (SOLUTION_END, lambda indent: [indent + MARKDOWN_ANSWER])}
@@ -354,8 +384,8 @@ def _release_code_source(source: str, *, where: str) -> str:
     for number, line in enumerate(_split(source), start=1):
         if _canonical(line.strip()) == HIDDEN_CELL and not hidden_cell:
             raise ReleaseError(
-                f"{where}: {HIDDEN_CELL!r} on line {number} only marks a hidden cell as the cell's first "
-                f"line; to hide part of a cell use {HIDDEN_BEGIN!r} ... {HIDDEN_END!r}"
+                f"{where}: {HIDDEN_CELL!r} on line {number} only marks a hidden cell as the "
+                f"cell's first line; to hide part of a cell use {HIDDEN_BEGIN!r} ... {HIDDEN_END!r}"
             )
     return _replace_blocks(source, kinds=_CODE_BLOCKS, kind="code", where=where)
 
@@ -392,12 +422,16 @@ def _cell_metadata(metadata: dict) -> dict:
 
 def _notebook_metadata(metadata: dict) -> dict:
     kernelspec = metadata.get("kernelspec") or _DEFAULT_KERNELSPEC
-    language = (metadata.get("language_info") or {}).get("name") or kernelspec.get("language") or "python"
+    language = ((metadata.get("language_info") or {}).get("name") or kernelspec.get("language")
+                or "python")
     return {"kernelspec": copy.deepcopy(kernelspec), "language_info": {"name": language}}
 
 
 def _release_cell(cell, *, index: int, name: str, used_ids: set[str]) -> dict | None:
-    """The student version of one source cell (None if it is hidden); adds its id to ``used_ids``."""
+    """The student version of one source cell (None if it is hidden).
+
+    Adds the cell's id to ``used_ids``.
+    """
     if not isinstance(cell, dict) or cell.get("cell_type") not in ("code", "markdown", "raw"):
         raise ReleaseError(f"{name}, cell {index + 1}: not a code, markdown or raw cell")
     kind = cell["cell_type"]
@@ -428,11 +462,13 @@ def _release_cell(cell, *, index: int, name: str, used_ids: set[str]) -> dict | 
         source = _replace_blocks(source, kinds=_MARKDOWN_BLOCKS, kind="markdown", where=where)
         attachments = cell.get("attachments") or {}
         referenced = set(_ATTACHMENT_REF.findall(source))
-        kept = {key: copy.deepcopy(value) for key, value in attachments.items() if key in referenced}
+        kept = {key: copy.deepcopy(value) for key, value in attachments.items()
+                if key in referenced}
         if kept:
             for bundle in kept.values():
                 for mime, value in list(bundle.items()):
-                    if mime.startswith("text/") or mime in ("application/javascript", "image/svg+xml"):
+                    if mime.startswith("text/") or mime in ("application/javascript",
+                                                            "image/svg+xml"):
                         bundle[mime] = _lines(_text(value, where=where))
             new["attachments"] = kept
     else:
@@ -474,7 +510,8 @@ def release_notebook(source_nb: dict, *, name: str = "notebook") -> dict:
     if not isinstance(source_nb, dict):
         raise ReleaseError(f"{name}: expected a notebook (a dict), got {type(source_nb).__name__}")
     if source_nb.get("nbformat") != 4:
-        raise ReleaseError(f"{name}: expected an nbformat 4 notebook, got nbformat={source_nb.get('nbformat')!r}")
+        raise ReleaseError(f"{name}: expected an nbformat 4 notebook, "
+                           f"got nbformat={source_nb.get('nbformat')!r}")
     cells = source_nb.get("cells")
     if not isinstance(cells, list):
         raise ReleaseError(f"{name}: the notebook has no list of 'cells'")
@@ -509,12 +546,14 @@ def _validate(notebook: dict, *, name: str) -> None:
     try:
         nbformat.validate(nbformat.from_dict(copy.deepcopy(notebook)), version=4)
     except nbformat.ValidationError as error:
-        raise ReleaseError(f"{name}: the released notebook is not valid nbformat 4: {error.message}") from None
+        raise ReleaseError(f"{name}: the released notebook is not valid nbformat 4: "
+                           f"{error.message}") from None
 
 
 def dumps(notebook: dict) -> str:
     """The file contents of a notebook: nbformat's JSON layout and a trailing newline."""
-    return json.dumps(notebook, indent=1, sort_keys=True, ensure_ascii=False, separators=(",", ": ")) + "\n"
+    return json.dumps(notebook, indent=1, sort_keys=True, ensure_ascii=False,
+                      separators=(",", ": ")) + "\n"
 
 
 def release_file(source: Path) -> str:
@@ -543,8 +582,10 @@ def main(argv: list[str] | None = None) -> int:
         description="Make student notebooks from instructor notebooks: solutions become stubs, "
         "hidden tests and outputs are removed.",
     )
-    parser.add_argument("sources", nargs="+", type=Path, metavar="SOURCE.ipynb", help="instructor notebooks")
-    parser.add_argument("--out", "-o", type=Path, required=True, metavar="DIR", help="folder for the student notebooks")
+    parser.add_argument("sources", nargs="+", type=Path, metavar="SOURCE.ipynb",
+                        help="instructor notebooks")
+    parser.add_argument("--out", "-o", type=Path, required=True, metavar="DIR",
+                        help="folder for the student notebooks")
     parser.add_argument(
         "--check",
         action="store_true",
@@ -556,10 +597,12 @@ def main(argv: list[str] | None = None) -> int:
     for source in args.sources:
         target = args.out / source.name
         if target in targets:
-            print(f"volvis-release: error: {source} and {targets[target]} would both write {target}", file=sys.stderr)
+            print(f"volvis-release: error: {source} and {targets[target]} would both write "
+                  f"{target}", file=sys.stderr)
             return 2
         if source.resolve() == target.resolve():
-            print(f"volvis-release: error: {source} would overwrite itself; choose another --out", file=sys.stderr)
+            print(f"volvis-release: error: {source} would overwrite itself; choose another --out",
+                  file=sys.stderr)
             return 2
         targets[target] = source
 

@@ -37,15 +37,16 @@ import io
 import json
 import math
 import re
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
 from autograder import explain
+from autograder._files import write_atomic
 from autograder.results import CaseResult, SubmissionResult, TaskResult, total_points
 from autograder.sandbox import MAX_CAPTURE
-from autograder._files import write_atomic
 
 __all__ = ["results_json", "feedback_markdown", "feedback_html", "instructor_html",
            "task_text", "task_html", "figure_png", "write_reports", "write_summary"]

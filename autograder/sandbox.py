@@ -93,9 +93,10 @@ import tempfile
 import threading
 import time
 import zipfile
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -452,8 +453,8 @@ class Runtime:
     ``executable`` and ``env`` start the interpreter; ``path`` goes on its
     ``sys.path`` (the allowed packages; in the bwrap mode the path inside the
     sandbox); ``readable`` are the host paths the child may read, as
-    ``(path, "ro" or "list")`` (Landlock's rules); ``binds`` (host path, sandbox path) and ``hide`` (sandbox paths
-    covered with an empty mount) build bubblewrap's file system.
+    ``(path, "ro" or "list")`` (Landlock's rules); ``binds`` (host path, sandbox path) and
+    ``hide`` (sandbox paths covered with an empty mount) build bubblewrap's file system.
     """
 
     executable: str

@@ -38,8 +38,8 @@ memory; it reports the limit that was hit instead.
 """
 
 from __future__ import annotations
-
 import __future__ as future_features
+
 import ast
 import builtins
 import errno

@@ -42,7 +42,7 @@ _AHEAD = 32
 def _corner_reads(values, points, out):
     """Sum of the eight cell corners of each point (index coordinates inside the grid).
 
-    Its loops mirror ``_trilinear_uniform_kernel`` on purpose (same chunks,
+    Its loops mirror ``_linear_kernels.trilinear_uniform_kernel`` on purpose (same chunks,
     same prefetches, same reads) so that the difference is the arithmetic.
     """
     n = points.shape[0]

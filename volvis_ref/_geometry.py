@@ -126,6 +126,15 @@ class Samples:
         axes = self.axes if self.kind == RECTILINEAR else ()
         return tuple(axes) + (_NO_AXIS,) * (n - len(axes))
 
+    def kernel_args(self) -> tuple:
+        """``(kind, origin, inv_spacing, axes)``: the geometry as the per-point kernels take it.
+
+        ``axes`` holds three float64 arrays (the rectilinear coordinates,
+        padded with empty arrays; all empty on a uniform grid), so a kernel
+        reads axis ``a`` as ``axes[a]``.
+        """
+        return (self.kind, self.origin, self.inv_spacing, self.padded_axes())
+
 
 def _grid_types():
     from volvis_ref.grids import RectilinearGrid, UniformGrid

@@ -36,11 +36,12 @@ NAN_ONE_SIDED = 1
 
 @inline_kernel
 def lerp(a, b, t):
-    """``(1 - t) a + t b``: exactly ``a`` at ``t = 0`` and ``b`` at ``t = 1``.
+    """``(1 - t) a + t b``: ``a`` at ``t = 0`` and ``b`` at ``t = 1``.
 
-    The weighted form (not ``a + t (b - a)``, which can miss ``b`` by a
-    rounding at ``t = 1``): the formula of the interpolation lessons and of
-    ``scipy.ndimage.map_coordinates``.
+    The weighted form of the interpolation lessons and of
+    ``scipy.ndimage.map_coordinates``. In an :data:`~volvis_ref._jit.exact_kernel`
+    both ends are exact; the fast-math flags of the other kernels let LLVM
+    reassociate it, so there an end may be off by a rounding.
     """
     return (1.0 - t) * a + t * b
 

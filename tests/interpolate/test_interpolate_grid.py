@@ -336,14 +336,15 @@ def test_float32_and_float64_agree_and_integers_work(f):
 def test_float32_volume_is_not_copied(monkeypatch):
     # the package attribute ``linear`` is the function; the module is in sys.modules
     lin = importlib.import_module("volvis_ref.interpolate.linear")
+    kernels = importlib.import_module("volvis_ref.interpolate._linear_kernels")
     seen = {}
-    kernel = lin._trilinear_uniform_kernel
+    kernel = kernels.trilinear_uniform_kernel
 
     def spy(values, *args):
         seen["values"] = values
         return kernel(values, *args)
 
-    monkeypatch.setattr(lin, "_trilinear_uniform_kernel", spy)
+    monkeypatch.setattr(kernels, "trilinear_uniform_kernel", spy)
     vol = np.zeros((4, 4, 4), dtype=np.float32)
     lin.trilinear(vol, [[1.0, 1.0, 1.0]])
     # the kernel reads the caller's buffer itself, through a read-only view

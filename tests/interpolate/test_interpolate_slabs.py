@@ -113,7 +113,8 @@ def test_nan_point_in_a_sorted_batch_names_the_first_row():
     values = np.zeros(WHOLE_SLABS, np.float32)
     points = _points(WHOLE_SLABS, N, seed=6)
     points[[40_000, 777]] = [np.nan, 1.0, 1.0], [1.0, np.inf, 1.0]
-    with pytest.raises(ValueError, match=r"points contains infinite coordinates \(first at row 777\)"):
+    match = r"points contains infinite coordinates \(first at row 777\)"
+    with pytest.raises(ValueError, match=match):
         cubic(values, points)
 
 

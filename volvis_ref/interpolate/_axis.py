@@ -10,16 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._jit import kernel
-from volvis_ref.interpolate._domain import TOLERANCE
+from volvis_ref._jit import inline_kernel, kernel
+from volvis_ref.interpolate._domain import TOLERANCE, UNIFORM
 
 _BIG = np.finfo(np.float64).max
 
-#: Unsigned 1, 2, 3 for sample offsets kept unsigned in the hot reads: numba
-#: then skips its negative-index wrap-around test on each read.
-U1 = np.uint64(1)
-U2 = np.uint64(2)
-U3 = np.uint64(3)
+#: Unsigned offsets 1, 2, 3 for sample offsets kept unsigned in the hot reads:
+#: numba then skips its negative-index wrap-around test on each read.
+OFF1 = np.uint64(1)
+OFF2 = np.uint64(2)
+OFF3 = np.uint64(3)
 
 
 @kernel
@@ -38,7 +38,7 @@ def axis_cell(x, kind, origin, inv_spacing, axis, n):
     onto it. Returns ``(-1, 0.0)`` outside the axis or for NaN. Needs
     ``n >= 2``.
     """
-    if kind == 0:
+    if kind == UNIFORM:
         u = (x - origin) * inv_spacing
         m = n - 1.0
         if not (u >= -TOLERANCE and u <= m + TOLERANCE):
@@ -74,7 +74,7 @@ def axis_nearest(x, kind, origin, inv_spacing, axis, n):
     ``[0, n - 1]`` in index units (``n == 1`` allowed). Rectilinear: the
     nearer end of the cell that holds ``x`` (``t >= 0.5`` picks the upper one).
     """
-    if kind == 0:
+    if kind == UNIFORM:
         u = (x - origin) * inv_spacing
         if not (u >= -TOLERANCE and u <= n - 1.0 + TOLERANCE):
             return -1
@@ -84,3 +84,29 @@ def axis_nearest(x, kind, origin, inv_spacing, axis, n):
     if c < 0:
         return -1
     return c + 1 if t >= 0.5 else c
+
+
+@inline_kernel
+def row_not_finite(points, p):
+    """True if any coordinate of ``points[p]`` is NaN or infinite."""
+    bad = False
+    for a in range(points.shape[1]):
+        bad |= not_finite(points[p, a])
+    return bad
+
+
+@inline_kernel
+def uniform_cell(x, origin, inv_spacing, n):
+    """``(inside, c, t)`` of coordinate ``x`` on a uniform axis of ``n >= 2`` samples.
+
+    The branch-free form of :func:`axis_cell` for the chunked kernels' first
+    loop (it vectorises): ``inside`` says whether ``x`` is within the axis
+    (``TOLERANCE`` cells of slack, False for NaN), and ``c``, ``t`` are the
+    cell and local coordinate of ``x`` clamped onto the axis.
+    """
+    u = (x - origin) * inv_spacing
+    m = n - 1.0
+    inside = (u >= -TOLERANCE) & (u <= m + TOLERANCE)
+    u = min(max(u, 0.0), m)
+    c = min(int(u), n - 2)
+    return inside, c, u - c

@@ -25,8 +25,16 @@ import numpy as np
 
 from volvis_ref._jit import kernel, parallel_kernel, prange
 from volvis_ref._validate import as_choice
-from volvis_ref.interpolate._axis import U1, U2, U3, axis_cell, not_finite
-from volvis_ref.interpolate._domain import TOLERANCE, finish, prepare, with_common_doc
+from volvis_ref.interpolate._axis import (
+    OFF1,
+    OFF2,
+    OFF3,
+    axis_cell,
+    not_finite,
+    row_not_finite,
+    uniform_cell,
+)
+from volvis_ref.interpolate._domain import UNIFORM, finish, prepare, with_common_doc
 from volvis_ref.interpolate._prefetch import prefetch
 from volvis_ref.interpolate._slabs import in_slab_order
 
@@ -34,6 +42,9 @@ __all__ = ["cubic", "KINDS"]
 
 #: Accepted values of ``kind``, in the order of the kernels' integer code.
 KINDS = ("catmull-rom", "bspline")
+#: The kernels' codes of ``KINDS``.
+CATMULL_ROM = 0
+BSPLINE = 1
 
 #: Points per work item of the 3D kernel, and how far ahead it prefetches.
 _CHUNK = 1024
@@ -45,7 +56,7 @@ def _weights(t, kind):
     """The four weights of samples at offsets -1, 0, 1, 2 for local coordinate ``t``."""
     t2 = t * t
     t3 = t2 * t
-    if kind == 0:
+    if kind == CATMULL_ROM:
         return (0.5 * (-t3 + 2.0 * t2 - t), 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
                 0.5 * (-3.0 * t3 + 4.0 * t2 + t), 0.5 * (t3 - t2))
     s = 1.0 - t
@@ -68,13 +79,10 @@ def _cubic_1d_kernel(values, points, kind, origin, inv_spacing, fill):
     nbad = 0
     no_axis = np.empty(0)
     for p in prange(n):
-        x0 = points[p, 0]
-        if not_finite(x0):
-            nbad += 1
-            out[p] = fill
-            continue
-        i, t = axis_cell(x0, 0, origin[0], inv_spacing[0], no_axis, n0)
+        i, t = axis_cell(points[p, 0], UNIFORM, origin[0], inv_spacing[0], no_axis, n0)
         if i < 0:
+            if row_not_finite(points, p):
+                nbad += 1
             out[p] = fill
             continue
         w = _weights(t, kind)
@@ -95,15 +103,11 @@ def _cubic_2d_kernel(values, points, kind, origin, inv_spacing, fill):
     nbad = 0
     no_axis = np.empty(0)
     for p in prange(n):
-        x0 = points[p, 0]
-        x1 = points[p, 1]
-        if not_finite(x0) or not_finite(x1):
-            nbad += 1
-            out[p] = fill
-            continue
-        i, t = axis_cell(x0, 0, origin[0], inv_spacing[0], no_axis, n0)
-        j, s = axis_cell(x1, 0, origin[1], inv_spacing[1], no_axis, n1)
+        i, t = axis_cell(points[p, 0], UNIFORM, origin[0], inv_spacing[0], no_axis, n0)
+        j, s = axis_cell(points[p, 1], UNIFORM, origin[1], inv_spacing[1], no_axis, n1)
         if i < 0 or j < 0:
+            if row_not_finite(points, p):
+                nbad += 1
             out[p] = fill
             continue
         wi = _weights(t, kind)
@@ -124,9 +128,9 @@ def _cubic_2d_kernel(values, points, kind, origin, inv_spacing, fill):
 def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
     """Cubic interpolation of 3D ``values`` at ``points`` (n, 3): ``(out (n,), nbad)``.
 
-    ``out`` (n,) float64 comes from the caller (see ``_trilinear_uniform_kernel``).
+    ``out`` (n,) float64 comes from the caller (see ``_linear_kernels.trilinear_uniform_kernel``).
 
-    Organised like ``linear._trilinear_uniform_kernel``: chunks of ``_CHUNK``
+    Organised like ``_linear_kernels.trilinear_uniform_kernel``: chunks of ``_CHUNK``
     points in parallel; per chunk a first loop finds each point's cell and
     local coordinates (cell ``-1`` outside the grid), a second one reads the
     4 x 4 x 4 samples and prefetches the 16 rows of 4 samples of the point
@@ -145,9 +149,6 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
     s1 = n2
     us0 = np.uint64(s0)
     us1 = np.uint64(s1)
-    m0 = n0 - 1.0
-    m1 = n1 - 1.0
-    m2 = n2 - 1.0
     nchunks = (n + _CHUNK - 1) // _CHUNK
     bad_per_chunk = np.zeros(nchunks, np.int64)
     for c in prange(nchunks):
@@ -159,23 +160,12 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
         rows = np.empty(16)
         for e in range(m):
             p = 3 * (start + e)
-            u = (q[p] - origin[0]) * inv_spacing[0]
-            v = (q[p + 1] - origin[1]) * inv_spacing[1]
-            w = (q[p + 2] - origin[2]) * inv_spacing[2]
-            inside = ((u >= -TOLERANCE) & (u <= m0 + TOLERANCE) & (v >= -TOLERANCE)
-                      & (v <= m1 + TOLERANCE) & (w >= -TOLERANCE) & (w <= m2 + TOLERANCE))
-            u = min(max(u, 0.0), m0)
-            v = min(max(v, 0.0), m1)
-            w = min(max(w, 0.0), m2)
-            i = min(int(u), n0 - 2)
-            j = min(int(v), n1 - 2)
-            k = min(int(w), n2 - 2)
-            cell[e, 0] = i if inside else -1
+            in0, i, local[e, 0] = uniform_cell(q[p], origin[0], inv_spacing[0], n0)
+            in1, j, local[e, 1] = uniform_cell(q[p + 1], origin[1], inv_spacing[1], n1)
+            in2, k, local[e, 2] = uniform_cell(q[p + 2], origin[2], inv_spacing[2], n2)
+            cell[e, 0] = i if (in0 & in1 & in2) else -1
             cell[e, 1] = j
             cell[e, 2] = k
-            local[e, 0] = u - i
-            local[e, 1] = v - j
-            local[e, 2] = w - k
             interior = ((i >= 1) & (i + 2 < n0) & (j >= 1) & (j + 2 < n1) & (k >= 1)
                         & (k + 2 < n2))
             corner[e] = ((i - 1) * s0 + (j - 1) * s1 + k - 1) if interior else -1
@@ -210,12 +200,12 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
                 ufirst = np.uint64(first)
                 for r in range(16):
                     ur = np.uint64(r)
-                    off = ufirst + (ur >> U2) * us0 + (ur & U3) * us1
+                    off = ufirst + (ur >> OFF2) * us0 + (ur & OFF3) * us1
                     wab = rows[r]
                     acc0 += wab * flat[off]
-                    acc1 += wab * flat[off + U1]
-                    acc2 += wab * flat[off + U2]
-                    acc3 += wab * flat[off + U3]
+                    acc1 += wab * flat[off + OFF1]
+                    acc2 += wab * flat[off + OFF2]
+                    acc3 += wab * flat[off + OFF3]
             else:
                 ii = _taps(i, n0)
                 jj = _taps(cell[e, 1], n1)

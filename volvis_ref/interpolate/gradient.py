@@ -14,19 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._jit import parallel_kernel, prange
 from volvis_ref._geometry import resolve
-from volvis_ref.interpolate._domain import (
-    RECTILINEAR,
-    UNIFORM,
-    as_fill,
-    as_query_points,
-    finish,
-)
-from volvis_ref.interpolate.linear import (
-    _bilinear_kernel,
-    _linear_kernel,
-    _trilinear_kernel,
+from volvis_ref._jit import parallel_kernel, prange
+from volvis_ref._stencil import NAN_PROPAGATE, derivative, derivative_rectilinear
+from volvis_ref.interpolate._domain import UNIFORM, as_fill, as_query_points, finish
+from volvis_ref.interpolate._linear_kernels import (
+    bilinear_kernel,
+    linear_kernel,
+    trilinear_kernel,
     trilinear_uniform,
 )
 
@@ -34,14 +29,14 @@ __all__ = ["gradient"]
 
 
 @parallel_kernel
-def _gradient_kernel(vol, d, kind, spacing, axis0, axis1, axis2):
+def _gradient_kernel(vol, d, kind, spacing, axes):
     """Finite-difference gradient of ``vol`` (n0, n1, n2) along its first ``d`` axes.
 
-    A 1D or 2D field is passed with trailing axes of length 1. Samples are
-    promoted to float64 before they are subtracted. ``kind`` is
+    A 1D or 2D field is passed with trailing axes of length 1. ``kind`` is
     ``UNIFORM`` (steps ``spacing``) or ``RECTILINEAR`` (coordinates
-    ``axis0..2``). Returns ``(n0, n1, n2, d)`` float64.
+    ``axes[a]``). Returns ``(n0, n1, n2, d)`` float64.
     """
+    axis0, axis1, axis2 = axes
     n0, n1, n2 = vol.shape
     out = np.empty((n0, n1, n2, d))
     for i0 in prange(n0):
@@ -49,42 +44,11 @@ def _gradient_kernel(vol, d, kind, spacing, axis0, axis1, axis2):
         for j in range(n1):
             for k in range(n2):
                 for a in range(d):
-                    if a == 0:
-                        x = i
-                        n = n0
-                        coords = axis0
-                    elif a == 1:
-                        x = j
-                        n = n1
-                        coords = axis1
+                    if kind == UNIFORM:
+                        g = derivative(vol, i, j, k, a, spacing[a], NAN_PROPAGATE)
                     else:
-                        x = k
-                        n = n2
-                        coords = axis2
-                    di = 1 if a == 0 else 0
-                    dj = 1 if a == 1 else 0
-                    dk = 1 if a == 2 else 0
-                    if x == 0:
-                        f0 = np.float64(vol[i, j, k])
-                        f1 = np.float64(vol[i + di, j + dj, k + dk])
-                        h = spacing[a] if kind == 0 else coords[1] - coords[0]
-                        g = (f1 - f0) / h
-                    elif x == n - 1:
-                        f0 = np.float64(vol[i - di, j - dj, k - dk])
-                        f1 = np.float64(vol[i, j, k])
-                        h = spacing[a] if kind == 0 else coords[n - 1] - coords[n - 2]
-                        g = (f1 - f0) / h
-                    else:
-                        fm = np.float64(vol[i - di, j - dj, k - dk])
-                        fp = np.float64(vol[i + di, j + dj, k + dk])
-                        if kind == 0:
-                            g = (fp - fm) / (2.0 * spacing[a])
-                        else:
-                            h1 = coords[x] - coords[x - 1]
-                            h2 = coords[x + 1] - coords[x]
-                            f = np.float64(vol[i, j, k])
-                            g = (-(h2 / (h1 * (h1 + h2))) * fm + ((h2 - h1) / (h1 * h2)) * f
-                                 + (h1 / (h2 * (h1 + h2))) * fp)
+                        coords = axis0 if a == 0 else (axis1 if a == 1 else axis2)
+                        g = derivative_rectilinear(vol, i, j, k, a, coords)
                     out[i, j, k, a] = g
     return out
 
@@ -151,8 +115,7 @@ def gradient(values, *, spacing=None, origin=None, grid=None, points=None, fill_
     pts = None if points is None else as_query_points(points, d)
     fill = as_fill(fill_value)
     vol = vals.reshape(vals.shape + (1,) * (3 - d))
-    a0, a1, a2 = geom.padded_axes()
-    field = _gradient_kernel(vol, d, geom.kind, geom.spacing, a0, a1, a2)
+    field = _gradient_kernel(vol, d, geom.kind, geom.spacing, geom.padded_axes())
     field = field.reshape(vals.shape + (d,))
     if pts is None:
         return field
@@ -161,14 +124,8 @@ def gradient(values, *, spacing=None, origin=None, grid=None, points=None, fill_
         comp = np.ascontiguousarray(field[..., a])
         if d == 3 and geom.kind == UNIFORM:
             result = trilinear_uniform(comp, pts, geom.origin, geom.inv_spacing, fill)
-        elif d == 3:
-            result = _trilinear_kernel(comp, pts, RECTILINEAR, geom.origin, geom.inv_spacing,
-                                       a0, a1, a2, fill)
-        elif d == 2:
-            result = _bilinear_kernel(comp, pts, geom.kind, geom.origin, geom.inv_spacing,
-                                      a0, a1, fill)
         else:
-            result = _linear_kernel(comp, pts, geom.kind, geom.origin, geom.inv_spacing, a0,
-                                    fill)
+            run = {1: linear_kernel, 2: bilinear_kernel, 3: trilinear_kernel}[d]
+            result = run(comp, pts, geom.kernel_args(), fill)
         out[:, a] = finish(result, pts)
     return out

@@ -11,66 +11,40 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import parallel_kernel, prange
-from volvis_ref.interpolate._axis import axis_nearest, not_finite
+from volvis_ref.interpolate._axis import axis_nearest, row_not_finite
 from volvis_ref.interpolate._domain import finish, prepare, with_common_doc
 
 __all__ = ["nearest"]
 
 
 @parallel_kernel
-def _nearest_1d_kernel(values, points, kind, origin, inv_spacing, axis0, fill):
-    """Nearest sample of 1D ``values`` at ``points`` (n, 1): ``(out (n,), nbad)``."""
+def _nearest_kernel(values, points, geom, fill):
+    """Nearest sample of 3D ``values`` at ``points`` (n, d), ``d <= 3``: ``(out (n,), nbad)``.
+
+    A 1D or 2D field comes with trailing axes of length 1 (the missing
+    coordinates then never leave index 0). ``geom`` is ``(kind, origin,
+    inv_spacing, axes)`` (``Geometry.kernel_args``).
+    """
+    kind, origin, inv_spacing, axes = geom
     n = points.shape[0]
+    d = points.shape[1]
+    n0, n1, n2 = values.shape
     out = np.empty(n)
     nbad = 0
     for p in prange(n):
-        x0 = points[p, 0]
-        if not_finite(x0):
-            nbad += 1
+        i = axis_nearest(points[p, 0], kind, origin[0], inv_spacing[0], axes[0], n0)
+        j = 0
+        k = 0
+        if d > 1:
+            j = axis_nearest(points[p, 1], kind, origin[1], inv_spacing[1], axes[1], n1)
+        if d > 2:
+            k = axis_nearest(points[p, 2], kind, origin[2], inv_spacing[2], axes[2], n2)
+        if i < 0 or j < 0 or k < 0:
+            if row_not_finite(points, p):
+                nbad += 1
             out[p] = fill
             continue
-        i = axis_nearest(x0, kind, origin[0], inv_spacing[0], axis0, values.shape[0])
-        out[p] = fill if i < 0 else values[i]
-    return out, nbad
-
-
-@parallel_kernel
-def _nearest_2d_kernel(values, points, kind, origin, inv_spacing, axis0, axis1, fill):
-    """Nearest sample of 2D ``values`` at ``points`` (n, 2): ``(out (n,), nbad)``."""
-    n = points.shape[0]
-    out = np.empty(n)
-    nbad = 0
-    for p in prange(n):
-        x0 = points[p, 0]
-        x1 = points[p, 1]
-        if not_finite(x0) or not_finite(x1):
-            nbad += 1
-            out[p] = fill
-            continue
-        i = axis_nearest(x0, kind, origin[0], inv_spacing[0], axis0, values.shape[0])
-        j = axis_nearest(x1, kind, origin[1], inv_spacing[1], axis1, values.shape[1])
-        out[p] = fill if (i < 0 or j < 0) else values[i, j]
-    return out, nbad
-
-
-@parallel_kernel
-def _nearest_3d_kernel(values, points, kind, origin, inv_spacing, axis0, axis1, axis2, fill):
-    """Nearest sample of 3D ``values`` at ``points`` (n, 3): ``(out (n,), nbad)``."""
-    n = points.shape[0]
-    out = np.empty(n)
-    nbad = 0
-    for p in prange(n):
-        x0 = points[p, 0]
-        x1 = points[p, 1]
-        x2 = points[p, 2]
-        if not_finite(x0) or not_finite(x1) or not_finite(x2):
-            nbad += 1
-            out[p] = fill
-            continue
-        i = axis_nearest(x0, kind, origin[0], inv_spacing[0], axis0, values.shape[0])
-        j = axis_nearest(x1, kind, origin[1], inv_spacing[1], axis1, values.shape[1])
-        k = axis_nearest(x2, kind, origin[2], inv_spacing[2], axis2, values.shape[2])
-        out[p] = fill if (i < 0 or j < 0 or k < 0) else values[i, j, k]
+        out[p] = values[i, j, k]
     return out, nbad
 
 
@@ -118,15 +92,8 @@ def nearest(values, points, *, spacing=None, origin=None, grid=None, fill_value=
     >>> nearest([0.0, 10.0, 20.0], [0.49, 0.5, 2.0, 2.2])
     array([ 0., 10., 20., nan])
     """
-    geom, pts, fill = prepare(values, points, (1, 2, 3), spacing, origin, grid,
-                                    fill_value, min_size=1)
+    geom, pts, fill = prepare(values, points, (1, 2, 3), spacing, origin, grid, fill_value,
+                              min_size=1)
     vals = geom.values
-    a0, a1, a2 = geom.padded_axes()
-    args = (geom.kind, geom.origin, geom.inv_spacing)
-    if vals.ndim == 1:
-        result = _nearest_1d_kernel(vals, pts, *args, a0, fill)
-    elif vals.ndim == 2:
-        result = _nearest_2d_kernel(vals, pts, *args, a0, a1, fill)
-    else:
-        result = _nearest_3d_kernel(vals, pts, *args, a0, a1, a2, fill)
-    return finish(result, pts)
+    vol = vals.reshape(vals.shape + (1,) * (3 - vals.ndim))
+    return finish(_nearest_kernel(vol, pts, geom.kernel_args(), fill), pts)

@@ -123,12 +123,7 @@ def as_array(
     else:
         target = np.dtype(dtype)
     if finite and arr.dtype.kind == "f":
-        bad = ~np.isfinite(arr)
-        if allow_nan:
-            bad &= ~np.isnan(arr)
-        if bad.any():
-            what = "infinite values" if allow_nan else "NaN or infinite values"
-            raise ValueError(f"{name} contains {what} (first at index {_first(bad)})")
+        _reject_non_finite(arr, name, allow_nan, "values")
     out = np.ascontiguousarray(arr, dtype=target)
     if copy:
         return out.copy() if np.shares_memory(out, arr) else out
@@ -150,6 +145,22 @@ def read_only(arr: np.ndarray) -> np.ndarray:
     view = arr.view()
     view.flags.writeable = False
     return view
+
+
+def _reject_non_finite(arr: np.ndarray, name: str, allow_nan: bool, noun: str) -> None:
+    """Raise if ``arr`` holds infinities (or NaN, unless ``allow_nan``), naming the first.
+
+    ``noun`` is ``"values"`` (the first is given by its index) or
+    ``"coordinates"`` (by its row).
+    """
+    bad = ~np.isfinite(arr)
+    if allow_nan:
+        bad &= ~np.isnan(arr)
+    if bad.any():
+        what = f"infinite {noun}" if allow_nan else f"NaN or infinite {noun}"
+        where = f"row {int(np.argwhere(bad)[0][0])}" if noun == "coordinates" else \
+            f"index {_first(bad)}"
+        raise ValueError(f"{name} contains {what} (first at {where})")
 
 
 def _first(mask: np.ndarray):
@@ -204,12 +215,7 @@ def as_points(value, *, name: str = "points", dim: int | None = None,
         raise ValueError(f"{name} must have at least one coordinate, got {describe(arr)}")
     out = np.ascontiguousarray(arr, dtype=np.float64)
     if out.size:
-        bad = ~np.isfinite(out)
-        if allow_nan:
-            bad &= ~np.isnan(out)
-        if bad.any():
-            what = "infinite coordinates" if allow_nan else "NaN or infinite coordinates"
-            raise ValueError(f"{name} contains {what} (first at row {int(np.argwhere(bad)[0][0])})")
+        _reject_non_finite(out, name, allow_nan, "coordinates")
     return read_only(out)
 
 
@@ -220,7 +226,8 @@ def as_vector(value, n: int, *, name: str, positive: bool = False,
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.ndim != 1 or arr.shape[0] != n:
-        raise ValueError(f"{name} must be a scalar or a sequence of {n} numbers, got {describe(value)}")
+        raise ValueError(f"{name} must be a scalar or a sequence of {n} numbers, "
+                         f"got {describe(value)}")
     out = np.array(arr, dtype=np.float64)
     if not np.all(np.isfinite(out)):
         raise ValueError(f"{name} must be finite, got {out.tolist()}")
@@ -312,7 +319,8 @@ def as_rng(rng, *, name: str = "rng") -> np.random.Generator:
     if rng is None:
         return np.random.default_rng()
     if isinstance(rng, (bool, np.bool_)):
-        raise TypeError(f"{name} must be a numpy.random.Generator, an integer seed or None, got {rng!r}")
+        raise TypeError(f"{name} must be a numpy.random.Generator, an integer seed or None, "
+                        f"got {rng!r}")
     if isinstance(rng, (numbers.Integral, np.random.SeedSequence)):
         return np.random.default_rng(rng)
     raise TypeError(

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_scalar, as_vector, describe
+from volvis_ref._validate import as_array, as_scalar, as_vector, describe, read_only
 
 __all__ = ["Field"]
 
@@ -28,11 +28,6 @@ _UNSET = object()
 
 #: Field-data array of a VTK image that records the dimension of a padded 1D/2D field.
 NDIM_KEY = "volvis_ndim"
-
-
-def _read_only(arr: np.ndarray) -> np.ndarray:
-    arr.flags.writeable = False
-    return arr
 
 
 class Field:
@@ -107,11 +102,11 @@ class Field:
     def _init(self, arr, *, spacing=None, origin=None, name="", function=None, level=None,
               labels=None):
         nd = arr.ndim
-        self._values = _read_only(arr)
-        self._spacing = _read_only(
+        self._values = read_only(arr)
+        self._spacing = read_only(
             np.ones(nd) if spacing is None
             else as_vector(spacing, nd, name="spacing", positive=True))
-        self._origin = _read_only(
+        self._origin = read_only(
             np.zeros(nd) if origin is None else as_vector(origin, nd, name="origin"))
         if not isinstance(name, str):
             raise TypeError(f"name must be a str, got {describe(name)}")
@@ -132,7 +127,7 @@ class Field:
             raise TypeError(f"labels must have an integer dtype, got {describe(lab)}")
         if lab.shape != shape:
             raise ValueError(f"labels must have the shape of values {shape}, got {describe(lab)}")
-        return _read_only(np.array(lab, order="C", copy=True))
+        return read_only(np.array(lab, order="C", copy=True))
 
     # ------------------------------------------------------------------ data
     @property
@@ -189,7 +184,7 @@ class Field:
     def bounds(self) -> np.ndarray:
         """(ndim, 2) float64: first and last grid coordinate along each axis."""
         last = self._origin + (np.asarray(self.shape) - 1) * self._spacing
-        return _read_only(np.stack([self._origin, last], axis=1))
+        return read_only(np.stack([self._origin, last], axis=1))
 
     # ------------------------------------------------------------- geometry
     def points(self) -> np.ndarray:

@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from grid_cases import MESHES, warped_lattice
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grid_cases import MESHES, warped_lattice
 from tests.naive.grids import naive_cell_orientation, naive_structured_cells
 from volvis_ref.grids._checks import cell_orientation, lattice_orientation
 

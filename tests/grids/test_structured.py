@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from grid_cases import boundary_queries, warped_lattice
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grid_cases import boundary_queries, warped_lattice
 from tests.naive.grids import (
     naive_interpolate_cell,
     naive_locate_axis_aligned,

@@ -3,17 +3,17 @@
 
 import numpy as np
 import pytest
+from grid_cases import MESHES, boundary_queries, hex_mesh, tetra_mesh, triangle_mesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grid_cases import MESHES, boundary_queries, hex_mesh, tetra_mesh, triangle_mesh
 from tests.naive.grids import (
     naive_build_bins,
     naive_interpolate_cell,
     naive_locate_in_cells,
 )
-from volvis_ref.grids import UnstructuredGrid
-from volvis_ref.grids import _locate
+from volvis_ref._validate import read_only
+from volvis_ref.grids import UnstructuredGrid, _locate
 
 DIM = {"triangle": 2, "quad": 2, "tetra": 3, "hexahedron": 3}
 WIDTH = {"triangle": 3, "quad": 4, "tetra": 4, "hexahedron": 8}
@@ -135,7 +135,7 @@ def test_bins_match_naive(make):
     cells = np.ascontiguousarray(cells, dtype=np.int64)
     kind = _locate.TRIANGLE if points.shape[1] == 2 else _locate.TETRA
     loc = _locate.CellLocator(points, cells, kind)
-    box_lo, box_hi = _locate._cell_boxes(_locate._readonly(points), _locate._readonly(cells),
+    box_lo, box_hi = _locate._cell_boxes(read_only(points), read_only(cells),
                                          _locate._BOX_MARGIN)
     corners = points[cells]
     np.testing.assert_array_less(box_lo, corners.min(axis=1))
@@ -190,7 +190,7 @@ def test_nbytes_and_to_pyvista(cell_type):
 
 
 def test_vtk_hexahedron_order_gives_positive_volume():
-    pv = pytest.importorskip("pyvista")
+    pytest.importorskip("pyvista")
     points, cells = hex_mesh()
     mesh = UnstructuredGrid(points, cells, "hexahedron").to_pyvista()
     vol = mesh.compute_cell_sizes(length=False, area=False, volume=True).cell_data["Volume"]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from volvis_ref._validate import read_only
+
 #: Cell type of a structured grid of each dimension (VTK_LINE, VTK_QUAD, VTK_HEXAHEDRON).
 STRUCTURED_CELL_TYPE = {1: "segment", 2: "quad", 3: "hexahedron"}
 
@@ -33,15 +35,13 @@ class Grid:
 
     def _set(self, name, value):
         if isinstance(value, np.ndarray):
-            value.flags.writeable = False
+            value = read_only(value)
         object.__setattr__(self, name, value)
 
     def _cached(self, name, build):
-        value = getattr(self, name)
-        if value is None:
-            value = build()
-            self._set(name, value)
-        return value
+        if getattr(self, name) is None:
+            self._set(name, build())
+        return getattr(self, name)
 
     @property
     def nbytes(self) -> int:
@@ -84,6 +84,38 @@ class LatticeGrid(Grid):
     def cells(self) -> np.ndarray:
         """(n_cells, 2 ** d) int64: corner point ids in VTK order (computed on access)."""
         return structured_cells(self.shape)
+
+
+#: The docstring of ``locate`` on the axis-aligned grids; ``{how}`` says how a
+#: cell is found and ``{more}`` closes the Notes.
+AXIS_LOCATE_DOC = """Find the cell that contains each point, {how}.
+
+        Parameters
+        ----------
+        points : (n, d) array_like
+            Query points (for ``d == 1`` also ``(n,)``). NaN coordinates are
+            allowed and give "outside"; infinities are rejected.
+
+        Returns
+        -------
+        cell_id : (n,) int64
+            C-order id of the containing cell, -1 outside the grid.
+        local : (n, d) float64
+            Parametric coordinates in ``[0, 1]`` along ``i, j, k`` inside the
+            cell, ``(x - axes[a][c]) / (axes[a][c + 1] - axes[a][c])``; rows of
+            NaN for points outside.
+
+        Notes
+        -----
+        Along each axis a point belongs to the highest cell ``c`` with
+        ``axes[c] <= x`` (exact comparisons; the cell rule of
+        :mod:`volvis_ref._geometry`, shared with the interpolators): a point
+        on an interior grid line goes to the cell above it (local
+        coordinate 0), a point on the last grid line is inside (last cell,
+        local coordinate 1). Points at most ``TOLERANCE = 1e-9`` times the
+        first/last cell width outside the first or last grid line are snapped
+        onto it. {more}
+        """
 
 
 def structured_cells(shape: tuple[int, ...]) -> np.ndarray:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import kernel
-from volvis_ref.grids._locate import _readonly
+from volvis_ref._validate import read_only
 
 #: Relative threshold on Jacobian determinants (see the module docstring).
 DEGENERACY = 1e-12
@@ -174,10 +174,10 @@ def _lattice_orientation(points, shape, rel):
 
 def cell_orientation(points: np.ndarray, cells: np.ndarray, *, simplex: bool) -> np.ndarray:
     """(m,) int8 orientation (+1, -1) of each cell, 0 where degenerate or inverted."""
-    return _cell_orientation(_readonly(points), _readonly(cells), bool(simplex), DEGENERACY)
+    return _cell_orientation(read_only(points), read_only(cells), bool(simplex), DEGENERACY)
 
 
 def lattice_orientation(points: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     """(prod(shape - 1),) int8 orientation of each cell of a structured grid."""
-    return _lattice_orientation(_readonly(points), _readonly(np.asarray(shape, dtype=np.int64)),
+    return _lattice_orientation(read_only(points), read_only(np.asarray(shape, dtype=np.int64)),
                                 DEGENERACY)

@@ -44,6 +44,7 @@ import numpy as np
 
 from volvis_ref import _geometry
 from volvis_ref._jit import kernel, parallel_kernel, prange
+from volvis_ref._validate import read_only
 
 #: Relative tolerance of point location (see the module docstring): the
 #: library's one grid tolerance.
@@ -109,8 +110,8 @@ def _local_in_interval(axes, start, c, x):
 
 
 @parallel_kernel
-def _locate_rectilinear(axes, offsets, points, tol, cell_out, local_out):
-    """Locate points in an axis-aligned grid by binary search along each axis.
+def _locate_lines(axes, offsets, points, tol, uniform, cell_out, local_out):
+    """Locate points in an axis-aligned grid, along each axis on its grid lines.
 
     Parameters
     ----------
@@ -123,6 +124,12 @@ def _locate_rectilinear(axes, offsets, points, tol, cell_out, local_out):
     tol : float
         Snapping tolerance at the outer boundary, in units of the first/last
         cell width.
+    uniform : tuple (origin (d,) float64, spacing (d,) float64)
+        Empty arrays for a rectilinear grid: the cell is found by binary
+        search. On a uniform grid the cell is guessed from
+        ``(x - origin) / spacing`` and then corrected by at most a step or two
+        against the stored grid lines, so that the result equals the binary
+        search on the same lines bit for bit.
     cell_out : (n,) int64
         Written: flat cell id in C order of the cells, or -1 outside.
     local_out : (n, d) float64
@@ -133,6 +140,8 @@ def _locate_rectilinear(axes, offsets, points, tol, cell_out, local_out):
     Along each axis the cell is the highest ``c`` with ``axes[c] <= x``,
     i.e. ``(count of lines <= x) - 1`` clipped to ``[0, n - 2]``.
     """
+    origin, spacing = uniform
+    guess = origin.shape[0] > 0
     n_points, d = points.shape
     for p in prange(n_points):
         flat = 0
@@ -145,53 +154,15 @@ def _locate_rectilinear(axes, offsets, points, tol, cell_out, local_out):
                 flat = -1
                 break
             if status == 0:
-                c = _upper_bound(axes, start, n, x) - 1
-                if c < 0:
-                    c = 0
-                elif c > n - 2:
-                    c = n - 2
-                t = _local_in_interval(axes, start, c, x)
-            flat = flat * (n - 1) + c
-            local_out[p, a] = t
-        cell_out[p] = flat
-        if flat < 0:
-            for a in range(d):
-                local_out[p, a] = np.nan
-
-
-@parallel_kernel
-def _locate_uniform(origin, spacing, axes, offsets, points, tol, cell_out, local_out):
-    """Locate points in a uniform grid by arithmetic.
-
-    Same parameters and result as :func:`_locate_rectilinear`, plus the grid's
-    ``origin`` and ``spacing`` (d,). The cell index is guessed from
-    ``(x - origin) / spacing`` and then corrected by at most a step or two
-    against the stored grid lines, so that the result equals the rectilinear
-    search on the same lines bit for bit.
-    """
-    n_points, d = points.shape
-    for p in prange(n_points):
-        flat = 0
-        for a in range(d):
-            start = offsets[a]
-            n = offsets[a + 1] - start
-            x = points[p, a]
-            status, c, t = _snap(axes, start, n, x, tol)
-            if status < 0:
-                flat = -1
-                break
-            if status == 0:
-                g = math.floor((x - origin[a]) / spacing[a])
-                if g < 0.0:
-                    c = 0
-                elif g > n - 2:
-                    c = n - 2
+                if guess:
+                    g = math.floor((x - origin[a]) / spacing[a])
+                    c = 0 if g < 0.0 else (n - 2 if g > n - 2 else int(g))
+                    while c > 0 and axes[start + c] > x:
+                        c -= 1
+                    while c < n - 2 and axes[start + c + 1] <= x:
+                        c += 1
                 else:
-                    c = int(g)
-                while c > 0 and axes[start + c] > x:
-                    c -= 1
-                while c < n - 2 and axes[start + c + 1] <= x:
-                    c += 1
+                    c = min(max(_upper_bound(axes, start, n, x) - 1, 0), n - 2)
                 t = _local_in_interval(axes, start, c, x)
             flat = flat * (n - 1) + c
             local_out[p, a] = t
@@ -603,11 +574,8 @@ def _locate_in_cells(points, cells, kind, grid_lo, bin_size, n_bins, start, entr
 _BOX_MARGIN = 16.0 * TOLERANCE
 
 
-def _readonly(a: np.ndarray) -> np.ndarray:
-    """A read-only view, so every kernel sees one array type (one compilation)."""
-    view = a.view()
-    view.flags.writeable = False
-    return view
+#: The ``uniform`` argument's arrays for a rectilinear grid.
+_NO_LINES = read_only(np.empty(0))
 
 
 class CellLocator:
@@ -628,8 +596,8 @@ class CellLocator:
     __slots__ = ("points", "cells", "kind", "grid_lo", "bin_size", "n_bins", "start", "entries")
 
     def __init__(self, points, cells, kind, *, cells_per_bin=1.0):
-        points = _readonly(points)
-        cells = _readonly(cells)
+        points = read_only(points)
+        cells = read_only(cells)
         self.points = points
         self.cells = cells
         self.kind = int(kind)
@@ -657,7 +625,7 @@ class CellLocator:
         cell = np.empty(n, dtype=np.int64)
         local = np.empty((n, d), dtype=np.float64)
         _locate_in_cells(self.points, self.cells, self.kind, self.grid_lo, self.bin_size,
-                         self.n_bins, self.start, self.entries, _readonly(queries), TOLERANCE,
+                         self.n_bins, self.start, self.entries, read_only(queries), TOLERANCE,
                          cell, local)
         return cell, local
 
@@ -667,17 +635,18 @@ def locate_axis_aligned(axes, queries, *, origin=None, spacing=None):
 
     With ``origin`` and ``spacing`` the uniform (arithmetic) kernel is used.
     """
-    flat = _readonly(np.concatenate(axes))
+    flat = read_only(np.concatenate(axes))
     offsets = np.zeros(len(axes) + 1, dtype=np.int64)
     offsets[1:] = np.cumsum([len(a) for a in axes])
-    offsets = _readonly(offsets)
-    queries = _readonly(queries)
+    offsets = read_only(offsets)
+    queries = read_only(queries)
     n, d = queries.shape
     cell = np.empty(n, dtype=np.int64)
     local = np.empty((n, d), dtype=np.float64)
     if origin is None:
-        _locate_rectilinear(flat, offsets, queries, TOLERANCE, cell, local)
+        uniform = (_NO_LINES, _NO_LINES)
     else:
-        _locate_uniform(_readonly(origin), _readonly(spacing), flat, offsets, queries, TOLERANCE,
-                        cell, local)
+        uniform = (read_only(np.asarray(origin, dtype=np.float64)),
+                   read_only(np.asarray(spacing, dtype=np.float64)))
+    _locate_lines(flat, offsets, queries, TOLERANCE, uniform, cell, local)
     return cell, local

@@ -6,8 +6,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_points, describe
-from volvis_ref.grids._base import LatticeGrid
+from volvis_ref._validate import as_array, as_points, describe, read_only
+from volvis_ref.grids._base import AXIS_LOCATE_DOC, LatticeGrid
 from volvis_ref.grids._locate import locate_axis_aligned
 from volvis_ref.grids.uniform import _lattice_points
 
@@ -72,8 +72,7 @@ class RectilinearGrid(LatticeGrid):
                 bad = int(np.flatnonzero(~(steps > 0))[0])
                 raise ValueError(f"{name} must be strictly increasing, got {arr[bad]!r} "
                                  f"at index {bad} followed by {arr[bad + 1]!r}")
-            arr.flags.writeable = False
-            checked.append(arr)
+            checked.append(read_only(arr))
         self._set("_axes", tuple(checked))
 
     @property
@@ -112,37 +111,12 @@ class RectilinearGrid(LatticeGrid):
         return self.ndim * 8
 
     def locate(self, points):
-        """Find the cell that contains each point, by binary search along each axis.
-
-        Parameters
-        ----------
-        points : (n, d) array_like
-            Query points (for ``d == 1`` also ``(n,)``). NaN coordinates are
-            allowed and give "outside"; infinities are rejected.
-
-        Returns
-        -------
-        cell_id : (n,) int64
-            C-order id of the containing cell, -1 outside the grid.
-        local : (n, d) float64
-            Parametric coordinates in ``[0, 1]`` along ``i, j, k`` inside the
-            cell, ``(x - axes[a][c]) / (axes[a][c + 1] - axes[a][c])``; rows of
-            NaN for points outside.
-
-        Notes
-        -----
-        Along each axis a point belongs to the highest cell ``c`` with
-        ``axes[c] <= x`` (exact comparisons; the cell rule of
-        :mod:`volvis_ref._geometry`, shared with the interpolators): a point
-        on an interior grid line goes to the cell above it (local
-        coordinate 0), a point on the last grid line is inside (last cell,
-        local coordinate 1). Points at most
-        ``TOLERANCE = 1e-9`` times the first/last cell width outside the first
-        or last grid line are snapped onto it. Cost: ``O(d log n)`` per point,
-        in parallel over points.
-        """
         q = as_points(points, name="points", dim=self.ndim, allow_nan=True)
         return locate_axis_aligned(self._axes, q)
+
+    locate.__doc__ = AXIS_LOCATE_DOC.format(
+        how="by binary search along each axis",
+        more="""Cost: ``O(d log n)`` per point, in parallel over points.""")
 
     def to_pyvista(self):
         """The grid as a ``pyvista.RectilinearGrid``.

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._validate import as_points, as_shape, as_vector
-from volvis_ref.grids._base import LatticeGrid
+from volvis_ref._validate import as_points, as_shape, as_vector, read_only
+from volvis_ref.grids._base import AXIS_LOCATE_DOC, LatticeGrid
 from volvis_ref.grids._locate import locate_axis_aligned
 
 __all__ = ["UniformGrid"]
@@ -90,7 +90,7 @@ class UniformGrid(LatticeGrid):
     def axes(self) -> tuple[np.ndarray, ...]:
         """Grid lines: d read-only 1D float64 arrays, ``origin[a] + arange(n_a) * spacing[a]``."""
         return self._cached("_axes", lambda: tuple(
-            _frozen(self._origin[a] + np.arange(n, dtype=np.float64) * self._spacing[a])
+            read_only(self._origin[a] + np.arange(n, dtype=np.float64) * self._spacing[a])
             for a, n in enumerate(self._shape)))
 
     @property
@@ -116,34 +116,13 @@ class UniformGrid(LatticeGrid):
 
     # ------------------------------------------------------------------ queries
     def locate(self, points):
-        """Find the cell that contains each point, by arithmetic.
-
-        Parameters
-        ----------
-        points : (n, d) array_like
-            Query points (for ``d == 1`` also ``(n,)``). NaN coordinates are
-            allowed and give "outside"; infinities are rejected.
-
-        Returns
-        -------
-        cell_id : (n,) int64
-            C-order id of the containing cell, -1 outside the grid.
-        local : (n, d) float64
-            Parametric coordinates in ``[0, 1]`` along ``i, j, k`` inside the
-            cell; rows of NaN for points outside.
-
-        Notes
-        -----
-        Along each axis a point belongs to the highest cell ``c`` with
-        ``axes[c] <= x`` (the cell rule of :mod:`volvis_ref._geometry`,
-        shared with the interpolators): a point on an interior grid line goes
-        to the cell above it (local coordinate 0), a point on the last grid
-        line is inside (last cell, local coordinate 1). Points at most ``TOLERANCE = 1e-9`` cell widths
-        outside the first or last grid line are snapped onto it. The result is
-        identical to :meth:`RectilinearGrid.locate` on ``self.axes``.
-        """
         q = as_points(points, name="points", dim=self.ndim, allow_nan=True)
         return locate_axis_aligned(self.axes, q, origin=self._origin, spacing=self._spacing)
+
+    locate.__doc__ = AXIS_LOCATE_DOC.format(
+        how="by arithmetic",
+        more="""The result is identical to :meth:`RectilinearGrid.locate` on
+        ``self.axes``.""")
 
     def to_pyvista(self):
         """The grid as a ``pyvista.ImageData``.
@@ -159,11 +138,6 @@ class UniformGrid(LatticeGrid):
         spacing = list(self._spacing) + [1.0] * (3 - d)
         origin = list(self._origin) + [0.0] * (3 - d)
         return pv.ImageData(dimensions=dims, spacing=spacing, origin=origin)
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a.flags.writeable = False
-    return a
 
 
 def _lattice_points(axes) -> np.ndarray:

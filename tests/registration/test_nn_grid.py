@@ -3,20 +3,21 @@
 import numba
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
-from volvis_ref.reconstruct import estimate_normals
-from volvis_ref.registration import _nn_kernels as nk
-from volvis_ref.registration import neighbors
-from volvis_ref.registration import icp, rotation_about
-from volvis_ref.registration.icp import (
-    _interleaved_blocks, _plane_step_from_sums, _point_step_from_sums,
-)
-from volvis_ref.registration.rigid import _kabsch
-from volvis_ref.registration.neighbors import _RadiusGrid, _spatial_order
 from tests.naive.nn_grid import naive_nearest_within, naive_plane_sums
 from tests.registration.cases import scan_pair
+from volvis_ref.reconstruct import estimate_normals
+from volvis_ref.registration import _nn_kernels, icp, neighbors, rotation_about
+from volvis_ref.registration.icp import (
+    _interleaved_blocks,
+    _plane_step_from_sums,
+    _point_step_from_sums,
+)
+from volvis_ref.registration.neighbors import _RadiusGrid, _spatial_order
+from volvis_ref.registration.rigid import _kabsch
 
 
 def _surface(n, rng):
@@ -57,7 +58,7 @@ def test_grid_query_matches_tree_on_scans(monkeypatch, split):
     for bound in (0.05 * split, 0.3):
         grid = _RadiusGrid.build(b, bound)
         if bound < 0.3:
-            assert grid.w == split
+            assert grid.cells.w == split
         dist, idx = grid.query(moved)
         td, ti = tree.query(moved, distance_upper_bound=bound)
         assert np.array_equal(idx, ti)
@@ -94,9 +95,8 @@ def test_lower_bound_is_valid_for_every_query(monkeypatch, split):
     true = cKDTree(pts).query(q)[0]
     for bound in (0.02, 0.1, 0.5):
         grid = _RadiusGrid.build(pts, bound)
-        args = grid.args()
         for i, (x, y, z) in enumerate(q):
-            slot, best2, _ = nk._nearest_in_block(x, y, z, *args, -1)
+            slot, best2, _ = _nn_kernels._nearest_in_block(x, y, z, grid.cells, -1)
             assert np.sqrt(best2) <= true[i] * (1 + 1e-12)
             if slot >= 0:
                 assert np.sqrt(best2) == pytest.approx(true[i], rel=1e-14)
@@ -125,7 +125,7 @@ def test_grid_is_not_built_when_it_would_be_too_coarse():
     assert _RadiusGrid.build(pts, 1e-3) is None
     assert _RadiusGrid.build(pts, np.inf) is None
     grid = _RadiusGrid.build(pts, 200.0)  # cells grown, still exact
-    assert grid.h > 200.0 / neighbors._SPLIT and grid.h * grid.w > 200.0
+    assert grid.cells.h > 200.0 / neighbors._SPLIT and grid.cells.h * grid.cells.w > 200.0
     q = np.r_[pts + 100.0, pts - 150.0, pts * 0.5]
     assert np.array_equal(grid.query(q)[1], naive_nearest_within(pts, q, 200.0)[1])
 
@@ -135,6 +135,17 @@ def test_spatial_order_is_a_permutation():
     pts = rng.normal(size=(1000, 3))
     order = _spatial_order(pts, 0.1)
     assert np.array_equal(np.sort(order), np.arange(1000))
+
+
+def _fresh_state(n):
+    """The per-point state of the ICP passes before their first call."""
+    return _nn_kernels.MatchState(moved=np.empty((n, 3)), far=np.zeros(n),
+                                  hint=np.full(n, -1, dtype=np.int64), margin=np.empty(n))
+
+
+def _plane_fit(normals_in_slot_order):
+    return _nn_kernels.Fit(_nn_kernels.POINT_TO_PLANE,
+                           np.ascontiguousarray(normals_in_slot_order), np.zeros(3))
 
 
 def _motion(k):
@@ -147,28 +158,25 @@ def test_query_pass_with_skipping_equals_plain_queries(monkeypatch, split):
     a, b, truth = scan_pair(points=2000, noise=0.002, rng=6, views=(0, 1))
     grid = _RadiusGrid.build(b, 0.05)
     tree = cKDTree(b)
-    moved, far = np.empty_like(a), np.zeros(len(a))
-    hint = np.full(len(a), -1, dtype=np.int64)
-    margin = np.empty(len(a))
+    state = _fresh_state(len(a))
     for k in range(8):
         t = _motion(k % 5) @ truth
         rot, tr = np.ascontiguousarray(t[:3, :3]), t[:3, 3].copy()
-        dist, idx = nk._query_pass(a, rot, tr, *grid.args(), 0.05, moved, far, hint, margin,
-                                     k > 0)
+        dist, idx = _nn_kernels._query_pass(a, rot, tr, grid.cells, 0.05, state, k > 0)
         expected = a @ rot.T + tr
-        np.testing.assert_allclose(moved, expected, atol=1e-12)
+        np.testing.assert_allclose(state.moved, expected, atol=1e-12)
         td, ti = tree.query(expected, distance_upper_bound=0.05)
         assert np.array_equal(idx, ti)
         np.testing.assert_allclose(dist, td, rtol=1e-12)
-        assert np.all(far <= tree.query(expected)[0] * (1 + 1e-12))
+        assert np.all(state.far <= tree.query(expected)[0] * (1 + 1e-12))
 
 
-def test_plane_pass_sums_match_naive_and_do_not_depend_on_threads():
+def test_fit_pass_plane_sums_match_naive_and_do_not_depend_on_threads():
     a, b, truth = scan_pair(points=3000, noise=0.002, rng=7, views=(0, 1))
     normals = estimate_normals(b)
     grid = _RadiusGrid.build(b, 0.05)
-    nrm = np.ascontiguousarray(normals[grid.order])
-    perm = _interleaved_blocks(-(-len(a) // nk.BLOCK))
+    fit = _plane_fit(normals[grid.cells.order])
+    perm = _interleaved_blocks(-(-len(a) // _nn_kernels.BLOCK))
     assert np.array_equal(np.sort(perm), np.arange(len(perm)))
     tree = cKDTree(b)
     threads = numba.get_num_threads()
@@ -179,10 +187,8 @@ def test_plane_pass_sums_match_naive_and_do_not_depend_on_threads():
             out = []
             for nt in sorted({1, threads}):
                 numba.set_num_threads(nt)
-                moved, far = np.empty_like(a), np.zeros(len(a))
-                out.append(nk._plane_pass(a, rot, tr, *grid.args(), 0.05, moved, far,
-                                          np.full(len(a), -1), np.empty(len(a)), False, nrm,
-                                          perm))
+                out.append(_nn_kernels._fit_pass(a, rot, tr, grid.cells, 0.05,
+                                                 _fresh_state(len(a)), False, fit, perm))
             assert np.array_equal(out[0], out[-1])
             sums = out[0].sum(axis=0)
             p = a @ rot.T + tr
@@ -190,10 +196,12 @@ def test_plane_pass_sums_match_naive_and_do_not_depend_on_threads():
             ok = np.isfinite(d)
             ata, atb = naive_plane_sums(p[ok], b[i[ok]], normals[i[ok]])
             iu = np.triu_indices(6)
-            np.testing.assert_allclose(sums[:21], ata[iu], rtol=1e-9, atol=1e-9)
-            np.testing.assert_allclose(sums[21:27], atb, rtol=1e-9, atol=1e-12)
-            assert sums[27] == ok.sum()
-            assert sums[28] == pytest.approx(np.sum(d[ok] ** 2), rel=1e-12)
+            ata0, atb0 = _nn_kernels.PLANE_ATA, _nn_kernels.PLANE_ATB
+            np.testing.assert_allclose(sums[ata0:ata0 + 21], ata[iu], rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(sums[atb0:atb0 + 6], atb, rtol=1e-9, atol=1e-12)
+            assert sums.shape == (_nn_kernels.NSUMS_PLANE,)
+            assert sums[_nn_kernels.PLANE_COUNT] == ok.sum()
+            assert sums[_nn_kernels.PLANE_D2] == pytest.approx(np.sum(d[ok] ** 2), rel=1e-12)
             step = _plane_step_from_sums(sums)
             from volvis_ref.registration.icp import point_to_plane_step
 
@@ -203,11 +211,12 @@ def test_plane_pass_sums_match_naive_and_do_not_depend_on_threads():
         numba.set_num_threads(threads)
 
 
-def test_point_pass_sums_give_the_kabsch_fit_and_do_not_depend_on_threads():
+def test_fit_pass_point_sums_give_the_kabsch_fit_and_do_not_depend_on_threads():
     a, b, truth = scan_pair(points=3000, noise=0.002, rng=7, views=(0, 1))
     grid = _RadiusGrid.build(b, 0.05)
-    perm = _interleaved_blocks(-(-len(a) // nk.BLOCK))
+    perm = _interleaved_blocks(-(-len(a) // _nn_kernels.BLOCK))
     centre = b.mean(axis=0)
+    fit = _nn_kernels.Fit(_nn_kernels.POINT_TO_POINT, np.empty((0, 3)), centre)
     tree = cKDTree(b)
     threads = numba.get_num_threads()
     try:
@@ -217,20 +226,24 @@ def test_point_pass_sums_give_the_kabsch_fit_and_do_not_depend_on_threads():
             out = []
             for nt in sorted({1, threads}):
                 numba.set_num_threads(nt)
-                out.append(nk._point_pass(a, rot, tr, *grid.args(), 0.05, np.empty_like(a),
-                                          np.zeros(len(a)), np.full(len(a), -1),
-                                          np.empty(len(a)), False, centre, perm))
+                out.append(_nn_kernels._fit_pass(a, rot, tr, grid.cells, 0.05,
+                                                 _fresh_state(len(a)), False, fit, perm))
             assert np.array_equal(out[0], out[-1])
             sums = out[0].sum(axis=0)
             p = a @ rot.T + tr
             d, i = tree.query(p, distance_upper_bound=0.05)
             ok = np.isfinite(d)
             pp, qq = p[ok] - centre, b[i[ok]] - centre
-            np.testing.assert_allclose(sums[0:3], pp.sum(axis=0), rtol=1e-9, atol=1e-9)
-            np.testing.assert_allclose(sums[3:6], qq.sum(axis=0), rtol=1e-9, atol=1e-9)
-            np.testing.assert_allclose(sums[6:15], (pp.T @ qq).ravel(), rtol=1e-9, atol=1e-9)
-            assert sums[17] == ok.sum()
-            assert sums[18] == pytest.approx(np.sum(d[ok] ** 2), rel=1e-12)
+            p0, q0, pq0 = _nn_kernels.POINT_P, _nn_kernels.POINT_Q, _nn_kernels.POINT_PQ
+            assert sums.shape == (_nn_kernels.NSUMS_POINT,)
+            np.testing.assert_allclose(sums[p0:p0 + 3], pp.sum(axis=0), rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(sums[q0:q0 + 3], qq.sum(axis=0), rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(sums[pq0:pq0 + 9], (pp.T @ qq).ravel(), rtol=1e-9,
+                                       atol=1e-9)
+            np.testing.assert_allclose(sums[_nn_kernels.POINT_PP], np.sum(pp ** 2), rtol=1e-9)
+            np.testing.assert_allclose(sums[_nn_kernels.POINT_QQ], np.sum(qq ** 2), rtol=1e-9)
+            assert sums[_nn_kernels.POINT_COUNT] == ok.sum()
+            assert sums[_nn_kernels.POINT_D2] == pytest.approx(np.sum(d[ok] ** 2), rel=1e-12)
             step, mse = _point_step_from_sums(sums, centre)
             np.testing.assert_allclose(step, _kabsch(p[ok], b[i[ok]], np.ones(ok.sum())),
                                        atol=1e-10)
@@ -265,12 +278,12 @@ def test_certified_matches_stay_exact_along_a_random_walk(monkeypatch, split):
     a, b, truth = scan_pair(points=2000, noise=0.002, rng=9, views=(0, 1))
     normals = estimate_normals(b)
     grid = _RadiusGrid.build(b, 0.05)
-    nrm = np.ascontiguousarray(normals[grid.order])
-    perm = _interleaved_blocks(-(-len(a) // nk.BLOCK))
+    fit = _plane_fit(normals[grid.cells.order])
+    perm = _interleaved_blocks(-(-len(a) // _nn_kernels.BLOCK))
     tree = cKDTree(b)
     rng = np.random.default_rng(10)
-    state_q = [np.empty_like(a), np.zeros(len(a)), np.full(len(a), -1), np.empty(len(a))]
-    state_p = [np.empty_like(a), np.zeros(len(a)), np.full(len(a), -1), np.empty(len(a))]
+    state_q = _fresh_state(len(a))
+    state_p = _fresh_state(len(a))
     t = truth.copy()
     reused = 0
     for k in range(30):
@@ -278,18 +291,19 @@ def test_certified_matches_stay_exact_along_a_random_walk(monkeypatch, split):
         t = rotation_about(rng.normal(size=3), np.degrees(scale), translation=rng.normal(
             scale=scale, size=3)) @ t
         rot, tr = np.ascontiguousarray(t[:3, :3]), t[:3, 3].copy()
-        before = state_q[2].copy(), state_q[3].copy()
-        dist, idx = nk._query_pass(a, rot, tr, *grid.args(), 0.05, *state_q, k > 0)
+        before = state_q.hint.copy(), state_q.margin.copy()
+        dist, idx = _nn_kernels._query_pass(a, rot, tr, grid.cells, 0.05, state_q, k > 0)
         if k:
-            reused += np.sum((state_q[3] < before[1]) & (state_q[2] == before[0]))
+            reused += np.sum((state_q.margin < before[1]) & (state_q.hint == before[0]))
         moved = a @ rot.T + tr
         td, ti = tree.query(moved, distance_upper_bound=0.05)
         assert np.array_equal(idx, ti)
         np.testing.assert_allclose(dist, td, rtol=1e-12)
-        sums = nk._plane_pass(a, rot, tr, *grid.args(), 0.05, *state_p, k > 0, nrm, perm)
-        fresh = nk._plane_pass(a, rot, tr, *grid.args(), 0.05, np.empty_like(a), np.zeros(len(a)),
-                               np.full(len(a), -1), np.empty(len(a)), False, nrm, perm)
-        assert np.array_equal(sums[:, 27], fresh[:, 27])
+        sums = _nn_kernels._fit_pass(a, rot, tr, grid.cells, 0.05, state_p, k > 0, fit, perm)
+        fresh = _nn_kernels._fit_pass(a, rot, tr, grid.cells, 0.05, _fresh_state(len(a)), False,
+                                      fit, perm)
+        count = _nn_kernels.PLANE_COUNT
+        assert np.array_equal(sums[:, count], fresh[:, count])
         np.testing.assert_allclose(sums, fresh, rtol=1e-12, atol=1e-15)
     assert reused > 5 * len(a)  # the certified path was taken often
 

@@ -36,21 +36,102 @@ placed in a neighbouring cell by rounding is never missed.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from volvis_ref._jit import kernel, parallel_kernel, prange
+from volvis_ref._jit import inline_kernel, kernel, parallel_kernel, prange
+
+
+class Grid(NamedTuple):
+    """The grid as the kernels take it (built by :func:`_build_grid`)."""
+
+    #: (m, 3) float64: the indexed points sorted by cell (``points[order]``).
+    sorted_points: np.ndarray
+    #: (m,) int64: the index of the point in each slot.
+    order: np.ndarray
+    #: (ncell + 1,) int64: cell ``c``'s points are the slots ``start[c]:start[c + 1]``.
+    start: np.ndarray
+    #: (3,) float64: the grid's minimum corner.
+    origin: np.ndarray
+    #: The cell side.
+    h: float
+    #: Cells searched on each side of a query's own cell (``w h > bound``).
+    w: int
+    #: (3,) int64: cells along each axis.
+    dims: np.ndarray
+    #: (3,) float64: the minimum corner of the indexed points' bounding box...
+    lo_box: np.ndarray
+    #: ... and its maximum corner.
+    hi_box: np.ndarray
+    #: Widening of the cell boxes, above any rounding error.
+    slack: float
+
+
+class MatchState(NamedTuple):
+    """What each ICP source point keeps between passes (see :func:`_correspond`)."""
+
+    #: (n, 3) float64: its previous moved position.
+    moved: np.ndarray
+    #: (n,) float64: a lower bound on its previous distance to the target.
+    far: np.ndarray
+    #: (n,) int64: the grid slot of its previous nearest point (-1 for none).
+    hint: np.ndarray
+    #: (n,) float64: how much farther every other target point was.
+    margin: np.ndarray
+
 
 #: Points per block of the ICP passes (a block's sums are accumulated serially).
 BLOCK = 512
 
-#: Number of partial sums per block of :func:`_plane_pass`: the 21 upper-triangle
-#: entries of ``A^T A``, the 6 of ``A^T b``, the pair count and the sum of ``d2``.
-NSUMS = 29
+#: The fit whose sums :func:`_fit_pass` accumulates.
+POINT_TO_POINT = 0
+POINT_TO_PLANE = 1
+
+
+class Fit(NamedTuple):
+    """What :func:`_fit_pass` needs beside the grid."""
+
+    #: :data:`POINT_TO_POINT` or :data:`POINT_TO_PLANE`.
+    kind: int
+    #: (m, 3) float64: the target normals in the grid's slot order (point-to-plane).
+    normals: np.ndarray
+    #: (3,) float64: a fixed point near the clouds, against cancellation (point-to-point).
+    centre: np.ndarray
+
+
+# Where each sum of a block sits in the output of :func:`_fit_pass`.
+# Point-to-plane (rows a = (p x n, n), right-hand sides b = (q - p) . n):
+#: The 21 upper-triangle entries of ``A^T A``, row by row, from here.
+PLANE_ATA = 0
+#: The 6 entries of ``A^T b``, from here.
+PLANE_ATB = 21
+#: The number of pairs.
+PLANE_COUNT = 27
+#: The sum of their squared distances.
+PLANE_D2 = 28
+NSUMS_PLANE = 29
+
+# Point-to-point (p, q: the moved source point and its target, relative to the centre):
+#: The 3 entries of the sum of ``p``, from here.
+POINT_P = 0
+#: The 3 entries of the sum of ``q``, from here.
+POINT_Q = 3
+#: The 9 entries of the sum of ``p q^T``, row by row, from here.
+POINT_PQ = 6
+#: The sum of ``|p|^2``.
+POINT_PP = 15
+#: The sum of ``|q|^2``.
+POINT_QQ = 16
+#: The number of pairs.
+POINT_COUNT = 17
+#: The sum of their squared distances.
+POINT_D2 = 18
+NSUMS_POINT = 19
 
 
 @kernel
-def _bounds(points):  # pragma: no cover - jitted
+def _bounds(points):
     """Per-axis minimum and maximum of ``(m, 3)`` ``points``; the largest ``|coordinate|``."""
     lo = points[0].copy()
     hi = points[0].copy()
@@ -68,7 +149,7 @@ def _bounds(points):  # pragma: no cover - jitted
 
 
 @kernel
-def _build_grid(points, origin, inv_h, dims):  # pragma: no cover - jitted
+def _build_grid(points, origin, inv_h, dims):
     """Sort ``points`` into the cells of a grid (a stable counting sort).
 
     Parameters
@@ -121,7 +202,7 @@ def _build_grid(points, origin, inv_h, dims):  # pragma: no cover - jitted
 
 
 @kernel
-def _axis_gap(x, lo, hi):  # pragma: no cover - jitted
+def _axis_gap(x, lo, hi):
     """Distance from ``x`` to the interval ``[lo, hi]`` (0 inside)."""
     if x < lo:
         return lo - x
@@ -130,8 +211,18 @@ def _axis_gap(x, lo, hi):  # pragma: no cover - jitted
     return 0.0
 
 
+@inline_kernel
+def _add_cell_gap2(g2, x, lo, h, slack):
+    """``g2`` plus the squared distance from ``x`` to ``[lo - slack, lo + h + slack]``.
+
+    One axis of the distance from a query to a cell's widened box.
+    """
+    g = _axis_gap(x, lo - slack, lo + h + slack)
+    return g2 + g * g
+
+
 @kernel
-def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs, second2):  # pragma: no cover - jitted
+def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs, second2):
     """Update the running best ``(best2, bj, bs)`` (squared distance, index, slot) with cell ``c``.
 
     Ties go to the smaller index. ``second2`` is kept the smallest squared
@@ -156,8 +247,7 @@ def _scan_cell(x, y, z, c, gp, order, start, best2, bj, bs, second2):  # pragma:
 
 
 @kernel
-def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack,
-                      hint):  # pragma: no cover - jitted
+def _nearest_in_block(x, y, z, grid, hint):
     """The nearest indexed point of ``(x, y, z)`` among the cells around its own.
 
     The block searched is the ``(2w + 1) ** 3`` cells centred on the query's
@@ -176,10 +266,18 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
     the few cells around its nearest point, not the whole block.
     The guess changes how much is searched, never the result.
 
+    Parameters
+    ----------
+    x, y, z : float
+        The query.
+    grid : Grid
+    hint : int
+        A slot to try first, or -1.
+
     Returns
     -------
     slot : int
-        Slot (row of ``gp``) of the nearest point when one is at squared
+        Slot (row of ``grid.sorted_points``) of the nearest point when one is at squared
         distance ``<= lb ** 2``, else -1; its index is ``order[slot]``.
     best2 : float
         Its squared distance; otherwise ``lb ** 2``. Either way ``sqrt(best2)``
@@ -193,6 +291,7 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
         that the match stays the nearest point while the query moves by less
         than half of ``sqrt(sep2) - sqrt(best2)``.
     """
+    gp, order, start, origin, h, w, dims, lo_box, hi_box, slack = grid
     m = order.shape[0]
     nx, ny, nz = dims[0], dims[1], dims[2]
     inv_h = 1.0 / h
@@ -269,17 +368,13 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
             second2 = min(second2, reach * reach)
             break
         for ix in range(max(x0, cx - sh), min(x1, cx + sh) + 1):
-            lo = origin[0] + ix * h
-            gx = _axis_gap(x, lo - slack, lo + h + slack)
-            gx2 = gx * gx
+            gx2 = _add_cell_gap2(0.0, x, origin[0] + ix * h, h, slack)
             if gx2 > best2 * (1.0 + 1e-12):
                 second2 = min(second2, gx2)
                 continue
             edge_x = ix == cx - sh or ix == cx + sh
             for iy in range(max(y0, cy - sh), min(y1, cy + sh) + 1):
-                lo = origin[1] + iy * h
-                gy = _axis_gap(y, lo - slack, lo + h + slack)
-                gxy2 = gx2 + gy * gy
+                gxy2 = _add_cell_gap2(gx2, y, origin[1] + iy * h, h, slack)
                 if gxy2 > best2 * (1.0 + 1e-12):
                     second2 = min(second2, gxy2)
                     continue
@@ -290,9 +385,7 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
                 for iz in range(z_lo, z_hi + 1, z_step):
                     if iz < z0 or iz > z1:
                         continue
-                    lo = origin[2] + iz * h
-                    gz = _axis_gap(z, lo - slack, lo + h + slack)
-                    g2 = gxy2 + gz * gz
+                    g2 = _add_cell_gap2(gxy2, z, origin[2] + iz * h, h, slack)
                     if g2 > best2 * (1.0 + 1e-12):
                         second2 = min(second2, g2)
                         continue
@@ -302,9 +395,16 @@ def _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box, hi_
     return bs, best2, second2 * (1.0 - 1e-12)
 
 
+@kernel
+def _distance_and_index(found, d2, slot, order):
+    """``(sqrt(d2), order[slot])`` for a match found, ``(inf, m)`` otherwise."""
+    if found:
+        return math.sqrt(d2), order[slot]
+    return np.inf, order.shape[0]
+
+
 @parallel_kernel
-def _grid_query(queries, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack,
-                bound2):  # pragma: no cover - jitted
+def _grid_query(queries, grid, bound2):
     """Nearest indexed point of every query with squared distance ``< bound2``.
 
     Returns
@@ -315,28 +415,22 @@ def _grid_query(queries, gp, order, start, origin, h, w, dims, lo_box, hi_box, s
         Index, ``m`` when there is none.
     """
     nq = queries.shape[0]
-    m = order.shape[0]
+    order = grid.order
     dist = np.empty(nq)
     idx = np.empty(nq, dtype=np.int64)
     for i in prange(nq):
-        s, d2, _ = _nearest_in_block(queries[i, 0], queries[i, 1], queries[i, 2], gp, order,
-                                     start, origin, h, w, dims, lo_box, hi_box, slack, -1)
-        if s >= 0 and d2 < bound2:
-            dist[i] = math.sqrt(d2)
-            idx[i] = order[s]
-        else:
-            dist[i] = np.inf
-            idx[i] = m
+        s, d2, _ = _nearest_in_block(queries[i, 0], queries[i, 1], queries[i, 2], grid, -1)
+        dist[i], idx[i] = _distance_and_index(s >= 0 and d2 < bound2, d2, s, order)
     return dist, idx
 
 
 @kernel
-def _correspond(src, i, rot, tr, moved, far, hint, margin, use_far, bound, gp, order, start,
-                origin, h, w, dims, lo_box, hi_box, slack):  # pragma: no cover - jitted
+def _correspond(src, i, rot, tr, grid, bound, state, use_far):
     """Move source point ``i`` by ``(rot, tr)`` and find its nearest target point.
 
-    The state of point ``i`` between calls (``use_far=False`` on the first
-    call, which only writes it):
+    The state of point ``i`` between calls, in ``state`` (a
+    :class:`MatchState`; ``use_far=False`` on the first call, which only
+    writes it):
 
     ``moved[i]``
         its previous position;
@@ -364,6 +458,9 @@ def _correspond(src, i, rot, tr, moved, far, hint, margin, use_far, bound, gp, o
     found : bool
         ``slot >= 0`` and ``d2 < bound ** 2``.
     """
+    moved, far, hint, margin = state
+    gp = grid.sorted_points
+    slack = grid.slack
     px, py, pz = src[i, 0], src[i, 1], src[i, 2]
     x = rot[0, 0] * px + rot[0, 1] * py + rot[0, 2] * pz + tr[0]
     y = rot[1, 0] * px + rot[1, 1] * py + rot[1, 2] * pz + tr[1]
@@ -396,8 +493,7 @@ def _correspond(src, i, rot, tr, moved, far, hint, margin, use_far, bound, gp, o
         moved[i, 0] = x
         moved[i, 1] = y
         moved[i, 2] = z
-    s, d2, sep2 = _nearest_in_block(x, y, z, gp, order, start, origin, h, w, dims, lo_box,
-                                    hi_box, slack, hint[i])
+    s, d2, sep2 = _nearest_in_block(x, y, z, grid, hint[i])
     hint[i] = s
     margin[i] = math.sqrt(sep2) - math.sqrt(d2) - 4.0 * slack if s >= 0 else -1.0
     found = s >= 0 and d2 < bound2
@@ -406,14 +502,13 @@ def _correspond(src, i, rot, tr, moved, far, hint, margin, use_far, bound, gp, o
 
 
 @parallel_kernel
-def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
-                moved, far, hint, margin, use_far):  # pragma: no cover - jitted
+def _query_pass(src, rot, tr, grid, bound, state, use_far):
     """Move the source by ``(rot, tr)`` and find each point's target within ``bound``.
 
-    ``moved``, ``far``, ``hint`` and ``margin`` carry each point's state
-    between calls (see :func:`_correspond`; ``use_far=False`` on the first
-    call, and ``hint`` filled with -1 before it). The result is exactly that
-    of searching every point.
+    ``state`` (a :class:`MatchState`) carries each point's state between
+    calls (see :func:`_correspond`; ``use_far=False`` on the first call, and
+    ``hint`` filled with -1 before it). The result is exactly that of
+    searching every point.
 
     Returns
     -------
@@ -423,33 +518,35 @@ def _query_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
         Its index, else ``m``.
     """
     n = src.shape[0]
-    m = order.shape[0]
+    order = grid.order
     # np.empty, filled in the one parallel loop (np.full would be a parallel loop of its own)
     dist = np.empty(n)
     idx = np.empty(n, dtype=np.int64)
     for i in prange(n):
-        x, y, z, s, d2, found = _correspond(src, i, rot, tr, moved, far, hint, margin, use_far,
-                                            bound, gp, order, start, origin, h, w, dims, lo_box,
-                                            hi_box, slack)
-        if found:
-            dist[i] = math.sqrt(d2)
-            idx[i] = order[s]
-        else:
-            dist[i] = np.inf
-            idx[i] = m
+        _, _, _, s, d2, found = _correspond(src, i, rot, tr, grid, bound, state, use_far)
+        dist[i], idx[i] = _distance_and_index(found, d2, s, order)
     return dist, idx
 
 
 @parallel_kernel
-def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
-                moved, far, hint, margin, use_far, normals, perm):  # pragma: no cover - jitted
-    """:func:`_query_pass` fused with the point-to-plane normal equations.
+def _fit_pass(src, rot, tr, grid, bound, state, use_far, fit, perm):
+    """:func:`_query_pass` fused with the sums of one ICP step's fit.
 
     For every pair ``(p_i, q_j)`` found (``p_i`` the moved source point,
-    ``q_j`` its nearest target point within ``bound``, ``n_j`` the target
-    normal), the row ``a = (p_i x n_j, n_j)`` and right-hand side
-    ``b = (q_j - p_i) · n_j`` are added to ``A^T A`` and ``A^T b``.
-    ``normals`` are in the grid's slot order (``normals[order]``), as ``gp``.
+    ``q_j`` its nearest target point within ``bound``), adds, by ``fit.kind``:
+
+    :data:`POINT_TO_PLANE`
+        with ``n_j`` the target normal (``fit.normals``, in the grid's slot
+        order as ``grid.sorted_points``), the row ``a = (p_i x n_j, n_j)`` and
+        right-hand side ``b = (q_j - p_i) · n_j`` to ``A^T A`` and ``A^T b``
+        (the point-to-plane normal equations);
+    :data:`POINT_TO_POINT`
+        with ``p = p_i - c`` and ``q = q_j - c`` (``c = fit.centre``, a fixed
+        point near the clouds, against cancellation), ``p``, ``q``, ``p q^T``,
+        ``|p|^2`` and ``|q|^2`` (the sums of the Kabsch fit);
+
+    and, for both, 1 and ``d2``. The ``PLANE_*`` and ``POINT_*`` constants
+    say where each sum sits.
 
     ``perm`` lists the blocks of :data:`BLOCK` points in the order they are
     handed to the threads (interleaved, to balance the load); each block's
@@ -458,105 +555,56 @@ def _plane_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_b
 
     Returns
     -------
-    partial : (nblocks, NSUMS) float64
-        Per block: the upper triangle of ``A^T A`` (row by row), ``A^T b``, the
-        number of pairs and the sum of their squared distances.
+    partial : (nblocks, NSUMS_PLANE) or (nblocks, NSUMS_POINT) float64
+        Per block, the sums.
     """
+    gp = grid.sorted_points
+    plane = fit.kind == POINT_TO_PLANE
+    normals = fit.normals
+    cx, cy, cz = fit.centre[0], fit.centre[1], fit.centre[2]
     n = src.shape[0]
     nblocks = perm.shape[0]
-    partial = np.empty((nblocks, NSUMS))  # every entry is written below
+    nsums = NSUMS_PLANE if plane else NSUMS_POINT
+    partial = np.empty((nblocks, nsums))  # every entry is written below
     for k in prange(nblocks):
         b = perm[k]
-        acc = np.empty(NSUMS)
-        for e in range(NSUMS):
-            acc[e] = 0.0
+        acc = np.zeros(nsums)
         a = np.empty(6)
         for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            x, y, z, s, d2, found = _correspond(src, i, rot, tr, moved, far, hint, margin,
-                                                use_far, bound, gp, order, start, origin, h, w,
-                                                dims, lo_box, hi_box, slack)
+            x, y, z, s, d2, found = _correspond(src, i, rot, tr, grid, bound, state, use_far)
             if not found:
                 continue
-            nx, ny, nz = normals[s, 0], normals[s, 1], normals[s, 2]
-            a[0] = y * nz - z * ny
-            a[1] = z * nx - x * nz
-            a[2] = x * ny - y * nx
-            a[3] = nx
-            a[4] = ny
-            a[5] = nz
-            r = (gp[s, 0] - x) * nx + (gp[s, 1] - y) * ny + (gp[s, 2] - z) * nz
-            e = 0
-            for u in range(6):
-                for v in range(u, 6):
-                    acc[e] += a[u] * a[v]
-                    e += 1
-            for u in range(6):
-                acc[21 + u] += a[u] * r
-            acc[27] += 1.0
-            acc[28] += d2
-        for e in range(NSUMS):
-            partial[b, e] = acc[e]
-    return partial
-
-
-#: Number of partial sums per block of :func:`_point_pass`: the sums of the
-#: moved source points and of their targets (3 + 3), of their outer products (9),
-#: of their squared norms (2, all relative to ``centre``), the pair count and the
-#: sum of ``d2``.
-NSUMS_POINT = 19
-
-
-@parallel_kernel
-def _point_pass(src, rot, tr, gp, order, start, origin, h, w, dims, lo_box, hi_box, slack, bound,
-                moved, far, hint, margin, use_far, centre, perm):  # pragma: no cover - jitted
-    """:func:`_query_pass` fused with the sums of the point-to-point (Kabsch) fit.
-
-    For every pair ``(p_i, q_j)`` found, with ``p = p_i - centre`` and
-    ``q = q_j - centre`` (a fixed point near the clouds, against cancellation),
-    adds ``p``, ``q``, ``p q^T``, ``|p|^2``, ``|q|^2``, 1 and ``d2``. Blocks
-    and their order as in :func:`_plane_pass`, so the sums do not depend on
-    the number of threads.
-
-    Returns
-    -------
-    partial : (nblocks, NSUMS_POINT) float64
-    """
-    n = src.shape[0]
-    nblocks = perm.shape[0]
-    partial = np.empty((nblocks, NSUMS_POINT))  # every entry is written below
-    cx, cy, cz = centre[0], centre[1], centre[2]
-    for k in prange(nblocks):
-        b = perm[k]
-        acc = np.empty(NSUMS_POINT)
-        for e in range(NSUMS_POINT):
-            acc[e] = 0.0
-        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            x, y, z, s, d2, found = _correspond(src, i, rot, tr, moved, far, hint, margin,
-                                                use_far, bound, gp, order, start, origin, h, w,
-                                                dims, lo_box, hi_box, slack)
-            if not found:
-                continue
-            px, py, pz = x - cx, y - cy, z - cz
-            qx, qy, qz = gp[s, 0] - cx, gp[s, 1] - cy, gp[s, 2] - cz
-            acc[0] += px
-            acc[1] += py
-            acc[2] += pz
-            acc[3] += qx
-            acc[4] += qy
-            acc[5] += qz
-            acc[6] += px * qx
-            acc[7] += px * qy
-            acc[8] += px * qz
-            acc[9] += py * qx
-            acc[10] += py * qy
-            acc[11] += py * qz
-            acc[12] += pz * qx
-            acc[13] += pz * qy
-            acc[14] += pz * qz
-            acc[15] += px * px + py * py + pz * pz
-            acc[16] += qx * qx + qy * qy + qz * qz
-            acc[17] += 1.0
-            acc[18] += d2
-        for e in range(NSUMS_POINT):
+            if plane:
+                nx, ny, nz = normals[s, 0], normals[s, 1], normals[s, 2]
+                a[0] = y * nz - z * ny
+                a[1] = z * nx - x * nz
+                a[2] = x * ny - y * nx
+                a[3] = nx
+                a[4] = ny
+                a[5] = nz
+                r = (gp[s, 0] - x) * nx + (gp[s, 1] - y) * ny + (gp[s, 2] - z) * nz
+                e = PLANE_ATA
+                for u in range(6):
+                    for v in range(u, 6):
+                        acc[e] += a[u] * a[v]
+                        e += 1
+                for u in range(6):
+                    acc[PLANE_ATB + u] += a[u] * r
+                acc[PLANE_COUNT] += 1.0
+                acc[PLANE_D2] += d2
+            else:
+                # a[:3] = p, a[3:] = q
+                a[0], a[1], a[2] = x - cx, y - cy, z - cz
+                a[3], a[4], a[5] = gp[s, 0] - cx, gp[s, 1] - cy, gp[s, 2] - cz
+                for u in range(3):
+                    acc[POINT_P + u] += a[u]
+                    acc[POINT_Q + u] += a[3 + u]
+                    for v in range(3):
+                        acc[POINT_PQ + 3 * u + v] += a[u] * a[3 + v]
+                acc[POINT_PP] += a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
+                acc[POINT_QQ] += a[3] * a[3] + a[4] * a[4] + a[5] * a[5]
+                acc[POINT_COUNT] += 1.0
+                acc[POINT_D2] += d2
+        for e in range(nsums):
             partial[b, e] = acc[e]
     return partial

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from volvis_ref._validate import as_choice, as_int, as_points, as_scalar
+from volvis_ref.registration import _nn_kernels
 from volvis_ref.registration.neighbors import NeighborIndex, _RadiusGrid, _spatial_order
 from volvis_ref.registration.rigid import _kabsch, _rodrigues, as_transform
 
@@ -95,35 +96,41 @@ def _solve_plane_step(ata: np.ndarray, atb: np.ndarray) -> np.ndarray:
 
 
 def _plane_step_from_sums(sums: np.ndarray) -> np.ndarray:
-    """:func:`point_to_plane_step` from the sums of :func:`_nn_kernels._plane_pass`."""
+    """:func:`point_to_plane_step` from the point-to-plane sums of :func:`_nn_kernels._fit_pass`."""
     ata = np.empty((6, 6))
-    s = 0
+    s = _nn_kernels.PLANE_ATA
     for u in range(6):
         for v in range(u, 6):
             ata[u, v] = ata[v, u] = sums[s]
             s += 1
-    return _solve_plane_step(ata, sums[21:27].copy())
+    atb = _nn_kernels.PLANE_ATB
+    return _solve_plane_step(ata, sums[atb:atb + 6].copy())
 
 
 def _point_step_from_sums(sums: np.ndarray, centre: np.ndarray) -> tuple[np.ndarray, float]:
-    """The Kabsch fit from the sums of :func:`_nn_kernels._point_pass`, and its mean squared residual.
+    """The Kabsch fit and its mean squared residual from point-to-point fit-pass sums.
+
+    ``sums`` is the sum over blocks of :func:`_nn_kernels._fit_pass` with
+    :data:`~_nn_kernels.POINT_TO_POINT`.
 
     With ``p``, ``q`` the pairs relative to ``centre`` and ``H`` the covariance
     ``sum (p - p_mean) (q - q_mean)^T``, the rotation is that of the SVD
     ``H = U S V^T`` (``R = V diag(1, 1, det) U^T``) and the residual is
     ``(sum |p - p_mean|^2 + sum |q - q_mean|^2 - 2 trace(R H)) / count``.
     """
-    count = sums[17]
-    cp = sums[0:3] / count
-    cq = sums[3:6] / count
-    h = sums[6:15].reshape(3, 3) - count * np.outer(cp, cq)
+    p0, q0, pq0 = _nn_kernels.POINT_P, _nn_kernels.POINT_Q, _nn_kernels.POINT_PQ
+    count = sums[_nn_kernels.POINT_COUNT]
+    cp = sums[p0:p0 + 3] / count
+    cq = sums[q0:q0 + 3] / count
+    h = sums[pq0:pq0 + 9].reshape(3, 3) - count * np.outer(cp, cq)
     u, _, vt = np.linalg.svd(h)
     d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
     rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
     out = np.eye(4)
     out[:3, :3] = rot
     out[:3, 3] = (cq + centre) - rot @ (cp + centre)
-    spread = sums[15] - count * (cp @ cp) + sums[16] - count * (cq @ cq)
+    spread = (sums[_nn_kernels.POINT_PP] - count * (cp @ cp)
+              + sums[_nn_kernels.POINT_QQ] - count * (cq @ cq))
     return out, max(float(spread - 2.0 * np.trace(rot @ h)) / count, 0.0)
 
 
@@ -367,11 +374,9 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
     (the k-d tree ``index`` otherwise, or when the grid would be too coarse);
     both give the exact nearest target point within ``bound`` (the grid skips
     the searches whose answer is certain, see :func:`_nn_kernels._correspond`).
-    Point-to-plane without ``trim`` runs each iteration as one fused kernel
-    (:func:`_nn_kernels._plane_pass`: move, search, normal equations).
+    Without ``trim`` each iteration runs as one fused kernel
+    (:func:`_nn_kernels._fit_pass`: move, search, the fit's sums).
     """
-    from volvis_ref.registration import _nn_kernels as nk
-
     grid = _RadiusGrid.build(dst, bound) if np.isfinite(bound) else None
     if grid is None and index is None:
         index = NeighborIndex(dst)
@@ -387,39 +392,37 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
     pending = None
     if grid is not None:
         src = np.ascontiguousarray(src, dtype=np.float64)
-        moved = np.empty((n, 3))
-        far = np.zeros(n)
-        hint = np.full(n, -1, dtype=np.int64)
-        margin = np.empty(n)
+        state = _nn_kernels.MatchState(moved=np.empty((n, 3)), far=np.zeros(n),
+                                       hint=np.full(n, -1, dtype=np.int64), margin=np.empty(n))
         first = True
         if fused:
             # queries in spatial order touch the grid coherently; the sums do not need
             # the original order
-            src = src[_spatial_order(src, grid.h)]
-            perm = _interleaved_blocks(-(-n // nk.BLOCK))
-            # the fused pass and what it needs beside the grid; its sums end with the pair
-            # count and the sum of squared distances
+            src = src[_spatial_order(src, grid.cells.h)]
+            perm = _interleaved_blocks(-(-n // _nn_kernels.BLOCK))
             if method == "point_to_plane":
-                fused_pass, extra = nk._plane_pass, np.ascontiguousarray(
-                    normals[grid.order], dtype=np.float64)
-                k_count = nk.NSUMS - 2
+                fit = _nn_kernels.Fit(_nn_kernels.POINT_TO_PLANE, np.ascontiguousarray(
+                    normals[grid.cells.order], dtype=np.float64), np.zeros(3))
+                k_count, k_d2 = _nn_kernels.PLANE_COUNT, _nn_kernels.PLANE_D2
             else:
-                fused_pass, extra = nk._point_pass, dst.mean(axis=0)
-                k_count = nk.NSUMS_POINT - 2
+                fit = _nn_kernels.Fit(_nn_kernels.POINT_TO_POINT, np.empty((0, 3)),
+                                      dst.mean(axis=0))
+                k_count, k_d2 = _nn_kernels.POINT_COUNT, _nn_kernels.POINT_D2
     while True:
         rot = np.ascontiguousarray(transform[:3, :3])
         tr = np.ascontiguousarray(transform[:3, 3])
         if fused:
-            sums = fused_pass(src, rot, tr, *grid.args(), bound, moved, far, hint, margin,
-                              not first, extra, perm).sum(axis=0)
+            sums = _nn_kernels._fit_pass(src, rot, tr, grid.cells, bound, state, not first, fit,
+                                         perm).sum(axis=0)
             first = False
             count = int(sums[k_count])
             fitness = count / n
-            rmse = math.sqrt(sums[k_count + 1] / count) if count else math.inf
+            rmse = math.sqrt(sums[k_d2] / count) if count else math.inf
         else:
             if grid is not None:
-                dist, idx = nk._query_pass(src, rot, tr, *grid.args(), bound, moved, far,
-                                           hint, margin, not first)
+                dist, idx = _nn_kernels._query_pass(src, rot, tr, grid.cells, bound, state,
+                                                    not first)
+                moved = state.moved
                 first = False
             else:
                 moved = src @ rot.T + tr
@@ -449,7 +452,7 @@ def _icp(src, dst, normals, method, transform, max_iterations, tolerance, bound,
         if fused and method == "point_to_plane":
             step = _plane_step_from_sums(sums)
         elif fused:
-            step, fit_mse = _point_step_from_sums(sums, extra)
+            step, fit_mse = _point_step_from_sums(sums, fit.centre)
         else:
             p = moved[sel]
             q = dst[idx[sel]]

@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from volvis_ref._validate import as_int, as_points, as_scalar
+from volvis_ref.registration import _nn_kernels
 
 __all__ = ["NeighborIndex", "nearest_neighbors"]
 
@@ -166,26 +167,24 @@ class _RadiusGrid:
         Widening of the cell boxes, above any rounding error.
     lo, hi : (3,) float64
         The bounding box of ``points``.
+
+    Attributes
+    ----------
+    cells : volvis_ref.registration._nn_kernels.Grid
+        The grid as the kernels take it (``cells.h``, ``cells.w``, ``cells.order``, ...).
     """
 
-    __slots__ = ("points", "bound", "h", "w", "origin", "dims", "slack", "lo_box", "hi_box",
-                 "start", "order", "sorted_points")
+    __slots__ = ("points", "bound", "cells")
 
     def __init__(self, points: np.ndarray, bound: float, h: float, w: int, slack: float,
                  lo: np.ndarray, hi: np.ndarray):
-        from volvis_ref.registration._nn_kernels import _build_grid
-
         self.points = points
         self.bound = float(bound)
-        self.h = float(h)
-        self.w = int(w)
-        self.slack = float(slack)
-        self.lo_box = lo
-        self.hi_box = hi
-        self.origin = self.lo_box.copy()
-        self.dims = np.floor((self.hi_box - self.lo_box) / self.h).astype(np.int64) + 1
-        self.start, self.order, self.sorted_points = _build_grid(
-            points, self.origin, 1.0 / self.h, self.dims)
+        dims = np.floor((hi - lo) / h).astype(np.int64) + 1
+        origin = lo.copy()
+        start, order, sorted_points = _nn_kernels._build_grid(points, origin, 1.0 / h, dims)
+        self.cells = _nn_kernels.Grid(sorted_points, order, start, origin, float(h), int(w), dims,
+                                      lo, hi, float(slack))
 
     @classmethod
     def build(cls, points: np.ndarray, bound: float):
@@ -197,12 +196,10 @@ class _RadiusGrid:
         grid would have more than ``max(_CELLS_PER_POINT * m, _MIN_CELLS)``
         cells; ``None`` when it would exceed ``_MAX_CELL_FACTOR * bound``.
         """
-        from volvis_ref.registration._nn_kernels import _bounds
-
         if not (np.isfinite(bound) and bound > 0):
             return None
         points = np.ascontiguousarray(points, dtype=np.float64)
-        lo, hi, big = _bounds(points)
+        lo, hi, big = _nn_kernels._bounds(points)
         # far above the rounding error of (x - origin) / h for any query near the grid
         slack = 1e-9 * (float(big) + 8.0 * bound)
         reach = bound * (1.0 + 1e-9) + 4.0 * slack  # w h must be at least this
@@ -223,11 +220,6 @@ class _RadiusGrid:
     def n(self) -> int:
         return self.points.shape[0]
 
-    def args(self) -> tuple:
-        """The grid's arrays in the order the kernels take them."""
-        return (self.sorted_points, self.order, self.start, self.origin, self.h, self.w,
-                self.dims, self.lo_box, self.hi_box, self.slack)
-
     def query(self, queries: np.ndarray):
         """Nearest indexed point of each ``(q, 3)`` query within ``bound``.
 
@@ -238,10 +230,8 @@ class _RadiusGrid:
         indices : (q,) int64
             ``n`` where there is none.
         """
-        from volvis_ref.registration._nn_kernels import _grid_query
-
         q = np.ascontiguousarray(queries, dtype=np.float64)
-        return _grid_query(q, *self.args(), self.bound * self.bound)
+        return _nn_kernels._grid_query(q, self.cells, self.bound * self.bound)
 
 
 def _spatial_order(points: np.ndarray, h: float) -> np.ndarray:
@@ -251,10 +241,8 @@ def _spatial_order(points: np.ndarray, h: float) -> np.ndarray:
     touch memory coherently. The cells grow until there are at most
     ``max(_CELLS_PER_POINT * n, _MIN_CELLS)`` of them.
     """
-    from volvis_ref.registration._nn_kernels import _bounds, _build_grid
-
     points = np.ascontiguousarray(points, dtype=np.float64)
-    lo, hi, _ = _bounds(points)
+    lo, hi, _ = _nn_kernels._bounds(points)
     limit = max(_CELLS_PER_POINT * points.shape[0], _MIN_CELLS)
     h = float(h)
     while True:
@@ -263,7 +251,7 @@ def _spatial_order(points: np.ndarray, h: float) -> np.ndarray:
             break
         h *= max(1.05, (cells / limit) ** (1.0 / 3.0))
     dims = np.floor((hi - lo) / h).astype(np.int64) + 1
-    return _build_grid(points, lo, 1.0 / h, dims)[1]
+    return _nn_kernels._build_grid(points, lo, 1.0 / h, dims)[1]
 
 
 def nearest_neighbors(points, queries, *, k: int = 1, max_distance: float | None = None):

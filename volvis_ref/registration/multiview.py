@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from volvis_ref import _union_find
 from volvis_ref._validate import as_int, as_scalar, describe
 from volvis_ref.registration.rigid import _project_rotation, as_transform
 
@@ -34,7 +35,10 @@ __all__ = ["PairResult", "CycleError", "AlignResult", "align_views", "cycle_erro
 
 @dataclass(frozen=True)
 class PairResult:
-    """One pairwise registration: ``transform`` maps view i into view j; higher ``score`` is better."""
+    """One pairwise registration: ``transform`` maps view i into view j.
+
+    A higher ``score`` is better.
+    """
 
     transform: np.ndarray
     score: float
@@ -161,19 +165,13 @@ def spanning_tree(pairwise) -> list:
 
 
 def _max_spanning_tree(edges: dict) -> list:
-    parent: dict = {}
-
-    def find(v):
-        while parent.setdefault(v, v) != v:
-            parent[v] = parent[parent[v]]
-            v = parent[v]
-        return v
-
+    """Kruskal on ``{(i, j): (T_ij, score)}``: edges by decreasing score, then by key."""
+    views = sorted({v for key in edges for v in key})
+    number = {v: k for k, v in enumerate(views)}
+    parent = np.arange(len(views))
     tree = []
-    for (i, j), (_, score) in sorted(edges.items(), key=lambda kv: (-kv[1][1], kv[0])):
-        ri, rj = find(i), find(j)
-        if ri != rj:
-            parent[ri] = rj
+    for i, j in sorted(edges, key=lambda key: (-edges[key][1], key)):
+        if _union_find.py.union(parent, number[i], number[j]):
             tree.append((i, j))
     return tree
 

@@ -9,13 +9,11 @@ import pytest
 
 import volvis_ref as vr
 import volvis_ref.reconstruct.poisson  # noqa: F401  (the module, shadowed by the function)
-from volvis_ref.reconstruct import _octree_kernels as OK
+from volvis_ref.reconstruct import _octree_kernels, _poisson_kernels, poisson
 from volvis_ref.reconstruct import _octree_poisson as OP
-from volvis_ref.reconstruct import poisson
 
 P = sys.modules["volvis_ref.reconstruct.poisson"]
-PK = sys.modules["volvis_ref.reconstruct._poisson_kernels"]
-B = OK.B
+B = _octree_kernels.B
 
 
 def _knot(n=20000, rng=0):
@@ -45,7 +43,7 @@ def _dense_finest(levels):
             grid = np.zeros(n)
         else:
             fine = np.zeros(n)
-            PK._prolong_add_serial(grid, fine)
+            _poisson_kernels._prolong_add(grid, fine, False)
             grid = fine
         for q, c in enumerate(lev.coords):
             lo = c * B
@@ -79,16 +77,18 @@ def test_splat_rhs_matches_dense_divergence_of_staggered_splat():
     h = 0.1
     rhs = np.zeros((lev.n_bricks, B, B, B), dtype=np.float32)
     s = np.zeros_like(rhs)
-    OK._splat_rhs(u, np.ascontiguousarray(nrm / h), width, screen, lev.idx, lev.n, rhs, s)
+    _octree_kernels._splat_rhs(u, np.ascontiguousarray(nrm / h), width, screen, lev.idx, lev.n,
+                               rhs, s)
     v = []
     for a in range(3):
         sh = np.array(shape, dtype=np.int64)
         sh[a] -= 1
-        v.append(PK._splat_staggered(u, np.ascontiguousarray(nrm[:, a]), width, a, sh))
+        v.append(_poisson_kernels._splat_staggered(u, np.ascontiguousarray(nrm[:, a]), width, a,
+                                                   sh))
     div = np.empty(shape)
-    PK._divergence(v[0], v[1], v[2], h, div)
+    _poisson_kernels._divergence(v[0], v[1], v[2], h, div)
     sd = np.zeros(shape)
-    PK._splat_trilinear_add(u, screen, sd)
+    _poisson_kernels._splat_trilinear_add(u, screen, sd)
     sd[[0, -1], :, :] = 0
     sd[:, [0, -1], :] = 0
     sd[:, :, [0, -1]] = 0
@@ -117,10 +117,10 @@ def test_bricked_gauss_seidel_equals_dense_red_black():
     free = nbr < 0
     gslot[free] = np.arange(int(free.sum()), dtype=np.int32)
     gvals = np.zeros((int(free.sum()), B, B), dtype=np.float32)
-    OK._rbgs_bricks(xb, bb, ssb, h2, lev.coords, nbr, gslot, gvals, lev.n, 3)
+    _octree_kernels._rbgs_bricks(xb, bb, ssb, h2, lev.coords, nbr, gslot, gvals, lev.n, 3)
     xd = x0.copy()
     dinv = 1.0 / (6.0 + h2 * sdiag)
-    PK._rbgs_serial(xd, b, dinv, h2, 3, False)
+    _poisson_kernels._rbgs(xd, b, dinv, h2, 3, False, False)
     np.testing.assert_allclose(_dense_finest([_with_x(lev, xb)]), xd, rtol=2e-5, atol=2e-5)
 
 
@@ -131,11 +131,12 @@ def test_screen_defect_is_lumped_minus_exact_screening():
     u = rng.uniform(1.5, 14.5, size=(30, 3))
     screen = rng.uniform(0.5, 2.0, size=30)
     out = np.zeros((lev.n_bricks, B, B, B), dtype=np.float32)
-    OK._screen_defect(u, screen, lev.idx, lev.n, _to_bricks(lev, x), out)
+    _octree_kernels._screen_defect(u, screen, lev.idx, lev.n, _to_bricks(lev, x), out)
     lumped = np.zeros(shape)
-    PK._splat_trilinear_add(u, screen, lumped)
+    _poisson_kernels._splat_trilinear_add(u, screen, lumped)
     exact = np.zeros(shape)
-    PK._splat_trilinear_add(u, screen * PK._interp_trilinear(x, u), exact)
+    at_samples = _poisson_kernels._interp_trilinear(x, u)
+    _poisson_kernels._splat_trilinear_add(u, screen * at_samples, exact)
     want = lumped * x - exact
     for a in range(3):
         idx = [slice(None)] * 3

@@ -10,19 +10,28 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import volvis_ref as vr
+import volvis_ref.reconstruct.poisson  # noqa: F401  (the module, shadowed by the function)
 from tests.naive.reconstruct import (
-    naive_mls_implicit, naive_orient_normals, naive_poles, naive_screened_poisson,
+    naive_mls_implicit,
+    naive_orient_normals,
+    naive_poles,
+    naive_screened_poisson,
     naive_splat_staggered,
 )
 from volvis_ref.reconstruct import (
-    estimate_normals, mls_implicit, mls_project, mls_surface, orient_normals, poisson,
-    poisson_indicator, poles, power_crust,
+    _poisson_kernels,
+    estimate_normals,
+    mls_implicit,
+    mls_project,
+    mls_surface,
+    orient_normals,
+    poisson,
+    poisson_indicator,
+    poles,
+    power_crust,
 )
 
-import volvis_ref.reconstruct.poisson  # noqa: E402,F401  (the module, shadowed by the function)
-
 P = sys.modules["volvis_ref.reconstruct.poisson"]
-PK = sys.modules["volvis_ref.reconstruct._poisson_kernels"]
 
 R_TORUS, r_TORUS = 1.0, 0.25
 
@@ -182,7 +191,7 @@ def test_splat_matches_naive_twin(seed, n, axis, width):
     u = rng.uniform(-1, 8, (n, 3))
     vals = rng.standard_normal(n)
     w = np.full(n, width)
-    np.testing.assert_allclose(PK._splat_staggered(u, vals, w, axis, shape),
+    np.testing.assert_allclose(_poisson_kernels._splat_staggered(u, vals, w, axis, shape),
                                naive_splat_staggered(u, vals, w, axis, tuple(shape)),
                                atol=1e-12)
 

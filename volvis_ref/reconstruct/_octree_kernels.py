@@ -28,8 +28,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from volvis_ref import _stencil
 from volvis_ref._jit import kernel, parallel_kernel, prange
-from volvis_ref.reconstruct._poisson_kernels import _MAX_TAPS, _taps
+from volvis_ref.reconstruct._poisson_kernels import _MAX_TAPS, _taps, _trilinear_hats
 
 B = 8
 _SHIFT = 3
@@ -38,7 +39,7 @@ _MASK = 7
 
 # --------------------------------------------------------------------- structure
 @kernel
-def _mark_bricks(u, radius, nb, mask):  # pragma: no cover - jitted
+def _mark_bricks(u, radius, nb, mask):
     """``mask[brick] = True`` for every brick within ``radius[s]`` cells of a sample."""
     for s in range(u.shape[0]):
         r = radius[s]
@@ -55,7 +56,7 @@ def _mark_bricks(u, radius, nb, mask):  # pragma: no cover - jitted
 
 
 @kernel
-def _get(idx, x, g0, g1, g2):  # pragma: no cover - jitted
+def _get(idx, x, g0, g1, g2):
     """The stored value of node ``g`` of a level (NaN if its brick is not active)."""
     q = idx[g0 >> _SHIFT, g1 >> _SHIFT, g2 >> _SHIFT]
     if q < 0:
@@ -64,7 +65,7 @@ def _get(idx, x, g0, g1, g2):  # pragma: no cover - jitted
 
 
 @kernel
-def _prolonged(idx_c, x_c, g0, g1, g2, n0, n1, n2):  # pragma: no cover - jitted
+def _prolonged(idx_c, x_c, g0, g1, g2, n0, n1, n2):
     """The value at fine node ``g`` of the trilinear prolongation of the coarse level.
 
     0 outside the fine grid or on its faces (Dirichlet nodes). A coarse node
@@ -86,7 +87,7 @@ def _prolonged(idx_c, x_c, g0, g1, g2, n0, n1, n2):  # pragma: no cover - jitted
 
 
 @parallel_kernel
-def _prolong_bricks(coords, idx_c, x_c, n, out):  # pragma: no cover - jitted
+def _prolong_bricks(coords, idx_c, x_c, n, out):
     """``out[q]`` = the prolongation of the coarse level at brick ``q``'s nodes."""
     for q in prange(coords.shape[0]):
         b0 = coords[q, 0] * B
@@ -100,7 +101,7 @@ def _prolong_bricks(coords, idx_c, x_c, n, out):  # pragma: no cover - jitted
 
 
 @kernel
-def _ghost_faces(coords, nbr, idx_c, x_c, n, gslot, gvals):  # pragma: no cover - jitted
+def _ghost_faces(coords, nbr, idx_c, x_c, n, gslot, gvals):
     """The fixed values beyond each brick face that has no active neighbour.
 
     ``gslot[q, f]`` (set by the caller, -1 where the neighbour is active)
@@ -132,7 +133,7 @@ def _ghost_faces(coords, nbr, idx_c, x_c, n, gslot, gvals):  # pragma: no cover 
 
 # --------------------------------------------------------------------- right-hand side
 @kernel
-def _union_taps(x, width, n, wn, ws, tn, td):  # pragma: no cover - jitted
+def _union_taps(x, width, n, wn, ws, tn, td):
     """Node taps ``tn`` and divergence taps ``td`` of one sample along one axis.
 
     ``tn[t]`` is the normalised quadratic B-spline of width ``width`` centred
@@ -161,38 +162,18 @@ def _union_taps(x, width, n, wn, ws, tn, td):  # pragma: no cover - jitted
 
 
 @kernel
-def _hat(u, q, n, gi, w):  # pragma: no cover - jitted
-    """The 8 nodes of sample ``q``'s cell (clamped into the grid) and their trilinear weights.
+def _unknown_row(idx, n, g0, g1, g2):
+    """The row of node ``g``'s brick when the node is an unknown of the level, else -1.
 
-    Writes node ``m``'s coordinates into ``gi[m]`` and its weight into ``w[m]``.
+    An unknown is inside the grid, not on the box's faces, and in an active brick.
     """
-    i = min(max(int(np.floor(u[q, 0])), 0), n[0] - 2)
-    j = min(max(int(np.floor(u[q, 1])), 0), n[1] - 2)
-    k = min(max(int(np.floor(u[q, 2])), 0), n[2] - 2)
-    t0 = u[q, 0] - i
-    t1 = u[q, 1] - j
-    t2 = u[q, 2] - k
-    m = 0
-    for a in range(2):
-        wa = t0 if a else 1.0 - t0
-        for b in range(2):
-            wb = t1 if b else 1.0 - t1
-            for c in range(2):
-                gi[m, 0] = i + a
-                gi[m, 1] = j + b
-                gi[m, 2] = k + c
-                w[m] = wa * wb * (t2 if c else 1.0 - t2)
-                m += 1
+    if 0 < g0 < n[0] - 1 and 0 < g1 < n[1] - 1 and 0 < g2 < n[2] - 1:
+        return idx[g0 >> _SHIFT, g1 >> _SHIFT, g2 >> _SHIFT]
+    return -1
 
 
 @kernel
-def _interior(g0, g1, g2, n):  # pragma: no cover - jitted
-    """Whether node ``g`` is an unknown (not on the box's faces, inside the grid)."""
-    return 0 < g0 < n[0] - 1 and 0 < g1 < n[1] - 1 and 0 < g2 < n[2] - 1
-
-
-@kernel
-def _splat_rhs(u, coef, width, screen, idx, n, b, s):  # pragma: no cover - jitted
+def _splat_rhs(u, coef, width, screen, idx, n, b, s):
     """Right-hand side and lumped screening of one level, added into its bricks.
 
     For sample ``q`` with ``coef[q] = area N / (h^3 h)``: ``b += sum_a coef_a
@@ -242,12 +223,10 @@ def _splat_rhs(u, coef, width, screen, idx, n, b, s):  # pragma: no cover - jitt
                     if k >= 0:
                         b[k, g0 & _MASK, g1 & _MASK, g2 & _MASK] += w
         # lumped screening on the trilinear hats of the sample's cell
-        _hat(u, q, n, gi, hw)
+        _trilinear_hats(u, q, n, gi, hw)
         for m in range(8):
             g0, g1, g2 = gi[m, 0], gi[m, 1], gi[m, 2]
-            if not _interior(g0, g1, g2, n):
-                continue
-            k = idx[g0 >> _SHIFT, g1 >> _SHIFT, g2 >> _SHIFT]
+            k = _unknown_row(idx, n, g0, g1, g2)
             if k >= 0:
                 v = screen[q] * hw[m]
                 s[k, g0 & _MASK, g1 & _MASK, g2 & _MASK] += v
@@ -255,7 +234,7 @@ def _splat_rhs(u, coef, width, screen, idx, n, b, s):  # pragma: no cover - jitt
 
 
 @kernel
-def _splat_count(u, width, idx, n, out):  # pragma: no cover - jitted
+def _splat_count(u, width, idx, n, out):
     """``out += sum_s B_s(node)`` (normalised B-spline taps) at the nodes of active bricks."""
     w0 = np.empty(_MAX_TAPS)
     w1 = np.empty(_MAX_TAPS)
@@ -284,7 +263,7 @@ def _splat_count(u, width, idx, n, out):  # pragma: no cover - jitted
 
 # --------------------------------------------------------------------- relaxation
 @kernel
-def _side(x, nbr, gslot, gvals, q, f, a, b):  # pragma: no cover - jitted
+def _side(x, nbr, gslot, gvals, q, f, a, b):
     """The value beyond face ``f`` of brick ``q`` at the in-face position ``(a, b)``."""
     m = nbr[q, f]
     if m >= 0:
@@ -299,7 +278,7 @@ def _side(x, nbr, gslot, gvals, q, f, a, b):  # pragma: no cover - jitted
 
 
 @kernel
-def _gather(x, nbr, gslot, gvals, q, buf):  # pragma: no cover - jitted
+def _gather(x, nbr, gslot, gvals, q, buf):
     """Brick ``q`` with a one-node halo into ``buf`` ((B + 2)^3; edges and corners unused)."""
     for a in range(B):
         for b in range(B):
@@ -333,7 +312,7 @@ def _gather(x, nbr, gslot, gvals, q, buf):  # pragma: no cover - jitted
 
 
 @kernel
-def _relax_brick(x, rhs, s, h2, coords, nbr, gslot, gvals, n, colour, q, buf):  # pragma: no cover
+def _relax_brick(x, rhs, s, h2, coords, nbr, gslot, gvals, n, colour, q, buf):
     """One Gauss-Seidel update of the nodes of one colour of brick ``q``.
 
     The other colour is not written during this half sweep, so the brick and
@@ -365,7 +344,7 @@ def _relax_brick(x, rhs, s, h2, coords, nbr, gslot, gvals, n, colour, q, buf):  
 
 
 @kernel
-def _screen_defect(u, screen, idx, n, x, out):  # pragma: no cover - jitted
+def _screen_defect(u, screen, idx, n, x, out):
     """``out += (S_lumped - S_exact) x`` at the nodes of active bricks.
 
     ``S_exact = sum_s screen_s hat_s hat_s^T`` (``hat_s``: the trilinear
@@ -378,7 +357,7 @@ def _screen_defect(u, screen, idx, n, x, out):  # pragma: no cover - jitted
     gi = np.empty((8, 3), dtype=np.int64)
     w = np.empty(8)
     for q in range(u.shape[0]):
-        _hat(u, q, n, gi, w)
+        _trilinear_hats(u, q, n, gi, w)
         val = 0.0
         for m in range(8):
             v = _get(idx, x, gi[m, 0], gi[m, 1], gi[m, 2])
@@ -386,16 +365,14 @@ def _screen_defect(u, screen, idx, n, x, out):  # pragma: no cover - jitted
                 val += w[m] * v
         for m in range(8):
             g0, g1, g2 = gi[m, 0], gi[m, 1], gi[m, 2]
-            if not _interior(g0, g1, g2, n):
-                continue
-            k = idx[g0 >> _SHIFT, g1 >> _SHIFT, g2 >> _SHIFT]
+            k = _unknown_row(idx, n, g0, g1, g2)
             if k >= 0:
                 xv = x[k, g0 & _MASK, g1 & _MASK, g2 & _MASK]
                 out[k, g0 & _MASK, g1 & _MASK, g2 & _MASK] += screen[q] * w[m] * (xv - val)
 
 
 @parallel_kernel
-def _rbgs_bricks(x, rhs, s, h2, coords, nbr, gslot, gvals, n, sweeps):  # pragma: no cover
+def _rbgs_bricks(x, rhs, s, h2, coords, nbr, gslot, gvals, n, sweeps):
     """Red-black Gauss-Seidel sweeps on ``(-Lap_h + diag(s)) x = rhs`` over the active bricks.
 
     Each half sweep updates the nodes of one colour (``(g0 + g1 + g2) % 2``)
@@ -410,7 +387,7 @@ def _rbgs_bricks(x, rhs, s, h2, coords, nbr, gslot, gvals, n, sweeps):  # pragma
 
 
 @parallel_kernel
-def _residual_norm(x, rhs, s, h2, coords, nbr, gslot, gvals, n):  # pragma: no cover
+def _residual_norm(x, rhs, s, h2, coords, nbr, gslot, gvals, n):
     """``(|rhs - A x|^2, |rhs|^2)`` over the unknowns of the active bricks."""
     m = coords.shape[0]
     rr = np.zeros(m)
@@ -454,8 +431,13 @@ def _residual_norm(x, rhs, s, h2, coords, nbr, gslot, gvals, n):  # pragma: no c
 
 # --------------------------------------------------------------------- evaluation
 @parallel_kernel
-def _interp_bricks(idx, x, u):  # pragma: no cover - jitted
-    """Trilinear interpolation of a level at ``u`` (grid units; NaN where not stored)."""
+def _interp_bricks(idx, x, u):
+    """Trilinear interpolation of a level at ``u`` (grid units; NaN where not stored).
+
+    Blended as :func:`volvis_ref._stencil.trilinear`, from the values of
+    the cell's 8 nodes (NaN for a node of an inactive brick, which makes the
+    result NaN).
+    """
     m = u.shape[0]
     out = np.empty(m)
     for s in prange(m):
@@ -465,20 +447,16 @@ def _interp_bricks(idx, x, u):  # pragma: no cover - jitted
         t0 = u[s, 0] - i
         t1 = u[s, 1] - j
         t2 = u[s, 2] - k
-        acc = 0.0
-        for a in range(2):
-            wa = t0 if a else 1.0 - t0
-            for b in range(2):
-                wb = t1 if b else 1.0 - t1
-                for c in range(2):
-                    wc = t2 if c else 1.0 - t2
-                    acc += wa * wb * wc * _get(idx, x, i + a, j + b, k + c)
-        out[s] = acc
+        c00 = _stencil.lerp(_get(idx, x, i, j, k), _get(idx, x, i, j, k + 1), t2)
+        c01 = _stencil.lerp(_get(idx, x, i, j + 1, k), _get(idx, x, i, j + 1, k + 1), t2)
+        c10 = _stencil.lerp(_get(idx, x, i + 1, j, k), _get(idx, x, i + 1, j, k + 1), t2)
+        c11 = _stencil.lerp(_get(idx, x, i + 1, j + 1, k), _get(idx, x, i + 1, j + 1, k + 1), t2)
+        out[s] = _stencil.lerp(_stencil.lerp(c00, c01, t1), _stencil.lerp(c10, c11, t1), t0)
     return out
 
 
 @parallel_kernel
-def _blocks(coords, parent, idx, x, n, coarse_blocks, out):  # pragma: no cover - jitted
+def _blocks(coords, parent, idx, x, n, coarse_blocks, out):
     """The indicator at the ``(B + 1)^3`` nodes of each candidate brick of a level.
 
     A node stored at this level (its brick active) is read; any other node is

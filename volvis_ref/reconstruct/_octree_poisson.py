@@ -20,9 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref.reconstruct import _octree_kernels as _ok
+from volvis_ref.reconstruct import _octree_kernels
 
-B = _ok.B
+B = _octree_kernels.B
 #: finest depth solved as one regular grid; finer levels are bands of bricks
 DENSE_DEPTH = 7
 #: Gauss-Seidel sweeps per band level
@@ -139,16 +139,16 @@ def _solve_band(level, coarse, u, coef, width, screen, sweeps, outer):
     """The cascadic solve of one band level (fills ``level.x`` and ``level.residual``)."""
     m = level.n_bricks
     x = np.empty((m, B, B, B), dtype=np.float32)
-    _ok._prolong_bricks(level.coords, coarse.idx, coarse.x, level.n, x)
+    _octree_kernels._prolong_bricks(level.coords, coarse.idx, coarse.x, level.n, x)
     rhs = np.zeros((m, B, B, B), dtype=np.float32)
     s = np.zeros((m, B, B, B), dtype=np.float32)
-    _ok._splat_rhs(u, coef, width, screen, level.idx, level.n, rhs, s)
+    _octree_kernels._splat_rhs(u, coef, width, screen, level.idx, level.n, rhs, s)
     nbr = level.neighbours()
     gslot = np.full((m, 6), -1, dtype=np.int32)
     free = nbr < 0
     gslot[free] = np.arange(int(free.sum()), dtype=np.int32)
     gvals = np.zeros((int(free.sum()), B, B), dtype=np.float32)
-    _ok._ghost_faces(level.coords, nbr, coarse.idx, coarse.x, level.n, gslot, gvals)
+    _octree_kernels._ghost_faces(level.coords, nbr, coarse.idx, coarse.x, level.n, gslot, gvals)
     h2 = level.h * level.h
     args = (level.coords, nbr, gslot, gvals, level.n)
     eff = np.empty_like(rhs)
@@ -156,14 +156,14 @@ def _solve_band(level, coarse, u, coef, width, screen, sweeps, outer):
     def effective():
         # the exactly screened system as a lumped one: rhs + (S_lumped - S_exact) x
         eff[...] = rhs
-        _ok._screen_defect(u, screen, level.idx, level.n, x, eff)
+        _octree_kernels._screen_defect(u, screen, level.idx, level.n, x, eff)
         return eff
 
     effective()
     for _ in range(outer):
-        _ok._rbgs_bricks(x, eff, s, h2, *args, sweeps)
+        _octree_kernels._rbgs_bricks(x, eff, s, h2, *args, sweeps)
         effective()
-    r, bnorm = _ok._residual_norm(x, eff, s, h2, *args)
+    r, bnorm = _octree_kernels._residual_norm(x, eff, s, h2, *args)
     level.x = x
     level.residual = float(np.sqrt(r) / max(np.sqrt(bnorm), 1e-300))
 
@@ -210,7 +210,7 @@ def octree_indicator(pts, nrm, area, *, depth, scale, screening, samples_per_nod
         u = np.ascontiguousarray((pts - origin) / hl)
         width = np.clip(kernel / hl, _poisson_module().MIN_WIDTH, 20.0)
         mask = np.zeros(_bricks_shape(sh), dtype=bool)
-        _ok._mark_bricks(np.ascontiguousarray(u[here]), 1.5 * width[here] + MARGIN,
+        _octree_kernels._mark_bricks(np.ascontiguousarray(u[here]), 1.5 * width[here] + MARGIN,
                          np.array(mask.shape, dtype=np.int64), mask)
         specs.append([hl, sh, u, width, mask])
     for ell in range(len(specs) - 1, 0, -1):
@@ -239,7 +239,7 @@ def _deepest(levels, values, origin, positions):
         if len(todo) == 0:
             break
         u = np.ascontiguousarray((positions[todo] - origin) / lev.h)
-        got = _ok._interp_bricks(lev.idx, values(lev), u)
+        got = _octree_kernels._interp_bricks(lev.idx, values(lev), u)
         ok = np.isfinite(got)
         out[todo[ok]] = got[ok]
         todo = todo[~ok]
@@ -271,7 +271,7 @@ def _descend(levels, level_value):
     coords = top.coords
     parent = np.full(len(coords), -1, dtype=np.int32)
     blocks = np.empty((len(coords), B + 1, B + 1, B + 1), dtype=np.float32)
-    _ok._blocks(coords, parent, top.idx, top.x, top.n, blocks, blocks)
+    _octree_kernels._blocks(coords, parent, top.idx, top.x, top.n, blocks, blocks)
     for ell in range(len(levels)):
         with np.errstate(invalid="ignore"):
             hi = np.nanmax(blocks.reshape(len(blocks), -1), axis=1)
@@ -293,7 +293,7 @@ def _descend(levels, level_value):
         coords = np.ascontiguousarray(np.concatenate(kids).astype(np.int32))
         parent = np.concatenate(par)
         child = np.empty((len(coords), B + 1, B + 1, B + 1), dtype=np.float32)
-        _ok._blocks(coords, parent, fine.idx, fine.x, fine.n, blocks, child)
+        _octree_kernels._blocks(coords, parent, fine.idx, fine.x, fine.n, blocks, child)
         blocks = child
     raise AssertionError("unreachable")
 
@@ -363,7 +363,7 @@ def densities(levels, origin, pts, area, samples_per_node, vertices):
         width = np.clip(np.sqrt(samples_per_node * area) / lev.h, _poisson_module().MIN_WIDTH,
                         20.0)
         out = np.zeros((lev.n_bricks, B, B, B), dtype=np.float32)
-        _ok._splat_count(u, width, lev.idx, lev.n, out)
+        _octree_kernels._splat_count(u, width, lev.idx, lev.n, out)
         return out * np.float32((h_fine / lev.h) ** 2)
 
     d = _deepest(levels, count, origin, vertices)

@@ -23,14 +23,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from volvis_ref import _stencil
 from volvis_ref._jit import kernel, parallel_kernel, prange
-
 
 _MAX_TAPS = 64
 
 
 @kernel
-def _bspline2(t):  # pragma: no cover - jitted
+def _bspline2(t):
     """The quadratic B-spline of unit width: support ``|t| < 1.5``, integral 1."""
     a = abs(t)
     if a < 0.5:
@@ -41,7 +41,7 @@ def _bspline2(t):  # pragma: no cover - jitted
 
 
 @kernel
-def _taps(x, width, n, w):  # pragma: no cover - jitted
+def _taps(x, width, n, w):
     """Nodes and weights of ``B((node - x) / width)`` along one axis.
 
     Writes the normalised weights (summing to 1 over all nodes, inside the
@@ -67,7 +67,7 @@ def _taps(x, width, n, w):  # pragma: no cover - jitted
 
 
 @kernel
-def _splat_staggered(u, values, width, axis, shape_out):  # pragma: no cover - jitted
+def _splat_staggered(u, values, width, axis, shape_out):
     """Splat ``values`` at ``u`` onto the edge midpoints along ``axis``.
 
     Parameters
@@ -117,64 +117,96 @@ def _splat_staggered(u, values, width, axis, shape_out):  # pragma: no cover - j
     return out
 
 
+@kernel
+def _zero_faces(a):
+    """Set the nodes on the six faces of the 3D array ``a`` (the Dirichlet boundary) to 0."""
+    n0, n1, n2 = a.shape
+    for i in range(n0):
+        for j in range(n1):
+            a[i, j, 0] = 0.0
+            a[i, j, n2 - 1] = 0.0
+        for k in range(n2):
+            a[i, 0, k] = 0.0
+            a[i, n1 - 1, k] = 0.0
+    for j in range(n1):
+        for k in range(n2):
+            a[0, j, k] = 0.0
+            a[n0 - 1, j, k] = 0.0
+
+
 @parallel_kernel
-def _divergence(v0, v1, v2, h, out):  # pragma: no cover - jitted
+def _divergence(v0, v1, v2, h, out):
     """``out[node] = sum_a (V_a[node] - V_a[node - e_a]) / h`` at interior nodes.
 
     Boundary nodes of ``out`` are set to 0.
     """
     n0, n1, n2 = out.shape
     inv = 1.0 / h
-    for i in prange(n0):
-        for j in range(n1):
-            for k in range(n2):
-                if i == 0 or j == 0 or k == 0 or i == n0 - 1 or j == n1 - 1 or k == n2 - 1:
-                    out[i, j, k] = 0.0
-                else:
-                    out[i, j, k] = inv * ((v0[i, j, k] - v0[i - 1, j, k])
-                                          + (v1[i, j, k] - v1[i, j - 1, k])
-                                          + (v2[i, j, k] - v2[i, j, k - 1]))
+    _zero_faces(out)
+    for i in prange(1, n0 - 1):
+        for j in range(1, n1 - 1):
+            for k in range(1, n2 - 1):
+                out[i, j, k] = inv * ((v0[i, j, k] - v0[i - 1, j, k])
+                                      + (v1[i, j, k] - v1[i, j - 1, k])
+                                      + (v2[i, j, k] - v2[i, j, k - 1]))
 
 
 @kernel
-def _splat_trilinear_add(u, values, out):  # pragma: no cover - jitted
+def _trilinear_hats(u, q, n, gi, w):
+    """The 8 nodes of sample ``q``'s cell (clamped into the grid) and their trilinear weights.
+
+    ``n`` is the shape of the node grid. Writes node ``m``'s coordinates into
+    ``gi[m]`` and its weight, the hat function of the node at ``u[q]``, into
+    ``w[m]``: the weights that splat a value at ``u[q]`` onto the grid (the
+    transpose of trilinear interpolation).
+    """
+    i = min(max(int(np.floor(u[q, 0])), 0), n[0] - 2)
+    j = min(max(int(np.floor(u[q, 1])), 0), n[1] - 2)
+    k = min(max(int(np.floor(u[q, 2])), 0), n[2] - 2)
+    t0 = u[q, 0] - i
+    t1 = u[q, 1] - j
+    t2 = u[q, 2] - k
+    m = 0
+    for a in range(2):
+        wa = t0 if a else 1.0 - t0
+        for b in range(2):
+            wb = t1 if b else 1.0 - t1
+            for c in range(2):
+                gi[m, 0] = i + a
+                gi[m, 1] = j + b
+                gi[m, 2] = k + c
+                w[m] = wa * wb * (t2 if c else 1.0 - t2)
+                m += 1
+
+
+@kernel
+def _splat_trilinear_add(u, values, out):
     """``out += sum_s values[s] * hat(u_s - node)``, in place (trilinear hats)."""
-    n0, n1, n2 = out.shape
+    gi = np.empty((8, 3), dtype=np.int64)
+    w = np.empty(8)
     for s in range(u.shape[0]):
-        i = min(max(int(np.floor(u[s, 0])), 0), n0 - 2)
-        j = min(max(int(np.floor(u[s, 1])), 0), n1 - 2)
-        k = min(max(int(np.floor(u[s, 2])), 0), n2 - 2)
-        t0 = u[s, 0] - i
-        t1 = u[s, 1] - j
-        t2 = u[s, 2] - k
+        _trilinear_hats(u, s, out.shape, gi, w)
         v = values[s]
-        for a in range(2):
-            wa = t0 if a else 1.0 - t0
-            for b in range(2):
-                wb = t1 if b else 1.0 - t1
-                for c in range(2):
-                    wc = t2 if c else 1.0 - t2
-                    out[i + a, j + b, k + c] += v * wa * wb * wc
+        for m in range(8):
+            out[gi[m, 0], gi[m, 1], gi[m, 2]] += v * w[m]
 
 
 @parallel_kernel
-def _laplacian(x, h2, out):  # pragma: no cover - jitted
+def _laplacian(x, h2, out):
     """``out = -Lap_h x = (6 x - sum of the 6 neighbours) / h2`` inside, 0 on the boundary."""
     n0, n1, n2 = x.shape
     inv = 1.0 / h2
-    for i in prange(n0):
-        for j in range(n1):
-            for k in range(n2):
-                if i == 0 or j == 0 or k == 0 or i == n0 - 1 or j == n1 - 1 or k == n2 - 1:
-                    out[i, j, k] = 0.0
-                else:
-                    nb = (x[i - 1, j, k] + x[i + 1, j, k] + x[i, j - 1, k]
-                          + x[i, j + 1, k] + x[i, j, k - 1] + x[i, j, k + 1])
-                    out[i, j, k] = (6.0 * x[i, j, k] - nb) * inv
+    _zero_faces(out)
+    for i in prange(1, n0 - 1):
+        for j in range(1, n1 - 1):
+            for k in range(1, n2 - 1):
+                nb = (x[i - 1, j, k] + x[i + 1, j, k] + x[i, j - 1, k]
+                      + x[i, j + 1, k] + x[i, j, k - 1] + x[i, j, k + 1])
+                out[i, j, k] = (6.0 * x[i, j, k] - nb) * inv
 
 
 @parallel_kernel
-def _axpy_pair(x, r, p, ap, alpha):  # pragma: no cover - jitted
+def _axpy_pair(x, r, p, ap, alpha):
     """``x += alpha p`` and ``r -= alpha ap`` in place; returns ``r . r``."""
     n0 = x.shape[0]
     part = np.zeros(n0)
@@ -190,7 +222,7 @@ def _axpy_pair(x, r, p, ap, alpha):  # pragma: no cover - jitted
 
 
 @parallel_kernel
-def _xpby(z, beta, p):  # pragma: no cover - jitted
+def _xpby(z, beta, p):
     """``p = z + beta p`` in place."""
     for i in prange(p.shape[0]):
         for j in range(p.shape[1]):
@@ -199,7 +231,7 @@ def _xpby(z, beta, p):  # pragma: no cover - jitted
 
 
 @parallel_kernel
-def _interp_trilinear(grid, u):  # pragma: no cover - jitted
+def _interp_trilinear(grid, u):
     """Trilinear interpolation of a node grid at ``u`` (grid units, clamped)."""
     n0, n1, n2 = grid.shape
     m = u.shape[0]
@@ -211,20 +243,12 @@ def _interp_trilinear(grid, u):  # pragma: no cover - jitted
         t0 = min(max(u[s, 0] - i, 0.0), 1.0)
         t1 = min(max(u[s, 1] - j, 0.0), 1.0)
         t2 = min(max(u[s, 2] - k, 0.0), 1.0)
-        acc = 0.0
-        for a in range(2):
-            wa = t0 if a else 1.0 - t0
-            for b in range(2):
-                wb = t1 if b else 1.0 - t1
-                for c in range(2):
-                    wc = t2 if c else 1.0 - t2
-                    acc += grid[i + a, j + b, k + c] * wa * wb * wc
-        out[s] = acc
+        out[s] = _stencil.trilinear(grid, i, j, k, t0, t1, t2)
     return out
 
 
 @kernel
-def _rbgs_slab(x, b, dinv, h2, colour, i):  # pragma: no cover - jitted
+def _rbgs_slab(x, b, dinv, h2, colour, i):
     """Gauss-Seidel update of the nodes of one colour in the slab ``x[i]``."""
     n1, n2 = x.shape[1], x.shape[2]
     for j in range(1, n1 - 1):
@@ -236,7 +260,7 @@ def _rbgs_slab(x, b, dinv, h2, colour, i):  # pragma: no cover - jitted
 
 
 @parallel_kernel
-def _rbgs(x, b, dinv, h2, sweeps, reverse):  # pragma: no cover - jitted
+def _rbgs(x, b, dinv, h2, sweeps, reverse, threads):
     """Red-black Gauss-Seidel sweeps on ``(-Lap_h + diag(s)) x = b``, in place.
 
     ``dinv = 1 / (6 + h2 * s)``. Each sweep updates the nodes with
@@ -246,62 +270,55 @@ def _rbgs(x, b, dinv, h2, sweeps, reverse):  # pragma: no cover - jitted
     dinv``. Interior nodes only; nodes of one colour depend only on the other
     colour, so each half sweep is parallel and its result independent of the
     thread count.
+
+    With ``threads`` False (and in the other kernels of the multigrid) the
+    slabs run one after the other in the calling thread: on small grids
+    starting the threads for every half sweep costs more than the sweep.
     """
     n0 = x.shape[0]
     for _ in range(sweeps):
         for half in range(2):
             colour = 1 - half if reverse else half
-            for i in prange(1, n0 - 1):
-                _rbgs_slab(x, b, dinv, h2, colour, i)
-
-
-@kernel
-def _rbgs_serial(x, b, dinv, h2, sweeps, reverse):  # pragma: no cover - jitted
-    """:func:`_rbgs` on one thread (small grids: no thread start-up per half sweep)."""
-    n0 = x.shape[0]
-    for _ in range(sweeps):
-        for half in range(2):
-            colour = 1 - half if reverse else half
-            for i in range(1, n0 - 1):
-                _rbgs_slab(x, b, dinv, h2, colour, i)
-
-
-@kernel
-def _residual_slab(x, b, s, h2, r, i):  # pragma: no cover - jitted
-    n0, n1, n2 = x.shape
-    inv = 1.0 / h2
-    for j in range(n1):
-        for k in range(n2):
-            if i == 0 or j == 0 or k == 0 or i == n0 - 1 or j == n1 - 1 or k == n2 - 1:
-                r[i, j, k] = 0.0
+            if threads:
+                for i in prange(1, n0 - 1):
+                    _rbgs_slab(x, b, dinv, h2, colour, i)
             else:
-                nb = (x[i - 1, j, k] + x[i + 1, j, k] + x[i, j - 1, k]
-                      + x[i, j + 1, k] + x[i, j, k - 1] + x[i, j, k + 1])
-                r[i, j, k] = (b[i, j, k] - (6.0 * x[i, j, k] - nb) * inv
-                              - s[i, j, k] * x[i, j, k])
+                for i in range(1, n0 - 1):
+                    _rbgs_slab(x, b, dinv, h2, colour, i)
+
+
+@kernel
+def _residual_slab(x, b, s, h2, r, i):
+    """:func:`_residual` at the interior nodes of the slab ``r[i]``."""
+    n1, n2 = x.shape[1], x.shape[2]
+    inv = 1.0 / h2
+    for j in range(1, n1 - 1):
+        for k in range(1, n2 - 1):
+            nb = (x[i - 1, j, k] + x[i + 1, j, k] + x[i, j - 1, k]
+                  + x[i, j + 1, k] + x[i, j, k - 1] + x[i, j, k + 1])
+            r[i, j, k] = (b[i, j, k] - (6.0 * x[i, j, k] - nb) * inv
+                          - s[i, j, k] * x[i, j, k])
 
 
 @parallel_kernel
-def _residual(x, b, s, h2, r):  # pragma: no cover - jitted
+def _residual(x, b, s, h2, r, threads):
     """``r = b - (-Lap_h + diag(s)) x`` at interior nodes, 0 on the boundary."""
-    for i in prange(x.shape[0]):
-        _residual_slab(x, b, s, h2, r, i)
+    _zero_faces(r)
+    if threads:
+        for i in prange(1, x.shape[0] - 1):
+            _residual_slab(x, b, s, h2, r, i)
+    else:
+        for i in range(1, x.shape[0] - 1):
+            _residual_slab(x, b, s, h2, r, i)
 
 
 @kernel
-def _residual_serial(x, b, s, h2, r):  # pragma: no cover - jitted
-    """:func:`_residual` on one thread."""
-    for i in range(x.shape[0]):
-        _residual_slab(x, b, s, h2, r, i)
-
-
-@kernel
-def _restrict_slab(fine, coarse, I):  # pragma: no cover - jitted
+def _restrict_slab(fine, coarse, ci):
     m0, m1, m2 = coarse.shape
-    for J in range(m1):
-        for K in range(m2):
-            if I == 0 or J == 0 or K == 0 or I == m0 - 1 or J == m1 - 1 or K == m2 - 1:
-                coarse[I, J, K] = 0.0
+    for cj in range(m1):
+        for ck in range(m2):
+            if ci == 0 or cj == 0 or ck == 0 or ci == m0 - 1 or cj == m1 - 1 or ck == m2 - 1:
+                coarse[ci, cj, ck] = 0.0
                 continue
             acc = 0.0
             for a in range(-1, 2):
@@ -310,30 +327,27 @@ def _restrict_slab(fine, coarse, I):  # pragma: no cover - jitted
                     wb = 2.0 if b == 0 else 1.0
                     for c in range(-1, 2):
                         wc = 2.0 if c == 0 else 1.0
-                        acc += wa * wb * wc * fine[2 * I + a, 2 * J + b, 2 * K + c]
-            coarse[I, J, K] = acc / 64.0
+                        acc += wa * wb * wc * fine[2 * ci + a, 2 * cj + b, 2 * ck + c]
+            coarse[ci, cj, ck] = acc / 64.0
 
 
 @parallel_kernel
-def _restrict(fine, coarse):  # pragma: no cover - jitted
+def _restrict(fine, coarse, threads):
     """Full weighting: ``coarse[I] = sum (1/64) [1 2 1]^3 fine[2I + offsets]``.
 
     ``fine`` has shape ``2 * (coarse.shape - 1) + 1``; coarse boundary nodes
     are set to 0.
     """
-    for I in prange(coarse.shape[0]):
-        _restrict_slab(fine, coarse, I)
+    if threads:
+        for ci in prange(coarse.shape[0]):
+            _restrict_slab(fine, coarse, ci)
+    else:
+        for ci in range(coarse.shape[0]):
+            _restrict_slab(fine, coarse, ci)
 
 
 @kernel
-def _restrict_serial(fine, coarse):  # pragma: no cover - jitted
-    """:func:`_restrict` on one thread."""
-    for I in range(coarse.shape[0]):
-        _restrict_slab(fine, coarse, I)
-
-
-@kernel
-def _prolong_slab(coarse, fine, i):  # pragma: no cover - jitted
+def _prolong_slab(coarse, fine, i):
     n1, n2 = fine.shape[1], fine.shape[2]
     i0 = i // 2
     i1 = i0 + (i & 1)
@@ -350,21 +364,18 @@ def _prolong_slab(coarse, fine, i):  # pragma: no cover - jitted
 
 
 @parallel_kernel
-def _prolong_add(coarse, fine):  # pragma: no cover - jitted
+def _prolong_add(coarse, fine, threads):
     """``fine += P coarse`` (trilinear interpolation), interior fine nodes only."""
-    for i in prange(1, fine.shape[0] - 1):
-        _prolong_slab(coarse, fine, i)
-
-
-@kernel
-def _prolong_add_serial(coarse, fine):  # pragma: no cover - jitted
-    """:func:`_prolong_add` on one thread."""
-    for i in range(1, fine.shape[0] - 1):
-        _prolong_slab(coarse, fine, i)
+    if threads:
+        for i in prange(1, fine.shape[0] - 1):
+            _prolong_slab(coarse, fine, i)
+    else:
+        for i in range(1, fine.shape[0] - 1):
+            _prolong_slab(coarse, fine, i)
 
 
 @parallel_kernel
-def _dot(a, b):  # pragma: no cover - jitted
+def _dot(a, b):
     """``sum(a * b)`` over all elements of two 3D arrays of the same shape."""
     n0 = a.shape[0]
     part = np.zeros(n0)

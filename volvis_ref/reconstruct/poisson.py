@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._validate import as_choice, as_int, as_points, as_scalar
-from volvis_ref.reconstruct import _poisson_kernels as _pk
+from volvis_ref.reconstruct import _poisson_kernels
 
 __all__ = ["poisson", "poisson_indicator"]
 
@@ -120,8 +120,9 @@ class _Multigrid:
             shape = tuple((n - 1) // 2 + 1 for n in self.b[-1].shape)
             bc = np.empty(shape, dtype=b.dtype)
             sc = np.empty(shape, dtype=b.dtype)
-            self._ops(len(self.b) - 1)[2](self.b[-1], bc)
-            self._ops(len(self.b) - 1)[2](self.s[-1], sc)
+            threads = self._threads(len(self.b) - 1)
+            _poisson_kernels._restrict(self.b[-1], bc, threads)
+            _poisson_kernels._restrict(self.s[-1], sc, threads)
             self.b.append(bc)
             self.s.append(sc)
             self.h2.append(self.h2[-1] * 4.0)
@@ -130,29 +131,27 @@ class _Multigrid:
         self.e = [np.empty_like(x) for x in self.b]
         self.rc = [None] + [np.empty_like(x) for x in self.b[1:]]
 
-    def _ops(self, level):
-        """(smoother, residual, restriction, prolongation) for a level's size."""
-        if self.b[level].size >= _PARALLEL_NODES:
-            return _pk._rbgs, _pk._residual, _pk._restrict, _pk._prolong_add
-        return (_pk._rbgs_serial, _pk._residual_serial, _pk._restrict_serial,
-                _pk._prolong_add_serial)
+    def _threads(self, level) -> bool:
+        """Whether the kernels of a level run on all threads (by the level's size)."""
+        return self.b[level].size >= _PARALLEL_NODES
 
     def _vcycle(self, level, x, b):
         s, h2, dinv = self.s[level], self.h2[level], self.dinv[level]
-        smooth, residual, restrict, _ = self._ops(level)
+        threads = self._threads(level)
+        smooth = _poisson_kernels._rbgs
         if level == len(self.b) - 1:
-            smooth(x, b, dinv, h2, self.coarse_sweeps, False)
-            smooth(x, b, dinv, h2, self.coarse_sweeps, True)
+            smooth(x, b, dinv, h2, self.coarse_sweeps, False, threads)
+            smooth(x, b, dinv, h2, self.coarse_sweeps, True, threads)
             return
-        smooth(x, b, dinv, h2, self.pre, False)
+        smooth(x, b, dinv, h2, self.pre, False, threads)
         r = self.r[level]
-        residual(x, b, s, h2, r)
+        _poisson_kernels._residual(x, b, s, h2, r, threads)
         bc, ec = self.rc[level + 1], self.e[level + 1]
-        restrict(r, bc)
+        _poisson_kernels._restrict(r, bc, threads)
         ec[...] = 0.0
         self._vcycle(level + 1, ec, bc)
-        self._ops(level)[3](ec, x)
-        smooth(x, b, dinv, h2, self.post, True)
+        _poisson_kernels._prolong_add(ec, x, threads)
+        smooth(x, b, dinv, h2, self.post, True, threads)
 
     def precondition(self, r):
         """One symmetric V-cycle from zero: an approximation of ``A^-1 r``.
@@ -171,7 +170,7 @@ class _Multigrid:
         self._vcycle(top, x, self.b[top])
         for level in range(top - 1, -1, -1):
             fine = np.zeros_like(self.b[level])
-            self._ops(level)[3](x, fine)
+            _poisson_kernels._prolong_add(x, fine, self._threads(level))
             x = fine
             for _ in range(cycles_per_level):
                 self._vcycle(level, x, self.b[level])
@@ -192,31 +191,32 @@ def _pcg(mg, u, screen_weight, *, x0, max_iter, tol):
     h2 = mg.h2[0]
 
     def apply(x, out):
-        _pk._laplacian(x, h2, out)
-        _pk._splat_trilinear_add(u, screen_weight * _pk._interp_trilinear(x, u), out)
+        _poisson_kernels._laplacian(x, h2, out)
+        at_samples = _poisson_kernels._interp_trilinear(x, u)
+        _poisson_kernels._splat_trilinear_add(u, screen_weight * at_samples, out)
         return out
 
     x = x0
-    b_norm = max(float(np.sqrt(_pk._dot(b, b))), 1e-300)
+    b_norm = max(float(np.sqrt(_poisson_kernels._dot(b, b))), 1e-300)
     ap = np.empty_like(b)
     r = b - apply(x, ap)
-    rr = float(_pk._dot(r, r))
+    rr = float(_poisson_kernels._dot(r, r))
     history = [np.sqrt(rr) / b_norm]
     if history[-1] <= tol or max_iter == 0:
         return x, history
     p = mg.precondition(r).copy()
     z = p
-    rz = float(_pk._dot(r, z))
+    rz = float(_poisson_kernels._dot(r, z))
     for _ in range(max_iter):
         apply(p, ap)
-        alpha = rz / float(_pk._dot(p, ap))
-        rr = _pk._axpy_pair(x, r, p, ap, alpha)
+        alpha = rz / float(_poisson_kernels._dot(p, ap))
+        rr = _poisson_kernels._axpy_pair(x, r, p, ap, alpha)
         history.append(np.sqrt(rr) / b_norm)
         if history[-1] <= tol:
             break
         z = mg.precondition(r)
-        rz_new = float(_pk._dot(r, z))
-        _pk._xpby(z, rz_new / rz, p)
+        rz_new = float(_poisson_kernels._dot(r, z))
+        _poisson_kernels._xpby(z, rz_new / rz, p)
         rz = rz_new
     return x, history
 
@@ -278,20 +278,20 @@ def _solve_grid(pts, nrm, area, origin, h, shape, n_levels, *, screening, sample
     for a in range(3):
         sh = np.array(shape, dtype=np.int64)
         sh[a] -= 1
-        v.append(_pk._splat_staggered(u, np.ascontiguousarray(nrm[:, a] * area) / h ** 3,
-                                      width, a, sh))
+        deposit = np.ascontiguousarray(nrm[:, a] * area) / h ** 3
+        v.append(_poisson_kernels._splat_staggered(u, deposit, width, a, sh))
     div = np.empty(shape)
-    _pk._divergence(v[0], v[1], v[2], h, div)
+    _poisson_kernels._divergence(v[0], v[1], v[2], h, div)
     # lumped screening: beta * sum_s area_s hat_node(p_s) / h^3, beta = alpha / h
     beta = screening / h
     s = np.zeros(shape)
-    _pk._splat_trilinear_add(u, area * (beta / h ** 3), s)
+    _poisson_kernels._splat_trilinear_add(u, area * (beta / h ** 3), s)
     target = 0.5
     b = (div + s * target).astype(np.float32)
     mg = _Multigrid(b, s.astype(np.float32), h, n_levels)
     chi, history = _pcg(mg, u, area * (beta / h ** 3), x0=mg.fmg(),
                         max_iter=max_cycles, tol=tol)
-    at_samples = _pk._interp_trilinear(chi, u)
+    at_samples = _poisson_kernels._interp_trilinear(chi, u)
     return dict(chi=chi, h=h, origin=origin, shape=shape, u=u, area=area, field=v, width=width,
                 level=float(at_samples.mean()), residuals=history, n_levels=n_levels)
 
@@ -494,9 +494,10 @@ def _poisson_grid(pts, nrm, *, depth, resolution, **options):
     mesh = _contour(out["chi"], out["level"], spacing=(h, h, h), origin=origin)
     if mesh.n_vertices == 0:
         return mesh, np.zeros(0)
-    count = _pk._splat_staggered(out["u"], np.ones(pts.shape[0]), out["width"], -1,
-                                 np.array(out["shape"], dtype=np.int64))
-    densities = _pk._interp_trilinear(count, np.ascontiguousarray((mesh.vertices - origin) / h))
+    count = _poisson_kernels._splat_staggered(out["u"], np.ones(pts.shape[0]), out["width"], -1,
+                                              np.array(out["shape"], dtype=np.int64))
+    densities = _poisson_kernels._interp_trilinear(
+        count, np.ascontiguousarray((mesh.vertices - origin) / h))
     return mesh, densities
 
 

@@ -10,7 +10,7 @@ from volvis_ref._jit import kernel
 
 
 @kernel
-def _poles(simplices, centers, radii, valid, points, n_samples):  # pragma: no cover - jitted
+def _poles(simplices, centers, radii, valid, points, n_samples):
     """The two poles of every sample from the Delaunay tetrahedra around it.
 
     Parameters
@@ -66,7 +66,18 @@ def _poles(simplices, centers, radii, valid, points, n_samples):  # pragma: no c
 
 
 @kernel
-def _label(n_poles, adj_ptr, adj, adj_cos, sib_ptr, sib, sib_w, seeds):  # pragma: no cover - jitted
+def _pass_on(heap, inside, outside, q, w, to_inside):
+    """Raise pole ``q``'s confidence on one side to at least ``w``; queue it at its new priority."""
+    if to_inside:
+        if w > inside[q]:
+            inside[q] = w
+    elif w > outside[q]:
+        outside[q] = w
+    heapq.heappush(heap, (-abs(inside[q] - outside[q]), np.int64(q)))
+
+
+@kernel
+def _label(n_poles, adj_ptr, adj, adj_cos, sib_ptr, sib, sib_w, seeds):
     """Greedy inside/outside labelling of the poles (Amenta, Choi, Kolluri 2001).
 
     Every pole keeps two confidences ``inside`` and ``outside`` in [0, 1];
@@ -107,26 +118,12 @@ def _label(n_poles, adj_ptr, adj, adj_cos, sib_ptr, sib, sib_w, seeds):  # pragm
         label[p] = lab
         for e in range(sib_ptr[p], sib_ptr[p + 1]):
             q = sib[e]
-            if label[q] != 0:
-                continue
-            w = sib_w[e]
-            if lab == 1:
-                if w > outside[q]:
-                    outside[q] = w
-            elif w > inside[q]:
-                inside[q] = w
-            heapq.heappush(heap, (-abs(inside[q] - outside[q]), np.int64(q)))
+            if label[q] == 0:  # the other pole of a sample: the opposite side
+                _pass_on(heap, inside, outside, q, sib_w[e], lab != 1)
         for e in range(adj_ptr[p], adj_ptr[p + 1]):
             q = adj[e]
-            w = adj_cos[e]
-            if label[q] != 0 or w <= 0.0:
-                continue
-            if lab == 1:
-                if w > inside[q]:
-                    inside[q] = w
-            elif w > outside[q]:
-                outside[q] = w
-            heapq.heappush(heap, (-abs(inside[q] - outside[q]), np.int64(q)))
+            if label[q] == 0 and adj_cos[e] > 0.0:  # a deeply intersecting ball: the same side
+                _pass_on(heap, inside, outside, q, adj_cos[e], lab == 1)
     for p in range(n_poles):
         if label[p] == 0:
             label[p] = -1
@@ -134,7 +131,7 @@ def _label(n_poles, adj_ptr, adj, adj_cos, sib_ptr, sib, sib_w, seeds):  # pragm
 
 
 @kernel
-def _crust_polygons(edges, edge_facet, facets, neighbors, lower, label, centers, power_centers):  # pragma: no cover - jitted
+def _crust_polygons(edges, edge_facet, facets, neighbors, lower, label, centers, power_centers):
     """Power-diagram faces between inside and outside poles, as rings of facets.
 
     Parameters
@@ -230,12 +227,13 @@ def _crust_polygons(edges, edge_facet, facets, neighbors, lower, label, centers,
             nx = 0.0
             ny = 0.0
             nz = 0.0
+            pc = power_centers
             for t in range(count):
                 p = buf[t]
                 r = buf[(t + 1) % count]
-                nx += (power_centers[p, 1] - power_centers[r, 1]) * (power_centers[p, 2] + power_centers[r, 2])
-                ny += (power_centers[p, 2] - power_centers[r, 2]) * (power_centers[p, 0] + power_centers[r, 0])
-                nz += (power_centers[p, 0] - power_centers[r, 0]) * (power_centers[p, 1] + power_centers[r, 1])
+                nx += (pc[p, 1] - pc[r, 1]) * (pc[p, 2] + pc[r, 2])
+                ny += (pc[p, 2] - pc[r, 2]) * (pc[p, 0] + pc[r, 0])
+                nz += (pc[p, 0] - pc[r, 0]) * (pc[p, 1] + pc[r, 1])
             if nx * ux + ny * uy + nz * uz < 0.0:
                 for t in range(count // 2):
                     tmp = buf[t]

@@ -427,10 +427,9 @@ def eigen_crust(points, *, box_scale: float = 3.0, manifold: bool = True,
 
     Parameters
     ----------
-    points : (n, 3) array_like of float
-        Distinct samples, not coplanar, ``n >= 4``. No normals needed.
-    box_scale : float
-        Half-size of the far box in bounding-box diagonals, ``>= 1``.
+    points, box_scale
+        The samples and the far box, as for :func:`power_crust` (the two
+        crusts start from the same Delaunay tetrahedralisation).
     manifold : bool
         Run step 5. Without it the crust is the raw boundary of step 4.
     return_labels : bool

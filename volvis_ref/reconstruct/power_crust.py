@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._validate import as_points, as_scalar
-from volvis_ref.reconstruct import _power_crust_kernels as _pck
+from volvis_ref.reconstruct import _power_crust_kernels
 
 __all__ = ["power_crust", "poles"]
 
@@ -54,7 +54,7 @@ def _polar(pts, box_scale):
     tri = Delaunay(allp)
     simplices = np.ascontiguousarray(tri.simplices, dtype=np.int64)
     centres, radii, valid = _circumcentres(allp, simplices)
-    plus, minus = _pck._poles(simplices, centres, radii, valid, allp, n)
+    plus, minus = _power_crust_kernels._poles(simplices, centres, radii, valid, allp, n)
     neighbors = np.ascontiguousarray(tri.neighbors, dtype=np.int64)
     return dict(centre=centre, size=size, unit=unit, allp=allp, simplices=simplices,
                 neighbors=neighbors, centres=centres, radii=radii, valid=valid, plus=plus,
@@ -180,7 +180,8 @@ def power_crust(points, *, box_scale: float = 3.0, return_labels: bool = False):
     p1, p2 = pole_of_tet[plus[both]], pole_of_tet[minus[both]]
     v1 = centres[p1] - d["unit"][s_idx]
     v2 = centres[p2] - d["unit"][s_idx]
-    cos_s = np.einsum("ij,ij->i", v1, v2) / (np.linalg.norm(v1, axis=1) * np.linalg.norm(v2, axis=1))
+    cos_s = (np.einsum("ij,ij->i", v1, v2)
+             / (np.linalg.norm(v1, axis=1) * np.linalg.norm(v2, axis=1)))
     sib_ptr, sib, sib_w = _csr(np.concatenate([p1, p2]), np.concatenate([p2, p1]),
                                np.concatenate([-cos_s, -cos_s]), n_poles)
     # weighted Delaunay of the poles: lower hull of the lifted poles
@@ -205,15 +206,16 @@ def power_crust(points, *, box_scale: float = 3.0, return_labels: bool = False):
     # seeds: poles that are Voronoi vertices of a tetrahedron with a box corner
     touches_box = (d["simplices"][tets] >= n).any(axis=1)
     seeds = np.ascontiguousarray(np.flatnonzero(touches_box), dtype=np.int64)
-    labels = _pck._label(n_poles, adj_ptr, adj, adj_cos, sib_ptr, sib, sib_w, seeds)
+    labels = _power_crust_kernels._label(n_poles, adj_ptr, adj, adj_cos, sib_ptr, sib, sib_w, seeds)
     # crust faces between differently labelled cells
     cross = labels[ea] != labels[eb]
     edges = np.ascontiguousarray(np.column_stack([ea[cross], eb[cross]]))
     # power centres of the facets: the lifted facet plane is x4 = 2 q . x - const
     eq = hull.equations
     q_all = np.ascontiguousarray(-eq[:, :3] / (2.0 * np.where(lower, eq[:, 3], -1.0)[:, None]))
-    ptr, ring = _pck._crust_polygons(edges, np.ascontiguousarray(ef[cross]), facets, neighbors,
-                                     lower, labels, centres, q_all)
+    ptr, ring = _power_crust_kernels._crust_polygons(edges, np.ascontiguousarray(ef[cross]),
+                                                     facets, neighbors, lower, labels, centres,
+                                                     q_all)
     used, vid = np.unique(ring, return_inverse=True)
     q = q_all[used]
     sizes = np.diff(ptr)

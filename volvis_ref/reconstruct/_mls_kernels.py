@@ -8,7 +8,7 @@ from volvis_ref._jit import kernel, parallel_kernel, prange
 
 
 @kernel
-def _bucket(points, lo, cell, dims):  # pragma: no cover - jitted
+def _bucket(points, lo, cell, dims):
     """Sort points into the cells of a uniform grid.
 
     Returns ``(order, starts)``: ``order`` lists point indices cell by cell
@@ -37,7 +37,7 @@ def _bucket(points, lo, cell, dims):  # pragma: no cover - jitted
 
 
 @kernel
-def _local_plane(x0, x1, x2, points, normals, order, starts, lo, cell, dims, h, out):  # pragma: no cover - jitted
+def _local_plane(x0, x1, x2, points, normals, order, starts, lo, cell, dims, h, out):
     """Gaussian-weighted centroid and normal of the samples within ``3 h`` of ``x``.
 
     Weights ``exp(-|x - p|^2 / h^2)``. Writes ``out = (a0, a1, a2, n0, n1,
@@ -91,7 +91,7 @@ def _local_plane(x0, x1, x2, points, normals, order, starts, lo, cell, dims, h, 
 
 
 @parallel_kernel
-def _implicit(queries, points, normals, order, starts, lo, cell, dims, h):  # pragma: no cover - jitted
+def _implicit(queries, points, normals, order, starts, lo, cell, dims, h):
     """``f(x) = n(x) . (x - a(x))`` at every query; NaN where no sample is within ``3 h``."""
     m = queries.shape[0]
     f = np.empty(m)
@@ -108,7 +108,7 @@ def _implicit(queries, points, normals, order, starts, lo, cell, dims, h):  # pr
 
 
 @parallel_kernel
-def _project(queries, points, normals, order, starts, lo, cell, dims, h, max_iter, tol):  # pragma: no cover - jitted
+def _project(queries, points, normals, order, starts, lo, cell, dims, h, max_iter, tol):
     """Iterated projection ``x <- x - f(x) n(x)`` until ``|f| <= tol``; NaN rows where it fails."""
     m = queries.shape[0]
     out = np.empty((m, 3))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._validate import as_int, as_points, as_scalar
-from volvis_ref.reconstruct import _mls_kernels as _mk
+from volvis_ref.reconstruct import _mls_kernels
 
 __all__ = ["mls_implicit", "mls_project", "mls_surface"]
 
@@ -30,7 +30,7 @@ def _index(pts, h):
     while np.prod(np.floor(extent / cell) + 1) > _MAX_CELLS:
         cell *= 2.0
     dims = (np.floor(extent / cell) + 1).astype(np.int64)
-    order, starts = _mk._bucket(pts, lo, cell, dims)
+    order, starts = _mls_kernels._bucket(pts, lo, cell, dims)
     return lo, cell, dims, order, starts
 
 
@@ -72,7 +72,7 @@ def mls_implicit(points, normals, grid_points, *, h: float) -> np.ndarray:
     pts, nrm, h = _check(points, normals, h)
     q = as_points(grid_points, name="grid_points", dim=3)
     lo, cell, dims, order, starts = _index(pts, h)
-    return _mk._implicit(q, pts, nrm, order, starts, lo, cell, dims, h)
+    return _mls_kernels._implicit(q, pts, nrm, order, starts, lo, cell, dims, h)
 
 
 def mls_project(points, normals, queries, *, h: float, max_iter: int = 20,
@@ -111,7 +111,7 @@ def mls_project(points, normals, queries, *, h: float, max_iter: int = 20,
     max_iter = as_int(max_iter, name="max_iter", low=1)
     tol = 1e-6 * h if tol is None else as_scalar(tol, name="tol", positive=True)
     lo, cell, dims, order, starts = _index(pts, h)
-    return _mk._project(q, pts, nrm, order, starts, lo, cell, dims, h, max_iter, tol)
+    return _mls_kernels._project(q, pts, nrm, order, starts, lo, cell, dims, h, max_iter, tol)
 
 
 def mls_surface(points, normals, *, h: float, resolution: int = 64):

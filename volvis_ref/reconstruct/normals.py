@@ -11,7 +11,7 @@ __all__ = ["estimate_normals"]
 
 
 @parallel_kernel
-def _neighborhood_covariances(points, neighbors):  # pragma: no cover - jitted
+def _neighborhood_covariances(points, neighbors):
     """Covariance matrices of the neighbourhoods of every point.
 
     Parameters

@@ -15,7 +15,7 @@ _EDGE_EPS = 1e-9
 
 
 @kernel
-def _propagate(indptr, indices, normals, seeds, seed_sign):  # pragma: no cover - jitted
+def _propagate(indptr, indices, normals, seeds, seed_sign):
     """Signs that orient ``normals`` consistently along a tree, breadth first.
 
     Parameters

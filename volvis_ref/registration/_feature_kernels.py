@@ -13,7 +13,7 @@ N_BINS = 11
 
 
 @kernel
-def _bin(x, lo, hi):  # pragma: no cover - jitted
+def _bin(x, lo, hi):
     b = int(math.floor(N_BINS * (x - lo) / (hi - lo)))
     if b < 0:
         return 0
@@ -23,7 +23,7 @@ def _bin(x, lo, hi):  # pragma: no cover - jitted
 
 
 @kernel
-def _pair_features(ps, ns, pt, nt, out):  # pragma: no cover - jitted
+def _pair_features(ps, ns, pt, nt, out):
     """The Darboux-frame angles (alpha, phi, theta) of a pair of oriented points.
 
     The source of the pair is the point whose normal makes the smaller angle
@@ -69,7 +69,7 @@ def _pair_features(ps, ns, pt, nt, out):  # pragma: no cover - jitted
 
 
 @parallel_kernel
-def _spfh(points, normals, neighbors):  # pragma: no cover - jitted
+def _spfh(points, normals, neighbors):
     """Simplified point feature histograms.
 
     Parameters
@@ -107,7 +107,7 @@ def _spfh(points, normals, neighbors):  # pragma: no cover - jitted
 
 
 @parallel_kernel
-def _fpfh(spfh, neighbors, distances, min_distance):  # pragma: no cover - jitted
+def _fpfh(spfh, neighbors, distances, min_distance):
     """FPFH: each point's SPFH plus the 1/distance-weighted mean of its neighbours'.
 
     ``FPFH(p) = SPFH(p) + sum_k w_k SPFH(p_k) / sum_k w_k`` with

@@ -1,4 +1,4 @@
-"""Numba kernels of the integral-volume feature detector (see :mod:`volvis_ref.registration.keypoints`)."""
+"""Numba kernels of the integral-volume feature detector (see :mod:`.keypoints`)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ N_MOMENTS = 15
 
 
 @parallel_kernel
-def _ball_moments(points, radii2, sorted_points, order, start, origin, h, reach, dims):  # pragma: no cover - jitted
+def _ball_moments(points, radii2, sorted_points, order, start, origin, h, reach, dims):
     """Moments of the offsets to the points within each radius of every point.
 
     Parameters
@@ -102,7 +102,7 @@ def _ball_moments(points, radii2, sorted_points, order, start, origin, h, reach,
 
 
 @kernel
-def _suppress(points, candidates, min_distance2, max_features):  # pragma: no cover - jitted
+def _suppress(points, candidates, min_distance2, max_features):
     """Greedy non-maximum suppression.
 
     Parameters

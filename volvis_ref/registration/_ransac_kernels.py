@@ -8,7 +8,7 @@ from volvis_ref._jit import parallel_kernel, prange
 
 
 @parallel_kernel
-def _score_triplets(src, dst, triplets, threshold, similarity):  # pragma: no cover - jitted
+def _score_triplets(src, dst, triplets, threshold, similarity):
     """Fit a rigid transform to each triplet of correspondences and count its inliers.
 
     Parameters

@@ -24,33 +24,32 @@ Cell corners and edges follow :mod:`volvis_ref.contour.tables`: corners
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 
 from volvis_ref._jit import exact_kernel, kernel, parallel_kernel, prange
+from volvis_ref._stencil import lerp
 
-#: Decider codes passed to the kernels.
-DECIDERS = {"asymptotic": 0, "midpoint": 1, "low": 2, "high": 3}
+#: Decider codes passed to the kernels (see :func:`_positives_joined`).
+ASYMPTOTIC, MIDPOINT, LOW, HIGH = 0, 1, 2, 3
+DECIDERS = {"asymptotic": ASYMPTOTIC, "midpoint": MIDPOINT, "low": LOW, "high": HIGH}
 
-
-@exact_kernel
-def _lerp_edge(a0, a1, f0, f1, level):
-    """Position of the level crossing on an edge from coordinate a0 to a1.
-
-    Exactly ``a0`` when ``f0 == level`` and exactly ``a1`` when
-    ``f1 == level``; otherwise ``(1 - t) a0 + t a1`` with
-    ``t = (level - f0) / (f1 - f0)``.
-    """
-    if f0 == level:
-        return a0
-    if f1 == level:
-        return a1
-    t = (level - f0) / (f1 - f0)
-    return (1.0 - t) * a0 + t * a1
+#: Grid coordinates along each axis: ``ax0`` (ni,) and ``ax1`` (nj,) float64.
+Axes = namedtuple("Axes", ["ax0", "ax1"])
+#: First vertex id of the axis-1 and of the axis-0 edges of each row, (ni,) int64 each.
+RowIds = namedtuple("RowIds", ["base1", "base0"])
+#: The segments of each case: :data:`volvis_ref.contour.tables.SEGMENTS` and ``N_SEGMENTS``.
+SegmentTable = namedtuple("SegmentTable", ["segments", "n_segments"])
+#: The vertices and the successor map (written by :func:`_ms_cells`).
+EdgeGraph = namedtuple("EdgeGraph", ["pos", "succ", "has_pred", "seg_cell"])
 
 
 @exact_kernel
 def _edge_t(f0, f1, level):
-    """Interpolation parameter of the crossing, exactly 0 or 1 at an end on the level."""
+    """Interpolation parameter of the crossing ``t = (level - f0) / (f1 -
+    f0)`` on an edge, exactly 0 or 1 at an end on the level (marching
+    squares and dual contouring, 2D and 3D)."""
     if f0 == level:
         return 0.0
     if f1 == level:
@@ -59,25 +58,33 @@ def _edge_t(f0, f1, level):
 
 
 @exact_kernel
+def _lerp_edge(a0, a1, f0, f1, level):
+    """Position of the level crossing on an edge from coordinate a0 to a1:
+    ``(1 - t) a0 + t a1`` with ``t`` of :func:`_edge_t`, so exactly ``a0``
+    when ``f0 == level`` and exactly ``a1`` when ``f1 == level``."""
+    return lerp(a0, a1, _edge_t(f0, f1, level))
+
+
+@exact_kernel
 def _positives_joined(f0, f1, f2, f3, level, case, decider):
     """Whether the positive corners of saddle case 5 or 10 are connected.
 
-    ``f0..f3`` are the corner values in corner order. Decider 0 (asymptotic)
+    ``f0..f3`` are the corner values in corner order. :data:`ASYMPTOTIC`
     compares the bilinear saddle value with the level in the cancellation-free
     form ``(f0 - L)(f2 - L) - (f1 - L)(f3 - L)``, whose sign is that of
     ``saddle - L`` for case 5 and the opposite for case 10; a saddle exactly
-    at the level counts as positive (joined). Decider 1 (midpoint) tests the
-    mean of the corners ``>= level``. Decider 2 ("low") never joins, 3
-    ("high") always does.
+    at the level counts as positive (joined). :data:`MIDPOINT` tests the
+    mean of the corners ``>= level``. :data:`LOW` never joins, :data:`HIGH`
+    always does.
     """
-    if decider == 0:
+    if decider == ASYMPTOTIC:
         d = (f0 - level) * (f2 - level) - (f1 - level) * (f3 - level)
         if case == 5:
             return d >= 0.0
         return d <= 0.0
-    if decider == 1:
+    if decider == MIDPOINT:
         return (f0 + f1 + f2 + f3) * 0.25 >= level
-    return decider == 3
+    return decider == HIGH
 
 
 #: ``pair_code`` rows are padded to a multiple of this many bytes, so that
@@ -142,8 +149,8 @@ def _count_bipolar(f, level, n_axis1, n_axis0, pair_code, n_inf):
 
 
 @parallel_kernel
-def _ms_cells(f, level, pair_code, pair_words, ax0, ax1, valid, use_valid, base1, base0,
-              segments, n_segments, decider, pos, succ, has_pred, seg_cell):
+def _ms_cells(f, level, pair_code, pair_words, axes, valid, use_valid, ids, table, decider,
+              graph):
     """Vertices and segments of every cell, rows in parallel.
 
     Parameters
@@ -156,27 +163,27 @@ def _ms_cells(f, level, pair_code, pair_words, ax0, ax1, valid, use_valid, base1
     pair_words : (ni - 1, w // 8) uint64
         The same bytes viewed as words: eight cells whose nine pair codes are
         all 0 or all 3 are passed over at once, without reading ``f``.
-    ax0 : (ni,) float64, ax1 : (nj,) float64
-        Grid coordinates along each axis.
+    axes : :data:`Axes`
+        Grid coordinates along each axis: ``ax0`` (ni,), ``ax1`` (nj,) float64.
     valid : (ni, nj) bool
         Points that may be used (read only when ``use_valid``).
     use_valid : bool
-    base1, base0 : (ni,) int64
-        First vertex id of the axis-1 and axis-0 edges of each row.
-    segments : (16, 2, 2, 2) int8
-        :data:`volvis_ref.contour.tables.SEGMENTS`.
-    n_segments : (16,) int8
+    ids : :data:`RowIds`
+        ``base1``, ``base0`` (ni,) int64: first vertex id of the axis-1 and
+        axis-0 edges of each row.
+    table : :data:`SegmentTable`
+        ``segments`` (16, 2, 2, 2) int8
+        (:data:`volvis_ref.contour.tables.SEGMENTS`), ``n_segments`` (16,)
+        int8.
     decider : int
         A code of :data:`DECIDERS`.
-    pos : (n_vertices, 2) float64, written
-        Vertex positions ``[i, j]`` in physical coordinates.
-    succ : (n_vertices,) int64, written
-        Successor of each vertex (``-1`` on entry).
-    has_pred : (n_vertices,) uint8, written
-        1 where a segment ends at the vertex (0 on entry).
-    seg_cell : (n_vertices,) int64, written
-        Flat id ``i * (nj - 1) + j`` of the cell of the segment starting at each
-        vertex (only where ``succ >= 0``).
+    graph : :data:`EdgeGraph`, written
+        ``pos`` (n_vertices, 2) float64: vertex positions ``[i, j]`` in
+        physical coordinates; ``succ`` (n_vertices,) int64: successor of each
+        vertex (``-1`` on entry); ``has_pred`` (n_vertices,) uint8: 1 where a
+        segment ends at the vertex (0 on entry); ``seg_cell`` (n_vertices,)
+        int64: flat id ``i * (nj - 1) + j`` of the cell of the segment
+        starting at each vertex (only where ``succ >= 0``).
 
     Notes
     -----
@@ -184,6 +191,10 @@ def _ms_cells(f, level, pair_code, pair_words, ax0, ax1, valid, use_valid, base1
     edges still get positions (NaN where an end point is NaN) but no
     segments, so a contour reaching such a cell ends there.
     """
+    ax0, ax1 = axes.ax0, axes.ax1
+    base1, base0 = ids.base1, ids.base0
+    segments, n_segments = table.segments, table.n_segments
+    pos, succ, has_pred, seg_cell = graph.pos, graph.succ, graph.has_pred, graph.seg_cell
     ni, nj = f.shape
     last_i = ni - 2
     last_j = nj - 2
@@ -194,7 +205,7 @@ def _ms_cells(f, level, pair_code, pair_words, ax0, ax1, valid, use_valid, base1
         c_vert = base0[i]
         x0 = ax0[i]
         x1 = ax0[i + 1]
-        ids = np.empty(4, dtype=np.int64)
+        edge_ids = np.empty(4, dtype=np.int64)
         for k in range(n_words):
             j_start = k * WORD
             if j_start >= nj - 1:
@@ -225,10 +236,10 @@ def _ms_cells(f, level, pair_code, pair_words, ax0, ax1, valid, use_valid, base1
                 fd = f[i + 1, j + 1]
                 y0 = ax1[j]
                 y1 = ax1[j + 1]
-                ids[0] = c_vert
-                ids[1] = c_bot
-                ids[2] = c_vert + b0
-                ids[3] = c_top
+                edge_ids[0] = c_vert
+                edge_ids[1] = c_bot
+                edge_ids[2] = c_vert + b0
+                edge_ids[3] = c_top
                 if b0:
                     pos[c_vert, 0] = _lerp_edge(x0, x1, fa, fb, level)
                     pos[c_vert, 1] = y0
@@ -254,8 +265,8 @@ def _ms_cells(f, level, pair_code, pair_words, ax0, ax1, valid, use_valid, base1
                             joined = 1
                     cell = i * (nj - 1) + j
                     for s in range(n_segments[case]):
-                        a = ids[segments[case, joined, s, 0]]
-                        b = ids[segments[case, joined, s, 1]]
+                        a = edge_ids[segments[case, joined, s, 0]]
+                        b = edge_ids[segments[case, joined, s, 1]]
                         succ[a] = b
                         has_pred[b] = 1
                         seg_cell[a] = cell

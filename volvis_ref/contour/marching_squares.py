@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from volvis_ref._geometry import RECTILINEAR, resolve
 from volvis_ref._validate import as_choice, as_scalar, describe
-from volvis_ref.contour import tables
-from volvis_ref.contour._ms_kernels import DECIDERS, WORD, _count_bipolar, _join, _ms_cells
+from volvis_ref.contour import _ms_kernels, tables
 
 __all__ = ["marching_squares"]
 
@@ -66,10 +64,10 @@ def _edge_graph(values, level, ax0, ax1, valid, use_valid, decider_code):
     ni = values.shape[0]
     n_axis1 = np.empty(ni, dtype=np.int64)
     n_axis0 = np.empty(ni, dtype=np.int64)
-    width = -(-values.shape[1] // WORD) * WORD
+    width = -(-values.shape[1] // _ms_kernels.WORD) * _ms_kernels.WORD
     pair_code = np.empty((ni - 1, width), dtype=np.uint8)
     n_inf = np.empty(ni, dtype=np.int64)
-    _count_bipolar(values, level, n_axis1, n_axis0, pair_code, n_inf)
+    _ms_kernels._count_bipolar(values, level, n_axis1, n_axis0, pair_code, n_inf)
     if n_inf.any():
         first = tuple(int(k) for k in np.argwhere(np.isinf(values))[0])
         raise ValueError(f"image contains infinite values (first at index {first})")
@@ -83,9 +81,12 @@ def _edge_graph(values, level, ax0, ax1, valid, use_valid, decider_code):
     succ = np.full(nv, -1, dtype=np.int64)
     has_pred = np.zeros(nv, dtype=np.uint8)
     seg_cell = np.empty(nv, dtype=np.int64)
-    _ms_cells(values, level, pair_code, pair_code.view(np.uint64), ax0, ax1, valid, use_valid, base1, base0,
-              np.asarray(tables.SEGMENTS), np.asarray(tables.N_SEGMENTS), decider_code,
-              pos, succ, has_pred, seg_cell)
+    _ms_kernels._ms_cells(values, level, pair_code, pair_code.view(np.uint64),
+                          _ms_kernels.Axes(ax0, ax1), valid, use_valid,
+                          _ms_kernels.RowIds(base1, base0),
+                          _ms_kernels.SegmentTable(np.asarray(tables.SEGMENTS),
+                                                   np.asarray(tables.N_SEGMENTS)),
+                          decider_code, _ms_kernels.EdgeGraph(pos, succ, has_pred, seg_cell))
     return pos, succ, has_pred, seg_cell
 
 
@@ -103,9 +104,10 @@ def marching_squares(image, level, *, spacing=None, origin=None, grid=None,
     Parameters
     ----------
     image : (ni, nj) array_like of float, or Field
-        Samples at grid points (a Field brings its own spacing and origin), indexed ``[i, j]``, at least 2 x 2. Integers
-        and booleans are converted to float64. NaN marks missing samples
-        (see Notes); infinity is rejected.
+        Samples at grid points (a Field brings its own spacing and origin),
+        indexed ``[i, j]``, at least 2 x 2. Integers and booleans are
+        converted to float64. NaN marks missing samples (see Notes); infinity
+        is rejected.
     level : float or sequence of float
         Isovalue, or several isovalues (then a list of results, one per
         level, in the same order). Must be finite.
@@ -211,11 +213,11 @@ def marching_squares(image, level, *, spacing=None, origin=None, grid=None,
     """
     values, ax0, ax1, valid, use_valid = _prepare(image, spacing=spacing, origin=origin,
                                                   grid=grid, mask=mask)
-    code = DECIDERS[as_choice(decider, tuple(DECIDERS), name="decider")]
+    code = _ms_kernels.DECIDERS[as_choice(decider, tuple(_ms_kernels.DECIDERS), name="decider")]
     levels, many = _levels(level)
     results = []
     for lev in levels:
         pos, succ, has_pred, _ = _edge_graph(values, lev, ax0, ax1, valid, use_valid, code)
-        points, offsets, closed, _ = _join(pos, succ, has_pred, False)
+        points, offsets, closed, _ = _ms_kernels._join(pos, succ, has_pred, False)
         results.append(_polylines(points, offsets, closed))
     return results if many else results[0]

@@ -162,7 +162,9 @@ def test_lorensen_matches_scikit_image_on_an_unambiguous_sphere():
     cube = np.floor(v[fa].mean(axis=1)).astype(int)
     single = [frozenset(t) for t, c in zip(fa, map(tuple, cube)) if len(b[c]) == 3]
     assert len(single) > 100 and set(single) <= ours_tris
-    cube_of = lambda verts, faces: np.floor(verts[faces].mean(axis=1)).astype(int)
+    def cube_of(verts, faces):
+        return np.floor(verts[faces].mean(axis=1)).astype(int)
+
     ca = np.unique(cube_of(ours.vertices, ours.faces), axis=0, return_counts=True)
     cb = np.unique(cube_of(v, fa), axis=0, return_counts=True)
     np.testing.assert_array_equal(ca[0], cb[0])

@@ -40,13 +40,19 @@ a cube's edge ``e`` is then one load at a per-slab offset ``off[e]``.
 
 from __future__ import annotations
 
-import numpy as np
+from collections import namedtuple
 
+import numpy as np
 from numba.cpython.unsafe.numbers import trailing_zeros
 
 from volvis_ref._jit import kernel, parallel_kernel, prange
+from volvis_ref._stencil import NAN_ONE_SIDED, derivative
+from volvis_ref._union_find import find, union
 
-METHODS = {"lorensen": 0, "asymptotic": 1, "topological": 2}
+#: Method codes: the classic table, the face deciders, the face and interior deciders.
+LORENSEN, ASYMPTOTIC, TOPOLOGICAL = 0, 1, 2
+METHODS = {"lorensen": LORENSEN, "asymptotic": ASYMPTOTIC, "topological": TOPOLOGICAL}
+#: Mask codes: no mask, one flag per grid point, one flag per cube.
 MASK_NONE, MASK_POINTS, MASK_CUBES = 0, 1, 2
 
 # byte constants of the vectorised loops
@@ -55,6 +61,26 @@ U55, UAA = np.uint8(0x55), np.uint8(0xAA)
 
 # vertical edges (along k) of a cube met counter-clockwise by a section k = t
 _SECTION = np.array([(0, 1), (4, 5), (6, 7), (2, 3)], dtype=np.int64)
+
+#: How a cube's values pick its configuration: ``faces`` (:data:`mc_tables.FACES
+#: <volvis_ref.contour.mc_tables.FACES>`), ``section`` (:data:`_SECTION`) and the
+#: arrays of the same names in :func:`volvis_ref.contour.mc_tables.flat_tables`.
+ConfigTables = namedtuple("ConfigTables", ["faces", "section", "amb", "n_amb", "sub_base",
+                                           "cfg_base", "n_cand", "cand_start", "cand"])
+#: What each configuration makes, from :func:`volvis_ref.contour.mc_tables.flat_tables`.
+SurfaceTables = namedtuple("SurfaceTables", ["needs_values", "tri_start", "tri_count", "tris",
+                                             "n_centers", "center_edges"])
+#: Where the samples sit: physical position of ``vol[0, 0, 0]`` and step per axis, (3,) each.
+Grid = namedtuple("Grid", ["origin", "spacing"])
+#: What pass 1 leaves for pass 2 (see :func:`_mc_count`).
+Scan = namedtuple("Scan", ["cube_bits", "cfgs", "ebits", "eb64", "rows", "crows"])
+#: Pass 1's per-slab counts (see :func:`_mc_count`).
+Counts = namedtuple("Counts", ["n_edges", "n_tris", "n_ctr", "n_skipped", "n_inf"])
+#: Where each slab's output starts: its first edge vertex, its bipolar edges
+#: per axis, its first interior vertex, its first face.
+Offsets = namedtuple("Offsets", ["vert_start", "n_edges", "center_start", "face_start"])
+#: The output arrays (written): vertices, normals, faces.
+Output = namedtuple("Output", ["verts", "normals", "faces"])
 
 
 @kernel
@@ -69,23 +95,6 @@ def _interval(w0, w1, strict):
     if in1:
         return True, w0 / (w0 - w1), 1.0
     return False, 0.0, 0.0
-
-
-@kernel
-def _find(parent, x):
-    while parent[x] != x:
-        x = parent[x]
-    return x
-
-
-@kernel
-def _union(parent, a, b):
-    a = _find(parent, a)
-    b = _find(parent, b)
-    if a < b:
-        parent[b] = a
-    elif b < a:
-        parent[a] = b
 
 
 @kernel
@@ -109,7 +118,7 @@ def _interior_labels(v, section, labels):
         for x in range(4):
             y = (x + 1) % 4
             if ok[x] and ok[y] and max(lo[x], lo[y]) <= min(hi[x], hi[y]):
-                _union(parent, x, y)
+                union(parent, x, y)
         for x in range(2):
             z = x + 2
             if not (ok[x] and ok[z]):
@@ -133,9 +142,9 @@ def _interior_labels(v, section, labels):
                 if a < t < b:
                     best = max(best, q0 + q1 * t + q2 * t * t)
             if (best > 0.0) if strict else (best >= 0.0):
-                _union(parent, x, z)
+                union(parent, x, z)
         for x in range(4):
-            r = _find(parent, x)
+            r = find(parent, x)
             for m in range(2):
                 c = section[x, m]
                 if (v[c] >= 0.0) == (row == 0):
@@ -145,14 +154,17 @@ def _interior_labels(v, section, labels):
 
 
 @kernel
-def _config(v, method, faces, amb, n_amb, sub_base, cfg_base, n_cand, cand_start, cand,
-            section, labels):
-    """Configuration index of a cube with shifted corner values ``v``."""
+def _config(v, method, config, labels):
+    """Configuration index of a cube with shifted corner values ``v``
+    (``config``: :data:`ConfigTables`; ``labels``: (2, 8) int64 scratch)."""
+    faces, section, amb, n_amb = config.faces, config.section, config.amb, config.n_amb
+    sub_base, cfg_base, n_cand = config.sub_base, config.cfg_base, config.n_cand
+    cand_start, cand = config.cand_start, config.cand
     case = 0
     for c in range(8):
         if v[c] >= 0.0:
             case |= 1 << c
-    if method == 0:
+    if method == LORENSEN:
         return case
     bits = 0
     for m in range(n_amb[case]):
@@ -169,7 +181,7 @@ def _config(v, method, faces, amb, n_amb, sub_base, cfg_base, n_cand, cand_start
             bits |= 1 << m
     sub = sub_base[case] + bits
     cfg = cfg_base[sub]
-    if method == 2 and n_cand[sub] > 0:
+    if method == TOPOLOGICAL and n_cand[sub] > 0:
         _interior_labels(v, section, labels)
         mask = 0
         s0 = cand_start[sub]
@@ -226,14 +238,15 @@ def _signs(vol, s, level, slevel, out, state):
 
 @kernel
 def _chunk(ni, n_chunks, ch):
+    """``(s_lo, s_hi)``: chunk ``ch`` of ``n_chunks`` holds the slabs ``s_lo .. s_hi - 1`` of
+    ``ni``. Its Python twin (``_chunk.py_func``) takes an array of ``ch``: the
+    caller's bound on the ids of a chunk uses the same rule."""
     return ch * ni // n_chunks, (ch + 1) * ni // n_chunks
 
 
 @parallel_kernel
-def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, sub_base, cfg_base,
-              n_cand, cand_start, cand, section, tri_count, n_centers, needs_values, n_chunks,
-              cube_bits, cfg_out, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits, eb64, rows,
-              crows):
+def _mc_count(vol, level, slevel, method, mask_kind, mask, config, surface, n_chunks, scan,
+              counts):
     """Pass 1. ``n_inf[s]``: infinite values in slice ``s``. ``n_edges[s, a]``:
     bipolar edges along axis ``a`` owned by slice ``s``; ``n_tris[s]``,
     ``n_ctr[s]``: triangles and interior vertices of the cubes of slab
@@ -251,9 +264,21 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
     ``crows`` allocated zero; ``eb64``: ``ebits`` as ``uint64`` words). The
     loops over the points and cubes of a row work on bytes only (no wider
     accumulator), so that they vectorise at full width: the edges are counted
-    afterwards from ``eb64``, eight points per word. Slabs are processed in ``n_chunks`` contiguous chunks (a fixed
-    number, independent of the thread count) so that each worker reuses its
-    buffers and reads every slice once."""
+    afterwards from ``eb64``, eight points per word. Slabs are processed in
+    ``n_chunks`` contiguous chunks (:func:`_chunk`: a fixed number,
+    independent of the thread count) so that each worker reuses its buffers
+    and reads every slice once.
+
+    ``method``, ``mask_kind``: codes (:data:`METHODS`, :data:`MASK_NONE`...);
+    ``config``: :data:`ConfigTables`; ``surface``: :data:`SurfaceTables`;
+    ``scan``: :data:`Scan` (``cfg_out`` is ``scan.cfgs``), written;
+    ``counts``: :data:`Counts`, written."""
+    tri_count, n_centers, needs_values = surface.tri_count, surface.n_centers, surface.needs_values
+    cfg_base, sub_base = config.cfg_base, config.sub_base
+    cube_bits, cfg_out, ebits, eb64 = scan.cube_bits, scan.cfgs, scan.ebits, scan.eb64
+    rows, crows = scan.rows, scan.crows
+    n_edges, n_tris, n_ctr = counts.n_edges, counts.n_tris, counts.n_ctr
+    n_skipped, n_inf = counts.n_skipped, counts.n_inf
     ni, nj, nk = vol.shape
     for ch in prange(n_chunks):
         s_lo, s_hi = _chunk(ni, n_chunks, ch)
@@ -364,11 +389,11 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                         k = 8 * w + np.int64(trailing_zeros(word) >> 3)
                         word &= word - np.uint64(1)
                         case = np.int64(cases[k])
-                        if mask_kind == 2:
+                        if mask_kind == MASK_CUBES:
                             if not mask[s, j, k]:
                                 skipped += 1
                                 continue
-                        elif mask_kind == 1:
+                        elif mask_kind == MASK_POINTS:
                             keep = True
                             for c in range(8):
                                 if not mask[s + (c >> 2), j + ((c >> 1) & 1), k + (c & 1)]:
@@ -376,14 +401,13 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
                             if not keep:
                                 skipped += 1
                                 continue
-                        if method == 0:
+                        if method == LORENSEN:
                             cfg = np.int64(case)
                         elif needs_values[case]:
                             for c in range(8):
                                 v[c] = (vol[s + (c >> 2), j + ((c >> 1) & 1), k + (c & 1)]
                                     - level)
-                            cfg = _config(v, method, faces, amb, n_amb, sub_base, cfg_base,
-                                          n_cand, cand_start, cand, section, labels)
+                            cfg = _config(v, method, config, labels)
                             cfg_out[s, j, k] = cfg
                         else:
                             cfg = cfg_base[sub_base[case]]
@@ -403,134 +427,34 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, faces, amb, n_amb, su
 
 
 @kernel
-def _grad(vol, i, j, k, a, h):
-    """np.gradient-style derivative along axis ``a`` at a grid point, in
-    physical units (central inside, one-sided at the border or next to
-    NaN, 0 when both neighbours are NaN)."""
-    n = vol.shape[a]
-    idx = i if a == 0 else (j if a == 1 else k)
-    f0 = np.float64(vol[i, j, k])
-    flo = np.nan
-    fhi = np.nan
-    if idx > 0:
-        if a == 0:
-            flo = np.float64(vol[i - 1, j, k])
-        elif a == 1:
-            flo = np.float64(vol[i, j - 1, k])
-        else:
-            flo = np.float64(vol[i, j, k - 1])
-    if idx < n - 1:
-        if a == 0:
-            fhi = np.float64(vol[i + 1, j, k])
-        elif a == 1:
-            fhi = np.float64(vol[i, j + 1, k])
-        else:
-            fhi = np.float64(vol[i, j, k + 1])
-    if flo == flo and fhi == fhi:
-        return (fhi - flo) / (2.0 * h)
-    if fhi == fhi:
-        return (fhi - f0) / h
-    if flo == flo:
-        return (f0 - flo) / h
-    return 0.0
-
-
-@kernel
-def _edge_vertex(vol, level, i, j, k, axis, spacing, origin, want_normal, pos, nrm):
-    """Vertex on the grid edge from (i, j, k) along ``axis``: position and
-    (if wanted) the unit normal -grad f / |grad f| (towards lower values)."""
-    i = np.int64(i)
-    j = np.int64(j)
-    k = np.int64(k)
-    i1, j1, k1 = i, j, k
+def _upper_end(i, j, k, axis):
+    """The other end of the grid edge from ``(i, j, k)`` along ``axis``."""
     if axis == 0:
-        i1 += 1
-    elif axis == 1:
-        j1 += 1
-    else:
-        k1 += 1
-    f0 = np.float64(vol[i, j, k])
-    f1 = np.float64(vol[i1, j1, k1])
-    t = (level - f0) / (f1 - f0)
-    pos[0] = origin[0] + i * spacing[0]
-    pos[1] = origin[1] + j * spacing[1]
-    pos[2] = origin[2] + k * spacing[2]
-    pos[axis] += t * spacing[axis]
-    if want_normal:
-        norm = 0.0
-        for a in range(3):
-            g0 = _grad(vol, i, j, k, a, spacing[a])
-            g1 = _grad(vol, i1, j1, k1, a, spacing[a])
-            x = -(g0 + t * (g1 - g0))
-            nrm[a] = x
-            norm += x * x
-        norm = np.sqrt(norm)
-        if norm > 0.0:
-            for a in range(3):
-                nrm[a] /= norm
+        return i + 1, j, k
+    if axis == 1:
+        return i, j + 1, k
+    return i, j, k + 1
 
 
 @kernel
 def _normal_at(vol, i, j, k, axis, t, h0, h1, h2):
     """Unit normal -grad f / |grad f| at the point ``t`` along the grid edge
-    from (i, j, k) along ``axis``: the np.gradient-style gradients of both
-    end points (central inside, one-sided at the border or next to NaN, 0
-    when both neighbours are NaN), interpolated. All arithmetic inline: one
-    call per vertex (calls passing arrays are costly in a hot loop)."""
-    ni, nj, nk = vol.shape
-    out0 = 0.0
-    out1 = 0.0
-    out2 = 0.0
-    for end in range(2):
-        ii = np.int64(i)
-        jj = np.int64(j)
-        kk = np.int64(k)
-        if end == 1:
-            if axis == 0:
-                ii += 1
-            elif axis == 1:
-                jj += 1
-            else:
-                kk += 1
-        w = (1.0 - t) if end == 0 else t
-        f0 = np.float64(vol[ii, jj, kk])
-        for a in range(3):
-            if a == 0:
-                idx, n, h = ii, ni, h0
-            elif a == 1:
-                idx, n, h = jj, nj, h1
-            else:
-                idx, n, h = kk, nk, h2
-            flo = np.nan
-            fhi = np.nan
-            if idx > 0:
-                if a == 0:
-                    flo = np.float64(vol[ii - 1, jj, kk])
-                elif a == 1:
-                    flo = np.float64(vol[ii, jj - 1, kk])
-                else:
-                    flo = np.float64(vol[ii, jj, kk - 1])
-            if idx < n - 1:
-                if a == 0:
-                    fhi = np.float64(vol[ii + 1, jj, kk])
-                elif a == 1:
-                    fhi = np.float64(vol[ii, jj + 1, kk])
-                else:
-                    fhi = np.float64(vol[ii, jj, kk + 1])
-            if flo == flo and fhi == fhi:
-                g = (fhi - flo) / (2.0 * h)
-            elif fhi == fhi:
-                g = (fhi - f0) / h
-            elif flo == flo:
-                g = (f0 - flo) / h
-            else:
-                g = 0.0
-            if a == 0:
-                out0 -= w * g
-            elif a == 1:
-                out1 -= w * g
-            else:
-                out2 -= w * g
+    from (i, j, k) along ``axis``: the gradients of both end points
+    (:func:`~volvis_ref._stencil.derivative` with :data:`NAN_ONE_SIDED`:
+    central inside, one-sided at the border or next to NaN, 0 when both
+    neighbours are NaN), interpolated ``(1 - t) g0 + t g1``; ``(0, 0, 0)``
+    where that is zero."""
+    i = np.int64(i)
+    j = np.int64(j)
+    k = np.int64(k)
+    i1, j1, k1 = _upper_end(i, j, k, axis)
+    u = 1.0 - t
+    out0 = (-(u * derivative(vol, i, j, k, 0, h0, NAN_ONE_SIDED))
+            - t * derivative(vol, i1, j1, k1, 0, h0, NAN_ONE_SIDED))
+    out1 = (-(u * derivative(vol, i, j, k, 1, h1, NAN_ONE_SIDED))
+            - t * derivative(vol, i1, j1, k1, 1, h1, NAN_ONE_SIDED))
+    out2 = (-(u * derivative(vol, i, j, k, 2, h2, NAN_ONE_SIDED))
+            - t * derivative(vol, i1, j1, k1, 2, h2, NAN_ONE_SIDED))
     norm = np.sqrt(out0 * out0 + out1 * out1 + out2 * out2)
     if norm > 0.0:
         out0 /= norm
@@ -540,15 +464,48 @@ def _normal_at(vol, i, j, k, axis, t, h0, h1, h2):
 
 
 @kernel
-def _fill_axis(vol, level, s, eb, rows, axis, ids, id_base, start, spacing, origin, want_normal,
-               write, verts, normals):
+def _edge_vertex(vol, level, i, j, k, axis, grid, want_normal):
+    """Vertex on the grid edge from (i, j, k) along ``axis``: its position
+    and, if wanted, its unit normal (:func:`_normal_at`; else zeros), as
+    ``(x0, x1, x2, n0, n1, n2)``."""
+    origin, spacing = grid.origin, grid.spacing
+    i = np.int64(i)
+    j = np.int64(j)
+    k = np.int64(k)
+    i1, j1, k1 = _upper_end(i, j, k, axis)
+    f0 = np.float64(vol[i, j, k])
+    f1 = np.float64(vol[i1, j1, k1])
+    t = (level - f0) / (f1 - f0)
+    x0 = origin[0] + i * spacing[0]
+    x1 = origin[1] + j * spacing[1]
+    x2 = origin[2] + k * spacing[2]
+    if axis == 0:
+        x0 += t * spacing[0]
+    elif axis == 1:
+        x1 += t * spacing[1]
+    else:
+        x2 += t * spacing[2]
+    n0 = 0.0
+    n1 = 0.0
+    n2 = 0.0
+    if want_normal:
+        n0, n1, n2 = _normal_at(vol, i, j, k, axis, t, spacing[0], spacing[1], spacing[2])
+    return x0, x1, x2, n0, n1, n2
+
+
+@kernel
+def _fill_axis(vol, level, scan, s, axis, ids, id_base, start, grid, want_normal, write, out):
     """Number the bipolar edges along ``axis`` (2: k, 1: j, in slice ``s``;
     0: from slice ``s`` to ``s + 1``) from ``start`` in row-major order,
-    writing their vertices if ``write``; returns the next id. ``ids`` gets
-    each edge's id minus ``id_base`` (int32: half the buffer of int64 ids,
-    so that more of it stays in the cache). ``eb`` holds the edge bits of
-    pass 1 as 8 points per ``uint64`` word, ``rows[s, j]`` their union over
-    a row."""
+    writing their vertices (and normals if ``want_normal``) into ``out``
+    (:data:`Output`) if ``write``; returns the next id. ``ids`` gets each
+    edge's id minus ``id_base`` (int32: half the buffer of int64 ids, so that
+    more of it stays in the cache). Reads ``scan.eb64``, the edge bits of
+    pass 1 as 8 points per ``uint64`` word, and ``scan.rows``, their union
+    over a row; ``grid``: :data:`Grid`."""
+    eb, rows = scan.eb64, scan.rows
+    verts, normals = out.verts, out.normals
+    spacing, origin = grid.spacing, grid.origin
     ni, nj, nk = vol.shape
     nw = eb.shape[2]
     dj = 1 if axis == 1 else 0
@@ -631,20 +588,17 @@ def _fill_axis(vol, level, s, eb, rows, axis, ids, id_base, start, spacing, orig
 
 
 @kernel
-def _fill_kj(vol, level, s, eb, rows, ids_k, ids_j, id_base, start, spacing, origin,
-             want_normal, write, verts, normals):
+def _fill_kj(vol, level, scan, s, ids_k, ids_j, id_base, start, grid, want_normal, write, out):
     """Number the bipolar k edges then j edges of slice ``s`` from
     ``start``, writing their vertices if ``write``; returns the next id."""
-    n = _fill_axis(vol, level, s, eb, rows, 2, ids_k, id_base, start, spacing, origin,
-                   want_normal, write, verts, normals)
-    return _fill_axis(vol, level, s, eb, rows, 1, ids_j, id_base, n, spacing, origin,
-                      want_normal, write, verts, normals)
+    n = _fill_axis(vol, level, scan, s, 2, ids_k, id_base, start, grid, want_normal, write, out)
+    return _fill_axis(vol, level, scan, s, 1, ids_j, id_base, n, grid, want_normal, write, out)
+
 
 @kernel
-def _center(vol, level, s, j, k, bits, spacing, origin, want_normal, pos, nrm, cid, verts,
-            normals):
-    """Interior vertex ``cid``: centroid of the cube's edge vertices in
-    ``bits``, normal the normalised mean of theirs."""
+def _center(vol, level, s, j, k, bits, grid, want_normal, cid, out):
+    """Interior vertex ``cid`` of ``out`` (:data:`Output`): centroid of the
+    cube's edge vertices in ``bits``, normal the normalised mean of theirs."""
     cx = 0.0
     cy = 0.0
     cz = 0.0
@@ -670,26 +624,26 @@ def _center(vol, level, s, j, k, bits, spacing, origin, want_normal, pos, nrm, c
             else:
                 ii += hi
                 jj += lo
-            _edge_vertex(vol, level, ii, jj, kk, a, spacing, origin, want_normal, pos, nrm)
-            cx += pos[0]
-            cy += pos[1]
-            cz += pos[2]
-            sx += nrm[0]
-            sy += nrm[1]
-            sz += nrm[2]
+            x0, x1, x2, n0, n1, n2 = _edge_vertex(vol, level, ii, jj, kk, a, grid, want_normal)
+            cx += x0
+            cy += x1
+            cz += x2
+            sx += n0
+            sy += n1
+            sz += n2
             cnt += 1
-    verts[cid, 0] = cx / cnt
-    verts[cid, 1] = cy / cnt
-    verts[cid, 2] = cz / cnt
+    out.verts[cid, 0] = cx / cnt
+    out.verts[cid, 1] = cy / cnt
+    out.verts[cid, 2] = cz / cnt
     if want_normal:
         norm = np.sqrt(sx * sx + sy * sy + sz * sz)
         if norm > 0.0:
             sx /= norm
             sy /= norm
             sz /= norm
-        normals[cid, 0] = sx
-        normals[cid, 1] = sy
-        normals[cid, 2] = sz
+        out.normals[cid, 0] = sx
+        out.normals[cid, 1] = sy
+        out.normals[cid, 2] = sz
 
 
 @kernel
@@ -707,18 +661,25 @@ def _touch(vol, s):
 
 
 @parallel_kernel
-def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing, origin,
-              want_normal, vert_start, n_edges, center_start, face_start, sub_base, cfg_base,
-              needs_values, tri_start, tri_count, tris, n_centers, center_edges, n_chunks, verts,
-              normals, faces):
+def _mc_write(vol, level, method, grid, want_normal, scan, offsets, config, surface, n_chunks,
+              out):
     """Pass 2: vertices, normals and triangles of every slab, each written
-    at its slab's offsets (chunks as in :func:`_mc_count`). The non-empty
-    cubes are the set bits of ``cube_bits``; a cube's case is read from the
-    inside bits (bit 3) of ``eb8`` at its corners, its configuration is the
-    case (Lorensen), ``cfgs`` where ``needs_values[case]``, else the one
-    configuration of the case. ``crows[s, j]`` is 1 where cube row ``(s, j)``
-    has a non-empty cube; ``eb`` (``eb8`` as ``uint64`` words) and ``rows``
-    as in :func:`_fill_axis`: no pass over the volume."""
+    into ``out`` (:data:`Output`) at its slab's ``offsets``
+    (:data:`Offsets`; chunks as in :func:`_mc_count`). The non-empty cubes
+    are the set bits of ``scan.cube_bits``; a cube's case is read from the
+    inside bits (bit 3) of ``scan.ebits`` at its corners, its configuration
+    is the case (Lorensen), ``scan.cfgs`` where ``needs_values[case]``, else
+    the one configuration of the case. ``scan.crows[s, j]`` is 1 where cube
+    row ``(s, j)`` has a non-empty cube; ``scan.eb64`` and ``scan.rows`` as
+    in :func:`_fill_axis`: no pass over the volume. ``grid``: :data:`Grid`;
+    ``config``, ``surface``: :data:`ConfigTables`, :data:`SurfaceTables`."""
+    cube_bits, cfgs, eb8, crows = scan.cube_bits, scan.cfgs, scan.ebits, scan.crows
+    vert_start, n_edges = offsets.vert_start, offsets.n_edges
+    center_start, face_start = offsets.center_start, offsets.face_start
+    sub_base, cfg_base = config.sub_base, config.cfg_base
+    needs_values, tri_start, tri_count = surface.needs_values, surface.tri_start, surface.tri_count
+    tris, n_centers, center_edges = surface.tris, surface.n_centers, surface.center_edges
+    verts, faces = out.verts, out.faces
     ni, nj, nk = vol.shape
     ncw = cube_bits.shape[2]
     for ch in prange(n_chunks):
@@ -734,14 +695,12 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
         off = np.empty(12, dtype=np.int64)
         plo = 0
         local = np.empty(16, dtype=np.int64)
-        pos = np.empty(3)
-        nrm = np.zeros(3)
         s0 = np.int64(s_lo)
         guard = _touch(vol, s0)
         if want_normal and s0 + 1 < ni:
             guard += _touch(vol, s0 + 1)
-        _fill_kj(vol, level, s0, eb, rows, ids[plo], ids[plo + 1], id_base, vert_start[s0],
-                 spacing, origin, want_normal, True, verts, normals)
+        _fill_kj(vol, level, scan, s0, ids[plo], ids[plo + 1], id_base, vert_start[s0], grid,
+                 want_normal, True, out)
         for s1 in range(s_lo, s_hi):
             s = np.int64(s1)
             if s == ni - 1:
@@ -753,12 +712,11 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
             if ahead < ni:
                 guard += _touch(vol, ahead)
             pup = 3 - plo
-            _fill_axis(vol, level, s, eb, rows, 0, ids[2], id_base,
-                       vert_start[s] + n_edges[s, 1] + n_edges[s, 2], spacing, origin,
-                       want_normal, True, verts, normals)
-            _fill_kj(vol, level, s + 1, eb, rows, ids[pup], ids[pup + 1], id_base,
-                     vert_start[s + 1], spacing, origin, want_normal, s + 1 < s_hi, verts,
-                     normals)
+            _fill_axis(vol, level, scan, s, 0, ids[2], id_base,
+                       vert_start[s] + n_edges[s, 1] + n_edges[s, 2], grid, want_normal, True,
+                       out)
+            _fill_kj(vol, level, scan, s + 1, ids[pup], ids[pup + 1], id_base,
+                     vert_start[s + 1], grid, want_normal, s + 1 < s_hi, out)
             # cube edge e = 4 a + 2 hi + lo (axis a, see mc_tables.EDGES): its id
             # is at idf[j * nk + k + off[e]]
             for e in range(12):
@@ -789,7 +747,7 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
                             | (((eb8[s + 1, j, k + 1] >> 3) & 1) << 5)
                             | (((eb8[s + 1, j + 1, k] >> 3) & 1) << 6)
                             | (((eb8[s + 1, j + 1, k + 1] >> 3) & 1) << 7))
-                        if method == 0:
+                        if method == LORENSEN:
                             cfg = case
                         elif needs_values[case]:
                             cfg = np.int64(cfgs[s, j, k])
@@ -798,8 +756,8 @@ def _mc_write(vol, level, method, cube_bits, cfgs, eb8, eb, rows, crows, spacing
                         nt = tri_count[cfg]
                         for m in range(n_centers[cfg]):
                             local[12 + m] = cid
-                            _center(vol, level, s, j, k, center_edges[cfg, m], spacing, origin,
-                                    want_normal, pos, nrm, cid, verts, normals)
+                            _center(vol, level, s, j, k, center_edges[cfg, m], grid,
+                                    want_normal, cid, out)
                             cid += 1
                         t0 = tri_start[cfg]
                         base = j * nk + k

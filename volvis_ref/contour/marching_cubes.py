@@ -41,61 +41,6 @@ def _allocate(shape, dtype, what: str, total_hint: int | None = None, zero: bool
             f"allocation failed; contour a sub-volume or a coarser grid", need) from None
 
 
-_FLAT = {}
-
-
-def _flat_tables() -> dict:
-    """:func:`volvis_ref.contour.mc_tables.flat_tables`, read from a file.
-
-    Building the tables takes about a second, so the first process that
-    needs them stores them as ``__pycache__/mc_flat_<hash>.npz`` next to
-    :mod:`.mc_tables` (``<hash>``: of that module's source, so an edited
-    table module never reads stale tables); later processes load that file.
-    Any problem with the file (missing, unreadable, read-only directory,
-    foreign content) falls back to building the tables.
-    """
-    if _FLAT:
-        return _FLAT
-    import hashlib
-    import os
-
-    from volvis_ref.contour import mc_tables as T
-
-    tables = None
-    path = None
-    try:
-        with open(T.__file__, "rb") as f:
-            key = hashlib.sha256(f.read()).hexdigest()[:20]
-        path = os.path.join(os.path.dirname(T.__file__), "__pycache__", f"mc_flat_{key}.npz")
-        with np.load(path, allow_pickle=False) as z:
-            tables = {name: z[name] for name in z.files}
-    except Exception:                    # noqa: BLE001 - any failure: build them
-        tables = None
-    if tables is None or set(tables) != set(_FLAT_NAMES):
-        tables = dict(T.flat_tables())
-        if path is not None:
-            tmp = f"{path}.{os.getpid()}.tmp"
-            try:
-                os.makedirs(os.path.dirname(path), exist_ok=True)
-                with open(tmp, "wb") as f:
-                    np.savez(f, **tables)
-                os.replace(tmp, path)    # atomic: readers never see half a file
-            except OSError:
-                try:
-                    os.remove(tmp)
-                except OSError:
-                    pass
-    for arr in tables.values():
-        arr.flags.writeable = False
-    _FLAT.update(tables)
-    return _FLAT
-
-
-_FLAT_NAMES = ("needs_values", "amb", "n_amb", "sub_base", "cfg_base", "n_cand", "cand_start",
-               "cand", "tri_start", "tri_count", "tris", "n_centers", "center_edges",
-               "realizable")
-
-
 def _level_in(dtype, level: float):
     """The smallest finite value of ``dtype`` that is ``>= level``: for every
     finite ``x`` of that dtype, ``x >= level`` exactly when ``x >= result``
@@ -114,18 +59,18 @@ def _level_in(dtype, level: float):
 
 
 def _as_mask(mask, shape):
-    from volvis_ref.contour._mc_kernels import MASK_CUBES, MASK_NONE, MASK_POINTS
+    from volvis_ref.contour import _mc_kernels
 
     if mask is None:
-        return MASK_NONE, np.ones((1, 1, 1), dtype=np.bool_)
+        return _mc_kernels.MASK_NONE, np.ones((1, 1, 1), dtype=np.bool_)
     arr = np.asarray(mask)
     if arr.dtype != np.bool_:
         raise TypeError(f"mask must be an array of bool, got {describe(arr)}")
     cubes = tuple(n - 1 for n in shape)
     if arr.shape == tuple(shape):
-        return MASK_POINTS, np.ascontiguousarray(arr)
+        return _mc_kernels.MASK_POINTS, np.ascontiguousarray(arr)
     if arr.shape == cubes:
-        return MASK_CUBES, np.ascontiguousarray(arr)
+        return _mc_kernels.MASK_CUBES, np.ascontiguousarray(arr)
     raise ValueError(f"mask must have the shape of volume {tuple(shape)} (one flag per "
                      f"grid point) or {cubes} (one per cube), got {describe(arr)}")
 
@@ -265,8 +210,7 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     .. [5] G. M. Nielson, "On marching cubes", IEEE TVCG 9(3), 2003.
        :DOI:`10.1109/TVCG.2003.1207437`
     """
-    from volvis_ref.contour import _mc_kernels as K
-    from volvis_ref.contour import mc_tables as T
+    from volvis_ref.contour import _mc_kernels, mc_tables
 
     # infinity is rejected by the first kernel (one pass over the data instead of two);
     # a Fortran-ordered volume is contoured as its transpose (a view), axes reversed
@@ -280,7 +224,13 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     mask_kind, mask_arr = _as_mask(mask, vol.shape[::-1] if samples.transposed else vol.shape)
     if samples.transposed and mask is not None:
         mask_arr = np.ascontiguousarray(mask_arr.T)
-    flat = _flat_tables()
+    flat = mc_tables.flat_tables()
+    config = _mc_kernels.ConfigTables(
+        mc_tables.FACES, _mc_kernels._SECTION, flat["amb"], flat["n_amb"], flat["sub_base"],
+        flat["cfg_base"], flat["n_cand"], flat["cand_start"], flat["cand"])
+    surface = _mc_kernels.SurfaceTables(
+        flat["needs_values"], flat["tri_start"], flat["tri_count"], flat["tris"],
+        flat["n_centers"], flat["center_edges"])
     ni, nj, nk = vol.shape
     # pass 1 leaves: one bit per non-empty cube; per point its bipolar-edge bits
     # and inside bit, rows padded to whole uint64 words so pass 2 can skip
@@ -296,18 +246,17 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     ebits = _allocate((ni, nj, 8 * new), np.uint8, "the per-point edge flags", zero=True)
     rows = np.zeros((ni, nj), dtype=np.uint8)
     crows = np.zeros((ni - 1, nj - 1), dtype=np.uint8)
+    scan = _mc_kernels.Scan(cube_bits, cfgs, ebits, ebits.view(np.uint64), rows, crows)
     n_edges = np.empty((ni, 3), dtype=np.int64)
     n_tris = np.empty(ni, dtype=np.int64)
     n_ctr = np.empty(ni, dtype=np.int64)
     n_skipped = np.empty(ni, dtype=np.int64)
     n_inf = np.zeros(ni, dtype=np.int64)
+    counts = _mc_kernels.Counts(n_edges, n_tris, n_ctr, n_skipped, n_inf)
     n_chunks = min(ni, _N_CHUNKS)
-    K._mc_count(vol, level, _level_in(vol.dtype, level), K.METHODS[method], mask_kind,
-                mask_arr, T.FACES, flat["amb"], flat["n_amb"], flat["sub_base"], flat["cfg_base"],
-                flat["n_cand"], flat["cand_start"], flat["cand"], K._SECTION,
-                flat["tri_count"], flat["n_centers"], flat["needs_values"], n_chunks,
-                cube_bits, cfgs, n_edges, n_tris, n_ctr, n_skipped, n_inf, ebits,
-                ebits.view(np.uint64), rows, crows)
+    method_code = _mc_kernels.METHODS[method]
+    _mc_kernels._mc_count(vol, level, _level_in(vol.dtype, level), method_code, mask_kind,
+                          mask_arr, config, surface, n_chunks, scan, counts)
     if n_inf.any():
         first = tuple(int(x) for x in np.argwhere(np.isinf(vol))[0])
         first = first[::-1] if samples.transposed else first
@@ -316,10 +265,10 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
     vert_start = np.zeros(ni + 1, dtype=np.int64)
     np.cumsum(per_slice, out=vert_start[1:])
     n_edge_vertices = int(vert_start[-1])
-    # pass 2 keeps each chunk's edge ids as int32 offsets from the chunk's first vertex
-    chunk_lo = np.arange(n_chunks) * ni // n_chunks
-    chunk_hi = np.minimum((np.arange(n_chunks) + 1) * ni // n_chunks + 1, ni)
-    if int((vert_start[chunk_hi] - vert_start[chunk_lo]).max()) >= 2**31:
+    # pass 2 keeps each chunk's edge ids as int32 offsets from the chunk's first vertex; a
+    # chunk's slabs s_lo..s_hi - 1 number the edges of slices s_lo..s_hi
+    chunk_lo, chunk_hi = _mc_kernels._chunk.py_func(ni, n_chunks, np.arange(n_chunks))
+    if int((vert_start[np.minimum(chunk_hi + 1, ni)] - vert_start[chunk_lo]).max()) >= 2**31:
         raise MarchingCubesMemoryError(
             f"marching_cubes: more than 2**31 vertices in one group of "
             f"{-(-ni // n_chunks)} slices; contour the volume in parts", 0)
@@ -343,12 +292,11 @@ def marching_cubes(volume, level, *, spacing=None, origin=None, method="topologi
         out_v, out_n, out_f = verts[:, ::-1], nrms[:, ::-1], faces[:, ::-1]
     else:
         out_v, out_n, out_f = verts, nrms, faces
-    K._mc_write(vol, level, K.METHODS[method], cube_bits, cfgs, ebits, ebits.view(np.uint64),
-                rows, crows, sp, org, bool(normals), vert_start, n_edges, center_start,
-                face_start, flat["sub_base"], flat["cfg_base"], flat["needs_values"],
-                flat["tri_start"], flat["tri_count"], flat["tris"], flat["n_centers"],
-                flat["center_edges"], n_chunks, out_v, out_n, out_f)
-    del cube_bits, cfgs, ebits
+    offsets = _mc_kernels.Offsets(vert_start, n_edges, center_start, face_start)
+    _mc_kernels._mc_write(vol, level, method_code, _mc_kernels.Grid(org, sp), bool(normals),
+                          scan, offsets, config, surface, n_chunks,
+                          _mc_kernels.Output(out_v, out_n, out_f))
+    del cube_bits, cfgs, ebits, scan
     if n_skipped.any() and nf:
         used = np.zeros(nv, dtype=bool)
         used[faces.reshape(-1)] = True

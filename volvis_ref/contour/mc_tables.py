@@ -110,6 +110,8 @@ import itertools
 
 import numpy as np
 
+from volvis_ref import _union_find
+
 __all__ = [
     "CORNERS", "EDGES", "EDGE_AXIS", "EDGE_ORIGIN", "FACES", "FACE_EDGES",
     "SYMMETRIES", "SYMMETRY_IS_ROTATION", "EDGE_PERMUTATIONS", "CLASS_OF_CASE",
@@ -242,35 +244,19 @@ def _face_segments(case: int, f: int, joined: bool) -> list[tuple[int, int]]:
     return segs
 
 
-class _UnionFind:
-    def __init__(self, n):
-        self.parent = list(range(n))
-
-    def find(self, x):
-        while self.parent[x] != x:
-            self.parent[x] = self.parent[self.parent[x]]
-            x = self.parent[x]
-        return x
-
-    def union(self, a, b):
-        a, b = self.find(a), self.find(b)
-        if a != b:
-            self.parent[max(a, b)] = min(a, b)
-
-
 def _sphere_regions(case: int, joined_faces) -> list[int]:
     """Region label (lowest corner) of each corner on the cube's surface."""
     pos = case_signs(case)
-    uf = _UnionFind(8)
+    uf = list(range(8))
     for a, b in EDGES:
         if pos[a] == pos[b]:
-            uf.union(int(a), int(b))
+            _union_find.py.union(uf, int(a), int(b))
     for f in ambiguous_faces(case):
         q = [int(c) for c in FACES[f]]
         p_diag = (q[0], q[2]) if pos[q[0]] else (q[1], q[3])
         n_diag = (q[1], q[3]) if pos[q[0]] else (q[0], q[2])
-        uf.union(*(p_diag if f in joined_faces else n_diag))
-    return [uf.find(c) for c in range(8)]
+        _union_find.py.union(uf, *(p_diag if f in joined_faces else n_diag))
+    return [_union_find.py.find(uf, c) for c in range(8)]
 
 
 def _cycles(case: int, joined_faces) -> list[list[int]]:
@@ -380,7 +366,7 @@ def _tube(a: list[int], b: list[int]):
         for s in range(m):
             bb = [b[(s - j) % m] for j in range(m + 1)]
 
-            def ok(i, j):
+            def ok(i, j, aa=aa, bb=bb):
                 return (i, j) != (n, 0) and not _share_face(aa[i], bb[j])
 
             if not ok(0, 0) or not ok(1, 0):
@@ -467,19 +453,20 @@ def surface(case: int, joined_faces=(), merges=(), *, with_centers: bool = False
     """
     joined_faces = set(joined_faces)
     region = _sphere_regions(case, joined_faces)
-    uf = _UnionFind(8)
+    uf = list(range(8))
     for c in range(8):
-        uf.union(c, region[c])
+        _union_find.py.union(uf, c, region[c])
     for c0, c1 in merges:
         if bool((case >> c0) & 1) != bool((case >> c1) & 1):
             raise ValueError(f"corners {c0} and {c1} have different signs")
-        uf.union(c0, c1)
+        _union_find.py.union(uf, c0, c1)
     cycles = _cycles(case, joined_faces)
     pieces = {}
     for cyc in cycles:
-        key = (uf.find(_positive_end(case, cyc[0])), uf.find(_negative_end(case, cyc[0])))
+        key = (_union_find.py.find(uf, _positive_end(case, cyc[0])),
+               _union_find.py.find(uf, _negative_end(case, cyc[0])))
         pieces.setdefault(key, []).append(cyc)
-    n_regions = len({uf.find(c) for c in range(8)})
+    n_regions = len({_union_find.py.find(uf, c) for c in range(8)})
     if n_regions != len(pieces) + 1:
         return None
     tris = []
@@ -674,11 +661,11 @@ def interior_labels(values):
     for sign, strict in ((1.0, False), (-1.0, True)):
         w = [(sign * v[a], sign * v[b]) for a, b in _SECTION]
         iv = [_interval(w0, w1, strict) for w0, w1 in w]
-        uf = _UnionFind(4)
+        uf = list(range(4))
         for x in range(4):
             y = (x + 1) % 4
             if iv[x] and iv[y] and max(iv[x][0], iv[y][0]) <= min(iv[x][1], iv[y][1]):
-                uf.union(x, y)
+                _union_find.py.union(uf, x, y)
         for x, z in ((0, 2), (1, 3)):
             if not (iv[x] and iv[z]):
                 continue
@@ -700,12 +687,12 @@ def interior_labels(values):
                     ts.append(t)
             best = max(q0 + q1 * t + q2 * t * t for t in ts)
             if (best > 0) if strict else (best >= 0):
-                uf.union(x, z)
+                _union_find.py.union(uf, x, z)
         labels = [-1] * 8
         for x, (a, b) in enumerate(_SECTION):
             for c in (a, b):
                 if (v[c] >= 0) == (sign > 0):
-                    labels[c] = uf.find(x)
+                    labels[c] = _union_find.py.find(uf, x)
         out.append(labels)
     return out[0], out[1]
 
@@ -743,7 +730,7 @@ def _build_flat():
         n_amb[case] = len(faces)
         sub_base[case] = len(subs)
         for bits in range(1 << len(faces)):
-            joined = {f for l, f in enumerate(faces) if (bits >> l) & 1}
+            joined = {f for m, f in enumerate(faces) if (bits >> m) & 1}
             subs.append((case, joined))
     sub_base[256] = len(subs)
     n_sub = len(subs)
@@ -775,8 +762,8 @@ def _build_flat():
     n_centers = np.array([len(c) for _, c in entries], dtype=np.int8)
     center_edges = np.zeros((len(entries), max_centers), dtype=np.int16)
     for k, (_, cs) in enumerate(entries):
-        for l, edges in enumerate(cs):
-            center_edges[k, l] = sum(1 << e for e in edges)
+        for m, edges in enumerate(cs):
+            center_edges[k, m] = sum(1 << e for e in edges)
     cand_arr = np.array(cand, dtype=np.int8).reshape(-1, 2)
     needs_values = np.array([n_amb[c] > 0 or n_cand[sub_base[c]] > 0 for c in range(256)])
     return dict(needs_values=needs_values, amb=amb, n_amb=n_amb, sub_base=sub_base,
@@ -786,17 +773,56 @@ def _build_flat():
                 realizable=np.array(realizable))
 
 
+#: The flat tables, built or read once per process (:func:`flat_tables`).
 _FLAT = {}
+_FLAT_NAMES = ("needs_values", "amb", "n_amb", "sub_base", "cfg_base", "n_cand", "cand_start",
+               "cand", "tri_start", "tri_count", "tris", "n_centers", "center_edges",
+               "realizable")
 
 
 def flat_tables() -> dict:
-    """The flat tables of :func:`_build_flat`, built on first use (about a
-    second) and kept; read-only arrays."""
-    if not _FLAT:
-        built = _build_flat()
-        for arr in built.values():
-            arr.flags.writeable = False
-        _FLAT.update(built)
+    """The flat tables of :func:`_build_flat`, as read-only arrays, kept for the process.
+
+    The derivation runs in Python over every configuration, slow next to a
+    small contour, so the first process that needs the tables stores them as
+    ``__pycache__/mc_flat_<hash>.npz`` next to this module (``<hash>``: of
+    this module's source, so an edited module never reads stale tables);
+    later processes load that file. Any problem with the file (missing,
+    unreadable, read-only directory, foreign content) falls back to the
+    derivation.
+    """
+    if _FLAT:
+        return _FLAT
+    import hashlib
+    import os
+
+    tables = None
+    path = None
+    try:
+        with open(__file__, "rb") as f:
+            key = hashlib.sha256(f.read()).hexdigest()[:20]
+        path = os.path.join(os.path.dirname(__file__), "__pycache__", f"mc_flat_{key}.npz")
+        with np.load(path, allow_pickle=False) as z:
+            tables = {name: z[name] for name in z.files}
+    except Exception:                    # noqa: BLE001 - any failure: build them
+        tables = None
+    if tables is None or set(tables) != set(_FLAT_NAMES):
+        tables = _build_flat()
+        if path is not None:
+            tmp = f"{path}.{os.getpid()}.tmp"
+            try:
+                os.makedirs(os.path.dirname(path), exist_ok=True)
+                with open(tmp, "wb") as f:
+                    np.savez(f, **tables)
+                os.replace(tmp, path)    # atomic: readers never see half a file
+            except OSError:
+                try:
+                    os.remove(tmp)
+                except OSError:
+                    pass
+    for arr in tables.values():
+        arr.flags.writeable = False
+    _FLAT.update(tables)
     return _FLAT
 
 
@@ -811,9 +837,9 @@ def cell_config(values, method: str) -> int:
     if method == "lorensen":
         return case
     bits = 0
-    for l in range(F["n_amb"][case]):
-        if face_joined(values, int(F["amb"][case, l])):
-            bits |= 1 << l
+    for m in range(F["n_amb"][case]):
+        if face_joined(values, int(F["amb"][case, m])):
+            bits |= 1 << m
     sub = int(F["sub_base"][case]) + bits
     mask = 0
     if method == "topological" and F["n_cand"][sub]:

@@ -94,7 +94,8 @@ def machine() -> str:
 def format_table(rows: list[Row]) -> str:
     """A Markdown table of ``rows``."""
     lines = [
-        "| topic | problem | anchor | ours (s) | anchor (s) | ratio | target | ok | ours first call (s) | notes |",
+        "| topic | problem | anchor | ours (s) | anchor (s) | ratio | target | ok "
+        "| ours first call (s) | notes |",
         "|---|---|---|---:|---:|---:|---:|:-:|---:|---|",
     ]
     for r in rows:
@@ -103,7 +104,8 @@ def format_table(rows: list[Row]) -> str:
         notes = "; ".join(f"{k}: {v}" for k, v in r.notes.items())
         lines.append(
             f"| {r.topic} | {r.problem} | {r.anchor} | {r.ours.median:.4f} | "
-            f"{r.theirs.median:.4f} | {r.ratio:.3f} | {target} | {ok} | {r.ours.first:.3f} | {notes} |"
+            f"{r.theirs.median:.4f} | {r.ratio:.3f} | {target} | {ok} | {r.ours.first:.3f} | "
+            f"{notes} |"
         )
     return "\n".join(lines)
 
@@ -123,3 +125,11 @@ def open3d(topic: str, rows: str):
         return None
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
     return o3d
+
+
+def load_average() -> str:
+    """The machine's 1, 5 and 15 minute load averages, for a row's notes."""
+    import os
+
+    return " / ".join(f"{x:.2f}" for x in os.getloadavg())
+

@@ -9,12 +9,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from tests.naive.octree_dc import (naive_leaves, naive_manifold, naive_qef_solve, naive_quads,
-                                   naive_topology_safe)
 import volvis_ref as vr
+from tests.naive.octree_dc import (
+    naive_leaves,
+    naive_manifold,
+    naive_qef_solve,
+    naive_quads,
+    naive_topology_safe,
+)
 from volvis_ref.contour import dual_contouring, octree_dual_contouring
-from volvis_ref.contour.octree_dc import (MANIFOLD_PATTERN, _shift, _topology_safe,
-                                          solve_qef)
+from volvis_ref.contour.octree_dc import MANIFOLD_PATTERN, _shift, _topology_safe, solve_qef
 from volvis_ref.field import Field
 from volvis_ref.grids import UniformGrid
 

@@ -6,9 +6,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from tests.contour.test_dual_contouring_3d import (H, HI, LO, _cube_field,
-                                                   _sign_changing_cells, box_corners,
-                                                   box_mesh)
+from tests.contour.test_dual_contouring_3d import (
+    HI,
+    LO,
+    H,
+    _cube_field,
+    _sign_changing_cells,
+    box_corners,
+    box_mesh,
+)
 from tests.naive.dual_contouring import naive_surface_nets, naive_triangles
 from volvis_ref import datasets
 from volvis_ref.contour import dual_contouring, surface_nets

@@ -10,6 +10,8 @@
   edges (2D polylines, 3D meshes).
 - :func:`qef_vertex`: the vertex of one cell from its Hermite data (the QEF
   minimiser dual contouring uses).
+- :func:`edge_crossings`: the Hermite data itself, every bipolar grid edge
+  with its level crossing and the gradient there.
 - :func:`surface_nets`: dual contouring with the vertex at the centroid of
   the cell's edge crossings.
 - :func:`octree_dual_contouring`: dual contouring on an adaptive octree
@@ -25,11 +27,17 @@ A grid point with value ``>= level`` is positive, in 2D and 3D alike.
 from __future__ import annotations
 
 from volvis_ref.contour import mc_tables, tables
-from volvis_ref.contour.dual_contouring import dual_contouring, qef_vertex
+from volvis_ref.contour.dual_contouring import (
+    EdgeCrossings,
+    dual_contouring,
+    edge_crossings,
+    qef_vertex,
+)
 from volvis_ref.contour.marching_cubes import MarchingCubesMemoryError, marching_cubes
 from volvis_ref.contour.marching_squares import marching_squares
 from volvis_ref.contour.octree_dc import octree_dual_contouring
 from volvis_ref.contour.surface_nets import surface_nets
 
 __all__ = ["marching_squares", "marching_cubes", "MarchingCubesMemoryError", "dual_contouring",
-           "qef_vertex", "octree_dual_contouring", "surface_nets", "tables", "mc_tables"]
+           "qef_vertex", "edge_crossings", "EdgeCrossings", "octree_dual_contouring",
+           "surface_nets", "tables", "mc_tables"]

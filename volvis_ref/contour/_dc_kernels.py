@@ -25,34 +25,42 @@ without crossings are skipped.
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 
 from volvis_ref._jit import kernel, parallel_kernel, prange
+from volvis_ref._stencil import NAN_PROPAGATE, derivative, lerp
+from volvis_ref.contour._ms_kernels import _edge_t
+from volvis_ref.contour.mc_tables import EDGE_ORIGIN
 
 #: Edge ``e`` of a cell: axis ``e // 4``; its lower end is the corner whose
-#: other two offsets (in increasing axis order) are ``((e % 4) // 2, e % 2)``.
-EDGE_LOWER = np.array([
-    [0, 0, 0], [0, 0, 1], [0, 1, 0], [0, 1, 1],
-    [0, 0, 0], [0, 0, 1], [1, 0, 0], [1, 0, 1],
-    [0, 0, 0], [0, 1, 0], [1, 0, 0], [1, 1, 0],
-], dtype=np.int64)
-
-
-@kernel
-def _crossing_t(f0, f1, level):
-    """Interpolation parameter of the crossing, exactly 0 or 1 at an end on the level."""
-    if f0 == level:
-        return 0.0
-    if f1 == level:
-        return 1.0
-    return (level - f0) / (f1 - f0)
-
+#: other two offsets (in increasing axis order) are ``((e % 4) // 2, e % 2)``
+#: (the edge numbering of marching cubes, :data:`mc_tables.EDGE_ORIGIN
+#: <volvis_ref.contour.mc_tables.EDGE_ORIGIN>`).
+EDGE_LOWER = EDGE_ORIGIN
 
 #: Sample codes: positive (``>= level``) 1, negative 0, unusable (NaN or
 #: masked out) 16; a cell is usable when its eight codes sum to less than 16
 #: and changes sign when that sum is in (0, 8); an edge is bipolar when its
 #: two codes sum to 1.
+POSITIVE = 1
+NEGATIVE = 0
 BAD = 16
+
+#: Gradient modes of :func:`_edges`: central differences of the samples, a
+#: given gradient at the grid points, none (zeros, filled in by the caller).
+GRAD_CENTRAL, GRAD_GIVEN, GRAD_NONE = 0, 1, 2
+
+#: The bipolar edges: per grid row ``(i, j)`` their number ``n_edges`` and
+#: the first of their rows ``start`` ((ni, nj) int64 each, from :func:`_count`
+#: and its exclusive prefix sum), and per edge its ``keys`` (m,) int64,
+#: crossing ``points`` and ``gradients`` (m, 3) float64 (written by
+#: :func:`_edges`).
+Crossings = namedtuple("Crossings", ["n_edges", "start", "keys", "points", "gradients"])
+#: The sign-changing cells: per grid row their number ``n_cells`` (from
+#: :func:`_count`) and their first output row ``start`` ((ni, nj) int64 each).
+Cells = namedtuple("Cells", ["n_cells", "start"])
 
 
 @parallel_kernel
@@ -82,7 +90,7 @@ def _codes(f, level, valid, use_valid, code, n_inf):
                 else:
                     if v == np.inf or v == -np.inf:
                         bad += 1
-                    code[i, j, k] = 1 if v >= level else 0
+                    code[i, j, k] = POSITIVE if v >= level else NEGATIVE
         n_inf[i] = bad
 
 
@@ -131,23 +139,22 @@ def _count(code, n_edges, n_cells):
 @kernel
 def _central_gradient(f, code, i, j, k, axis, h):
     """``np.gradient(f, h, axis=axis)`` at one sample (one-sided at the
-    borders); NaN when a sample it needs is unusable."""
+    borders, :func:`~volvis_ref._stencil.derivative`); NaN when a sample it
+    needs is unusable (NaN, or masked out: a finite value the stencil alone
+    would use)."""
     n = f.shape[axis]
     p = i if axis == 0 else (j if axis == 1 else k)
     lo = p - 1 if p > 0 else p
     hi = p + 1 if p < n - 1 else p
     if axis == 0:
-        a, b = f[lo, j, k], f[hi, j, k]
         bad = code[lo, j, k] == BAD or code[hi, j, k] == BAD
     elif axis == 1:
-        a, b = f[i, lo, k], f[i, hi, k]
         bad = code[i, lo, k] == BAD or code[i, hi, k] == BAD
     else:
-        a, b = f[i, j, lo], f[i, j, hi]
         bad = code[i, j, lo] == BAD or code[i, j, hi] == BAD
     if bad:
         return np.nan
-    return (b - a) / ((hi - lo) * h)
+    return derivative(f, i, j, k, axis, h, NAN_PROPAGATE)
 
 
 @parallel_kernel
@@ -162,11 +169,12 @@ def _edges(f, code, level, origin, spacing, grad, grad_mode, n_edges, start, key
     level : float
     origin, spacing : (3,) float64
     grad : (ni, nj, nk, 3) float64
-        Read when ``grad_mode == 1``.
+        Read when ``grad_mode == GRAD_GIVEN``.
     grad_mode : int
-        0: central differences of ``f`` (``np.gradient`` in physical units) at
-        both ends, interpolated; 1: ``grad`` at both ends, interpolated;
-        2: no gradient (zeros, filled in later by the caller).
+        :data:`GRAD_CENTRAL`: central differences of ``f`` (``np.gradient``
+        in physical units) at both ends, interpolated; :data:`GRAD_GIVEN`:
+        ``grad`` at both ends, interpolated; :data:`GRAD_NONE`: no gradient
+        (zeros, filled in later by the caller).
     n_edges, start : (ni, nj) int64
         Per row, from :func:`_count`, and the first output row of each
         (exclusive prefix sum in C order).
@@ -199,20 +207,20 @@ def _edges(f, code, level, origin, spacing, grad, grad_mode, n_edges, start, key
                         continue
                     v = f[i, j, k]
                     w = f[i1, j1, k1]
-                    t = _crossing_t(v, w, level)
+                    t = _edge_t(v, w, level)
                     keys[r] = ((i * nj + j) * nk + k) * 3 + a
                     points[r, 0] = origin[0] + i * spacing[0]
                     points[r, 1] = origin[1] + j * spacing[1]
                     points[r, 2] = origin[2] + k * spacing[2]
                     points[r, a] += t * spacing[a]
-                    if grad_mode == 0:
+                    if grad_mode == GRAD_CENTRAL:
                         for b in range(3):
                             g0 = _central_gradient(f, code, i, j, k, b, spacing[b])
                             g1 = _central_gradient(f, code, i1, j1, k1, b, spacing[b])
-                            gradients[r, b] = (1.0 - t) * g0 + t * g1
-                    elif grad_mode == 1:
+                            gradients[r, b] = lerp(g0, g1, t)
+                    elif grad_mode == GRAD_GIVEN:
                         for b in range(3):
-                            gradients[r, b] = (1.0 - t) * grad[i, j, k, b] + t * grad[i1, j1, k1, b]
+                            gradients[r, b] = lerp(grad[i, j, k, b], grad[i1, j1, k1, b], t)
                     else:
                         for b in range(3):
                             gradients[r, b] = 0.0
@@ -336,31 +344,38 @@ def _qef_point(pts, nrm, m, svd_tol, ata, vec, out):
     if top <= 0.0:
         return
     cut = svd_tol * svd_tol * top
-    for l in range(3):
-        lam = ata[l, l]
+    for ev in range(3):
+        lam = ata[ev, ev]
         if lam < cut or lam <= 0.0:
             continue
-        w = (vec[0, l] * r0 + vec[1, l] * r1 + vec[2, l] * r2) / lam
-        out[0] += w * vec[0, l]
-        out[1] += w * vec[1, l]
-        out[2] += w * vec[2, l]
+        w = (vec[0, ev] * r0 + vec[1, ev] * r1 + vec[2, ev] * r2) / lam
+        out[0] += w * vec[0, ev]
+        out[1] += w * vec[1, ev]
+        out[2] += w * vec[2, ev]
+
+
+@kernel
+def _unit(g0, g1, g2):
+    """``g / |g|``, or ``(0, 0, 0)`` when ``g`` is zero or not finite (no plane)."""
+    g = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+    if g > 0.0 and g < np.inf:
+        return g0 / g, g1 / g, g2 / g
+    return 0.0, 0.0, 0.0
 
 
 @parallel_kernel
-def _cell_vertices(code, origin, spacing, n_edges, edge_start, keys, points, gradients, n_cells,
-                   cell_start, edge_lower, use_qef, svd_tol, cell_keys, vertices):
+def _cell_vertices(code, origin, spacing, crossings, cells, edge_lower, use_qef, svd_tol,
+                   cell_keys, vertices):
     """One vertex per sign-changing cell, in C order of the cells.
 
     Parameters
     ----------
     code : (ni, nj, nk) uint8
     origin, spacing : (3,) float64
-    n_edges, edge_start : (ni, nj) int64
-        Bipolar edges per grid row and the first row of each in ``keys``.
-    keys, points, gradients : from :func:`_edges` (gradients may be any
-        non-zero multiple of the field's gradient; non-finite or zero ones
-        give no plane)
-    n_cells, cell_start : (ni, nj) int64
+    crossings : :data:`Crossings`
+        From :func:`_edges` (gradients may be any non-zero multiple of the
+        field's gradient; non-finite or zero ones give no plane).
+    cells : :data:`Cells`
         Sign-changing cells per row (:func:`_count`) and the first output row
         of each.
     edge_lower : (12, 3) int64
@@ -373,6 +388,9 @@ def _cell_vertices(code, origin, spacing, n_edges, edge_start, keys, points, gra
         ``(i * (nj - 1) + j) * (nk - 1) + k``, increasing.
     vertices : (n, 3) float64, written
     """
+    n_edges, edge_start, keys = crossings.n_edges, crossings.start, crossings.keys
+    points, gradients = crossings.points, crossings.gradients
+    n_cells, cell_start = cells.n_cells, cells.start
     ni, nj, nk = code.shape
     for ii in prange(ni - 1):
         i = np.int64(ii)
@@ -409,16 +427,8 @@ def _cell_vertices(code, origin, spacing, n_edges, edge_start, keys, points, gra
                     row = _find(keys, lo, lo + n_edges[i0, j0], ((i0 * nj + j0) * nk + k0) * 3 + a)
                     for b in range(3):
                         pts[m, b] = points[row, b]
-                    g0, g1, g2 = gradients[row, 0], gradients[row, 1], gradients[row, 2]
-                    g = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-                    if g > 0.0 and g < np.inf:
-                        nrm[m, 0] = g0 / g
-                        nrm[m, 1] = g1 / g
-                        nrm[m, 2] = g2 / g
-                    else:
-                        nrm[m, 0] = 0.0
-                        nrm[m, 1] = 0.0
-                        nrm[m, 2] = 0.0
+                    nrm[m, 0], nrm[m, 1], nrm[m, 2] = _unit(gradients[row, 0], gradients[row, 1],
+                                                            gradients[row, 2])
                     m += 1
                 if use_qef:
                     _qef_point(pts, nrm, m, svd_tol, ata, vec, x)
@@ -436,6 +446,16 @@ def _cell_vertices(code, origin, spacing, n_edges, edge_start, keys, points, gra
                         vertices[r, b] = acc / m
                 cell_keys[r] = (i * (nj - 1) + j) * (nk - 1) + k
                 r += 1
+
+
+@kernel
+def _step(i, j, k, axis, d):
+    """The grid index ``(i, j, k)`` moved by ``d`` along ``axis``."""
+    if axis == 0:
+        return i + d, j, k
+    if axis == 1:
+        return i, j + d, k
+    return i, j, k + d
 
 
 @parallel_kernel
@@ -487,19 +507,8 @@ def _quads(code, keys, cell_keys, n_cells, cell_start, quads):
         for q in range(4):
             db = 1 if (q == 0 or q == 3) else 0
             dc = 1 if (q == 0 or q == 1) else 0
-            ci, cj, ck = i, j, k
-            if b == 0:
-                ci -= db
-            elif b == 1:
-                cj -= db
-            else:
-                ck -= db
-            if c == 0:
-                ci -= dc
-            elif c == 1:
-                cj -= dc
-            else:
-                ck -= dc
+            ci, cj, ck = _step(i, j, k, b, -db)
+            ci, cj, ck = _step(ci, cj, ck, c, -dc)
             lo = cell_start[ci, cj]
             v = _find(cell_keys, lo, lo + n_cells[ci, cj],
                       (ci * (nj - 1) + cj) * (nk - 1) + ck)
@@ -516,10 +525,15 @@ def _quads(code, keys, cell_keys, n_cells, cell_start, quads):
                 v3 = v
         if not ok:
             continue
-        if code[i, j, k] == 1:
+        if code[i, j, k] == POSITIVE:
             quads[r, 0], quads[r, 1], quads[r, 2], quads[r, 3] = v0, v1, v2, v3
         else:
             quads[r, 0], quads[r, 1], quads[r, 2], quads[r, 3] = v3, v2, v1, v0
+
+
+#: The two ways to split a quad ``(0, 1, 2, 3)`` into triangles that keep its
+#: orientation: along the diagonal 0-2 and along 1-3.
+SPLITS = np.array([[[0, 1, 2], [0, 2, 3]], [[0, 1, 3], [1, 2, 3]]], dtype=np.int64)
 
 
 @parallel_kernel
@@ -527,8 +541,8 @@ def _triangulate(vertices, quads, faces):
     """Two triangles per quad, split along the shorter diagonal.
 
     ``faces[2 q]`` and ``faces[2 q + 1]`` are ``(0, 1, 2), (0, 2, 3)`` of quad
-    ``q`` when ``|v2 - v0| <= |v3 - v1|``, else ``(0, 1, 3), (1, 2, 3)``; both
-    keep the quad's orientation.
+    ``q`` when ``|v2 - v0| <= |v3 - v1|``, else ``(0, 1, 3), (1, 2, 3)``
+    (:data:`SPLITS`); both keep the quad's orientation.
     """
     for qq in prange(quads.shape[0]):
         q = np.int64(qq)
@@ -540,12 +554,10 @@ def _triangulate(vertices, quads, faces):
             w = vertices[d, s] - vertices[b, s]
             d02 += u * u
             d13 += w * w
-        if d02 <= d13:
-            faces[2 * q, 0], faces[2 * q, 1], faces[2 * q, 2] = a, b, c
-            faces[2 * q + 1, 0], faces[2 * q + 1, 1], faces[2 * q + 1, 2] = a, c, d
-        else:
-            faces[2 * q, 0], faces[2 * q, 1], faces[2 * q, 2] = a, b, d
-            faces[2 * q + 1, 0], faces[2 * q + 1, 1], faces[2 * q + 1, 2] = b, c, d
+        split = 0 if d02 <= d13 else 1
+        for t in range(2):
+            for m in range(3):
+                faces[2 * q + t, m] = quads[q, SPLITS[split, t, m]]
 
 
 @parallel_kernel

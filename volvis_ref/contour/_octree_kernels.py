@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._jit import kernel
-from volvis_ref.contour._dc_kernels import BAD, _find, _jacobi3
+from volvis_ref.contour._dc_kernels import BAD, POSITIVE, _find, _jacobi3, _unit
 
 #: Task kinds of :func:`_octree_quads` (the three procedures of Ju et al.).
 CELL = 0
@@ -88,13 +88,13 @@ def _solve_nodes(qef, mass, count, centre, lower, upper, svd_tol, vertices, erro
             y[b] = c[b]
         if top > 0.0:
             cut = svd_tol * svd_tol * top
-            for l in range(3):
-                lam = ata[l, l]
+            for ev in range(3):
+                lam = ata[ev, ev]
                 if lam < cut or lam <= 0.0:
                     continue
-                w = (vec[0, l] * rhs[0] + vec[1, l] * rhs[1] + vec[2, l] * rhs[2]) / lam
+                w = (vec[0, ev] * rhs[0] + vec[1, ev] * rhs[1] + vec[2, ev] * rhs[2]) / lam
                 for b in range(3):
-                    y[b] += w * vec[b, l]
+                    y[b] += w * vec[b, ev]
         for b in range(3):
             x = min(max(y[b] + centre[r, b], lower[r, b]), upper[r, b])
             vertices[r, b] = x
@@ -128,6 +128,27 @@ def _push(ttype, tnodes, taxis, top, kind, n0, n1, n2, n3, axis):
     tnodes[top, 3] = n3
     taxis[top] = axis
     return top + 1
+
+
+@kernel
+def _push_faces(ttype, tnodes, taxis, top, child, vertex, off, lo, hi, a, side):
+    """Push the four face tasks between ``lo`` and ``hi`` across a face
+    normal to axis ``a``: the sub-nodes (:func:`_sub`) of ``lo`` at offset
+    ``side`` along ``a`` paired with those of ``hi`` at ``1 - side``
+    (``lo == hi``, ``side = 0`` for the faces inside a node; ``side = 1``
+    for the face between two nodes). ``off``: (3,) int64 scratch."""
+    b = (a + 1) % 3
+    c = (a + 2) % 3
+    for db in range(2):
+        for dc in range(2):
+            off[b] = db
+            off[c] = dc
+            off[a] = side
+            l2 = _sub(child, vertex, lo, off[0], off[1], off[2])
+            off[a] = 1 - side
+            h2 = _sub(child, vertex, hi, off[0], off[1], off[2])
+            top = _push(ttype, tnodes, taxis, top, FACE, l2, h2, l2, h2, a)
+    return top
 
 
 @kernel
@@ -201,17 +222,7 @@ def _octree_quads(code, base, size, child, vertex, root, max_depth):
                 top = _push(ttype, tnodes, taxis, top, CELL, child[node, c], child[node, c],
                             child[node, c], child[node, c], 0)
             for f in range(3):
-                b = (f + 1) % 3
-                c2 = (f + 2) % 3
-                for db in range(2):
-                    for dc in range(2):
-                        off[f] = 0
-                        off[b] = db
-                        off[c2] = dc
-                        lo = child[node, 4 * off[0] + 2 * off[1] + off[2]]
-                        off[f] = 1
-                        hi = child[node, 4 * off[0] + 2 * off[1] + off[2]]
-                        top = _push(ttype, tnodes, taxis, top, FACE, lo, hi, lo, hi, f)
+                top = _push_faces(ttype, tnodes, taxis, top, child, vertex, off, node, node, f, 0)
             for e in range(3):
                 u = (e + 1) % 3
                 w = (e + 2) % 3
@@ -227,17 +238,9 @@ def _octree_quads(code, base, size, child, vertex, root, max_depth):
             hi = nd[1]
             if vertex[lo] >= 0 and vertex[hi] >= 0:
                 continue
+            top = _push_faces(ttype, tnodes, taxis, top, child, vertex, off, lo, hi, a, 1)
             b = (a + 1) % 3
             c2 = (a + 2) % 3
-            for db in range(2):
-                for dc in range(2):
-                    off[a] = 1
-                    off[b] = db
-                    off[c2] = dc
-                    l2 = _sub(child, vertex, lo, off[0], off[1], off[2])
-                    off[a] = 0
-                    h2 = _sub(child, vertex, hi, off[0], off[1], off[2])
-                    top = _push(ttype, tnodes, taxis, top, FACE, l2, h2, l2, h2, a)
             for t in range(2):
                 e = b if t == 0 else c2
                 o = c2 if t == 0 else b
@@ -290,7 +293,7 @@ def _octree_quads(code, base, size, child, vertex, root, max_depth):
                 bigger[:nq] = quads[:nq]
                 quads = bigger
             for q in range(4):
-                quads[nq, q] = vertex[nd[q]] if c0 == 1 else vertex[nd[3 - q]]
+                quads[nq, q] = vertex[nd[q]] if c0 == POSITIVE else vertex[nd[3 - q]]
             nq += 1
     return quads[:nq].copy()
 
@@ -335,16 +338,7 @@ def _leaf_qefs(keys, points, gradients, shape, cell_keys, origin, spacing, qef, 
         low[0] = lin // (nk * nj)
         low[1] = (lin // nk) % nj
         low[2] = lin % nk
-        g0, g1, g2 = gradients[r, 0], gradients[r, 1], gradients[r, 2]
-        g = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-        if g > 0.0 and g < np.inf:
-            nrm[0] = g0 / g
-            nrm[1] = g1 / g
-            nrm[2] = g2 / g
-        else:
-            nrm[0] = 0.0
-            nrm[1] = 0.0
-            nrm[2] = 0.0
+        nrm[0], nrm[1], nrm[2] = _unit(gradients[r, 0], gradients[r, 1], gradients[r, 2])
         b = (a + 1) % 3
         c = (a + 2) % 3
         for q in range(4):

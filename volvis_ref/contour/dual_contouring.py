@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from volvis_ref._geometry import resolve
 from volvis_ref._validate import as_array, as_choice, as_points, as_scalar, describe
-from volvis_ref.contour._ms_kernels import DECIDERS, _dc_points, _join
-from volvis_ref.contour.marching_squares import (_as_mask, _edge_graph, _levels, _polylines,
-                                                 _prepare)
+from volvis_ref.contour import _ms_kernels
+from volvis_ref.contour.marching_squares import _as_mask, _edge_graph, _levels, _polylines, _prepare
 from volvis_ref.field import Field
 
-__all__ = ["dual_contouring"]
+__all__ = ["dual_contouring", "edge_crossings", "EdgeCrossings"]
 
 
 def dual_contouring(volume, level, *, gradient=None, spacing=None, origin=None, mask=None,
@@ -26,8 +27,9 @@ def dual_contouring(volume, level, *, gradient=None, spacing=None, origin=None, 
     Parameters
     ----------
     volume : (ni, nj, nk) or (ni, nj) array_like of float, or Field
-        Samples at grid points (a Field brings its own spacing and origin), indexed ``[i, j, k]``, at least 2 along every
-        axis; NaN marks missing samples, infinity is rejected. A 2D image
+        Samples at grid points (a Field brings its own spacing and origin),
+        indexed ``[i, j, k]``, at least 2 along every axis; NaN marks
+        missing samples, infinity is rejected. A 2D image
         gives the 2D result (:class:`~volvis_ref.mesh.Polylines`, see Notes).
     level : float or sequence of float
         Isovalue(s), finite; with a sequence, a list of results, one per level.
@@ -198,21 +200,24 @@ def _prepare_3d(volume, *, spacing, origin, grid, mask, func):
 
 
 def _prepare_gradient(gradient, shape):
-    """``(grad, mode, function)`` for the edge kernel."""
+    """``(grad, mode, function)`` for the edge kernel (a ``GRAD_*`` mode of
+    :mod:`~volvis_ref.contour._dc_kernels`)."""
+    from volvis_ref.contour import _dc_kernels
+
     if gradient is None:
-        return np.zeros((1, 1, 1, 3)), 0, None
+        return np.zeros((1, 1, 1, 3)), _dc_kernels.GRAD_CENTRAL, None
     if callable(gradient) and not isinstance(gradient, np.ndarray):
-        return np.zeros((1, 1, 1, 3)), 2, gradient
+        return np.zeros((1, 1, 1, 3)), _dc_kernels.GRAD_NONE, gradient
     grad = as_array(gradient, name="gradient", ndim=4, dtype=np.float64, allow_nan=True)
     if grad.shape != shape + (3,):
         raise ValueError(f"gradient must have shape {shape + (3,)}, got {describe(grad)}")
-    return grad, 1, None
+    return grad, _dc_kernels.GRAD_GIVEN, None
 
 
 def _dual_mesh(volume, level, *, gradient, spacing, origin, grid, mask, svd_tol, return_quads,
                qef, smooth, func):
     """The shared pipeline of :func:`dual_contouring` (3D) and :func:`surface_nets`."""
-    from volvis_ref.contour import _dc_kernels as K
+    from volvis_ref.contour import _dc_kernels
 
     values, sp, org, valid, use_valid = _prepare_3d(volume, spacing=spacing, origin=origin,
                                                     grid=grid, mask=mask, func=func)
@@ -224,7 +229,7 @@ def _dual_mesh(volume, level, *, gradient, spacing, origin, grid, mask, svd_tol,
     if qef:
         grad, mode, function = _prepare_gradient(gradient, values.shape)
     else:
-        grad, mode, function = np.zeros((1, 1, 1, 3)), 2, None
+        grad, mode, function = np.zeros((1, 1, 1, 3)), _dc_kernels.GRAD_NONE, None
     ni, nj, _ = values.shape
     code = np.empty(values.shape, dtype=np.uint8)
     n_inf = np.empty(ni, dtype=np.int64)
@@ -233,12 +238,47 @@ def _dual_mesh(volume, level, *, gradient, spacing, origin, grid, mask, svd_tol,
         m, n_cells, cell_start, keys, cell_keys, vertices, _, _ = _hermite_cells(
             values, lev, valid, use_valid, code, n_inf, org, sp, grad, mode, function, qef, tol)
         quads = np.empty((m, 4), dtype=np.int64)
-        K._quads(code, keys, cell_keys, n_cells, cell_start, quads)
+        _dc_kernels._quads(code, keys, cell_keys, n_cells, cell_start, quads)
         quads = np.ascontiguousarray(quads[quads[:, 0] >= 0])
         if smooth:
             vertices = _smooth(vertices, cell_keys, values.shape, org, sp, quads, smooth)
         results.append(_assemble(vertices, quads, return_quads))
     return results if many else results[0]
+
+
+def _bipolar_edges(values, lev, valid, use_valid, code, n_inf, org, sp, grad, mode, function):
+    """Signs, and the bipolar edges with their crossings and gradients (the Hermite data).
+
+    Writes the sample codes into ``code``; returns ``(crossings, n_cells)``: a
+    :data:`~volvis_ref.contour._dc_kernels.Crossings` and the sign-changing
+    cells per grid row.
+    """
+    from volvis_ref.contour import _dc_kernels
+
+    ni, nj, _ = values.shape
+    _dc_kernels._codes(values, lev, valid, use_valid, code, n_inf)
+    if n_inf.any():
+        first = tuple(int(k) for k in np.argwhere(np.isinf(values))[0])
+        raise ValueError(f"volume contains infinite values (first at index {first})")
+    n_edges = np.empty((ni, nj), dtype=np.int64)
+    n_cells = np.empty((ni, nj), dtype=np.int64)
+    _dc_kernels._count(code, n_edges, n_cells)
+    m = int(n_edges.sum())
+    crossings = _dc_kernels.Crossings(n_edges, _exclusive_cumsum(n_edges),
+                                      np.empty(m, dtype=np.int64), np.empty((m, 3)),
+                                      np.empty((m, 3)))
+    _dc_kernels._edges(values, code, lev, org, sp, grad, mode, crossings.n_edges,
+                       crossings.start, crossings.keys, crossings.points,
+                       crossings.gradients)
+    if function is not None and m:
+        got = function(crossings.points.copy())
+        gradients = as_array(got, name="gradient(points)", ndim=2, dtype=np.float64,
+                             allow_nan=True)
+        if gradients.shape != (m, 3):
+            raise ValueError(f"gradient(points) must return an array of shape {(m, 3)} "
+                             f"(one gradient per crossing), got {describe(gradients)}")
+        crossings = crossings._replace(gradients=gradients)
+    return crossings, n_cells
 
 
 def _hermite_cells(values, lev, valid, use_valid, code, n_inf, org, sp, grad, mode, function,
@@ -251,37 +291,18 @@ def _hermite_cells(values, lev, valid, use_valid, code, n_inf, org, sp, grad, mo
     cell's key and vertex (the QEF minimiser when ``qef``, else the centroid of the
     crossings), and the crossings with their gradients (the Hermite data).
     """
-    from volvis_ref.contour import _dc_kernels as K
+    from volvis_ref.contour import _dc_kernels
 
-    ni, nj, _ = values.shape
-    K._codes(values, lev, valid, use_valid, code, n_inf)
-    if n_inf.any():
-        first = tuple(int(k) for k in np.argwhere(np.isinf(values))[0])
-        raise ValueError(f"volume contains infinite values (first at index {first})")
-    n_edges = np.empty((ni, nj), dtype=np.int64)
-    n_cells = np.empty((ni, nj), dtype=np.int64)
-    K._count(code, n_edges, n_cells)
-    edge_start = _exclusive_cumsum(n_edges)
-    cell_start = _exclusive_cumsum(n_cells)
-    m = int(n_edges.sum())
+    crossings, n_cells = _bipolar_edges(values, lev, valid, use_valid, code, n_inf, org, sp,
+                                        grad, mode, function)
+    cells = _dc_kernels.Cells(n_cells, _exclusive_cumsum(n_cells))
     n = int(n_cells.sum())
-    keys = np.empty(m, dtype=np.int64)
-    points = np.empty((m, 3), dtype=np.float64)
-    gradients = np.empty((m, 3), dtype=np.float64)
-    K._edges(values, code, lev, org, sp, grad, mode, n_edges, edge_start, keys, points,
-             gradients)
-    if function is not None and m:
-        got = function(points.copy())
-        gradients = as_array(got, name="gradient(points)", ndim=2, dtype=np.float64,
-                             allow_nan=True)
-        if gradients.shape != (m, 3):
-            raise ValueError(f"gradient(points) must return an array of shape {(m, 3)} "
-                             f"(one gradient per crossing), got {describe(gradients)}")
     cell_keys = np.empty(n, dtype=np.int64)
     vertices = np.empty((n, 3), dtype=np.float64)
-    K._cell_vertices(code, org, sp, n_edges, edge_start, keys, points, gradients, n_cells,
-                     cell_start, K.EDGE_LOWER, qef, tol, cell_keys, vertices)
-    return m, n_cells, cell_start, keys, cell_keys, vertices, points, gradients
+    _dc_kernels._cell_vertices(code, org, sp, crossings, cells, _dc_kernels.EDGE_LOWER, qef, tol,
+                               cell_keys, vertices)
+    return (crossings.keys.shape[0], n_cells, cells.start, crossings.keys, cell_keys, vertices,
+            crossings.points, crossings.gradients)
 
 
 def _exclusive_cumsum(counts):
@@ -300,7 +321,7 @@ def _cell_lower(cell_keys, shape, origin, spacing):
 
 
 def _smooth(vertices, cell_keys, shape, origin, spacing, quads, n_iter):
-    from volvis_ref.contour import _dc_kernels as K
+    from volvis_ref.contour import _dc_kernels
 
     n = vertices.shape[0]
     if n == 0 or quads.shape[0] == 0:
@@ -312,17 +333,17 @@ def _smooth(vertices, cell_keys, shape, origin, spacing, quads, n_iter):
     np.cumsum(np.bincount(pairs[:, 0], minlength=n), out=start[1:])
     lower = _cell_lower(cell_keys, shape, origin, spacing)
     out = np.empty_like(vertices)
-    K._smooth(vertices, lower, spacing, start, np.ascontiguousarray(pairs[:, 1]),
+    _dc_kernels._smooth(vertices, lower, spacing, start, np.ascontiguousarray(pairs[:, 1]),
               np.int64(n_iter), out)
     return out
 
 
 def _triangles(vertices, quads):
     """Two triangles per quad, split along the shorter diagonal (orientation kept)."""
-    from volvis_ref.contour import _dc_kernels as K
+    from volvis_ref.contour import _dc_kernels
 
     faces = np.empty((2 * quads.shape[0], 3), dtype=np.int64)
-    K._triangulate(vertices, quads, faces)
+    _dc_kernels._triangulate(vertices, quads, faces)
     return faces
 
 
@@ -342,7 +363,7 @@ def _dual_contouring_2d(image, level, *, gradient, spacing, origin, grid, decide
     values, ax0, ax1, valid, use_valid = _prepare(image, spacing=spacing, origin=origin,
                                                   grid=grid, mask=mask, name="volume",
                                                   func="dual_contouring")
-    code = DECIDERS[as_choice(decider, tuple(DECIDERS), name="decider")]
+    code = _ms_kernels.DECIDERS[as_choice(decider, tuple(_ms_kernels.DECIDERS), name="decider")]
     tol = as_scalar(svd_tol, name="svd_tol")
     if not 0.0 < tol < 1.0:
         raise ValueError(f"svd_tol must be in (0, 1), got {tol}")
@@ -361,8 +382,8 @@ def _dual_contouring_2d(image, level, *, gradient, spacing, origin, grid, decide
         pos, succ, has_pred, seg_cell = _edge_graph(values, lev, ax0, ax1, valid, use_valid,
                                                     code)
         dc = np.empty_like(pos)
-        _dc_points(values, lev, ax0, ax1, grad, use_grad, tol, succ, seg_cell, dc)
-        points, offsets, closed, _ = _join(dc, succ, has_pred, True)
+        _ms_kernels._dc_points(values, lev, ax0, ax1, grad, use_grad, tol, succ, seg_cell, dc)
+        points, offsets, closed, _ = _ms_kernels._join(dc, succ, has_pred, True)
         results.append(_polylines(points, offsets, closed))
     return results if many else results[0]
 
@@ -405,7 +426,7 @@ def qef_vertex(points, normals, *, svd_tol=0.1):
     >>> bool(np.allclose(qef_vertex(p, n), [0.4, 0.3, 0.1]))
     True
     """
-    from volvis_ref.contour import _dc_kernels as K
+    from volvis_ref.contour import _dc_kernels
 
     pts = as_points(points, name="points", dim=3)
     nrm = as_points(normals, name="normals", dim=3)
@@ -418,6 +439,111 @@ def qef_vertex(points, normals, *, svd_tol=0.1):
     length = np.linalg.norm(nrm, axis=1, keepdims=True)
     unit = np.where(length > 0, nrm / np.where(length > 0, length, 1.0), 0.0)
     out = np.empty(3)
-    K._qef_point(np.ascontiguousarray(pts), np.ascontiguousarray(unit), pts.shape[0], tol,
+    _dc_kernels._qef_point(np.ascontiguousarray(pts), np.ascontiguousarray(unit), pts.shape[0], tol,
                  np.empty((3, 3)), np.empty((3, 3)), out)
     return out
+
+
+class EdgeCrossings(NamedTuple):
+    """The bipolar grid edges of a 3D field and their level crossings: :func:`edge_crossings`.
+
+    Edge ``r`` runs from grid point ``lower[r]`` to ``lower[r] + e_axis[r]``.
+    """
+
+    #: (m, 3) int64: grid index ``[i, j, k]`` of each edge's lower end.
+    lower: np.ndarray
+    #: (m,) int64: the axis (0, 1 or 2) each edge runs along.
+    axis: np.ndarray
+    #: (m, 3) float64: where each edge crosses the level, physical coordinates.
+    points: np.ndarray
+    #: (m, 3) float64: the field's gradient there.
+    gradients: np.ndarray
+
+
+def edge_crossings(volume, level, *, gradient=None, spacing=None, origin=None, mask=None,
+                   grid=None):
+    """The bipolar grid edges of a 3D field, their crossings and gradients: Hermite data.
+
+    The data dual contouring places its vertices from: every grid edge whose
+    two end samples have different signs, the point where it crosses the
+    level and the gradient of the field there.
+
+    Parameters
+    ----------
+    volume : (ni, nj, nk) array_like of float, or Field
+        Samples at grid points, indexed ``[i, j, k]``, at least 2 along every
+        axis (a Field brings its own spacing and origin); NaN marks missing
+        samples, infinity is rejected.
+    level : float
+        The isovalue, finite.
+    gradient : (ni, nj, nk, 3) array_like of float, or callable, optional
+        As in :func:`dual_contouring`: the gradient at the grid points
+        (interpolated linearly along each edge), or a function
+        ``gradient(points) -> (m, 3)`` evaluated at the crossings. Default:
+        central differences of ``volume`` in physical units (one-sided at the
+        border, as ``np.gradient(volume, *spacing)``), interpolated the same
+        way; NaN where a sample it needs is missing or masked out.
+    spacing, origin : float or (3,) array_like of float, optional
+        Grid point ``[i, j, k]`` is at ``origin + [i, j, k] * spacing``;
+        default: the Field's, or spacing 1 and origin 0.
+    mask : (ni, nj, nk) array_like of bool, optional
+        True where samples may be used; a False sample is treated as NaN.
+    grid : volvis_ref.grids.UniformGrid, optional
+        Where the samples sit, instead of ``spacing``/``origin``.
+
+    Returns
+    -------
+    EdgeCrossings
+        A named tuple ``(lower, axis, points, gradients)``: the lower end
+        ``(m, 3)`` int64 and axis ``(m,)`` int64 of every bipolar edge, in C
+        order of the lower end and then by axis, the crossing point ``(m, 3)``
+        float64 (physical) and the gradient there ``(m, 3)`` float64.
+
+    Notes
+    -----
+    A sample is positive when its value is ``>= level``; an edge is bipolar
+    when both its samples are usable (finite, not masked out) and of
+    different signs. It crosses the level at ``p0 + t (p1 - p0)``, ``t =
+    (level - f0) / (f1 - f0)`` from the lower end ``p0`` (exactly an end
+    whose value is the level), the marching-cubes vertex; the gradient there
+    is ``(1 - t) g0 + t g1`` from the gradients ``g0, g1`` at the ends.
+
+    See Also
+    --------
+    dual_contouring : places one vertex per cell from these crossings.
+    qef_vertex : the vertex of one cell from its crossings and normals.
+
+    Examples
+    --------
+    One positive corner of a cell: its three edges are bipolar, crossed
+    half-way.
+
+    >>> import numpy as np
+    >>> from volvis_ref.contour import edge_crossings
+    >>> vol = np.zeros((2, 2, 2)); vol[0, 0, 0] = 1.0
+    >>> crossings = edge_crossings(vol, 0.5)
+    >>> crossings.lower
+    array([[0, 0, 0],
+           [0, 0, 0],
+           [0, 0, 0]])
+    >>> crossings.axis
+    array([0, 1, 2])
+    >>> crossings.points
+    array([[0.5, 0. , 0. ],
+           [0. , 0.5, 0. ],
+           [0. , 0. , 0.5]])
+    >>> crossings.gradients[0]
+    array([-1. , -0.5, -0.5])
+    """
+    values, sp, org, valid, use_valid = _prepare_3d(volume, spacing=spacing, origin=origin,
+                                                    grid=grid, mask=mask, func="edge_crossings")
+    level = as_scalar(level, name="level")
+    grad, mode, function = _prepare_gradient(gradient, values.shape)
+    code = np.empty(values.shape, dtype=np.uint8)
+    n_inf = np.empty(values.shape[0], dtype=np.int64)
+    crossings, _ = _bipolar_edges(values, level, valid, use_valid, code, n_inf, org, sp, grad,
+                                  mode, function)
+    lin, axis = np.divmod(crossings.keys, 3)
+    lower = np.stack(np.unravel_index(lin, values.shape), axis=1).astype(np.int64)
+    # a copy: gradients returned by a ``gradient`` function may be the caller's own array
+    return EdgeCrossings(lower, axis, crossings.points, np.array(crossings.gradients))

@@ -7,8 +7,14 @@ import itertools
 import numpy as np
 
 from volvis_ref._validate import as_array, as_scalar, as_vector, describe
-from volvis_ref.contour.dual_contouring import (_flag, _hermite_cells, _ndim, _prepare_3d,
-                                                _prepare_gradient, _triangles)
+from volvis_ref.contour.dual_contouring import (
+    _flag,
+    _hermite_cells,
+    _ndim,
+    _prepare_3d,
+    _prepare_gradient,
+    _triangles,
+)
 from volvis_ref.contour.marching_squares import _levels
 
 __all__ = ["octree_dual_contouring", "solve_qef", "MANIFOLD_PATTERN"]
@@ -105,7 +111,7 @@ def solve_qef(ata, atb, btb, mass_point, *, svd_tol=0.1, lower=None, upper=None)
     >>> x.round(12).tolist(), round(e, 12)
     ([1.0, 2.0, 3.0], 0.0)
     """
-    from volvis_ref.contour import _octree_kernels as K
+    from volvis_ref.contour import _octree_kernels
 
     a = as_array(ata, name="ata", ndim=2, dtype=np.float64, finite=True)
     if a.shape != (3, 3):
@@ -131,8 +137,8 @@ def solve_qef(ata, atb, btb, mass_point, *, svd_tol=0.1, lower=None, upper=None)
                      btb]])
     vertex = np.empty((1, 3))
     error = np.empty(1)
-    K._solve_nodes(qef, c[None].copy(), np.ones(1), np.zeros((1, 3)), lo[None].copy(),
-                   hi[None].copy(), tol, vertex, error)
+    _octree_kernels._solve_nodes(qef, c[None].copy(), np.ones(1), np.zeros((1, 3)),
+                                 lo[None].copy(), hi[None].copy(), tol, vertex, error)
     return vertex[0], float(error[0])
 
 
@@ -309,14 +315,15 @@ def _leaf_qefs(keys, points, gradients, shape, cell_keys, origin, spacing):
     Returns ``(qef (n, 10), mass (n, 3), count (n,))`` in the layout of
     :func:`~volvis_ref.contour._octree_kernels._solve_nodes`.
     """
-    from volvis_ref.contour import _octree_kernels as K
+    from volvis_ref.contour import _octree_kernels
 
     n = cell_keys.shape[0]
     qef = np.empty((n, 10))
     mass = np.empty((n, 3))
     count = np.empty(n)
-    K._leaf_qefs(keys, np.ascontiguousarray(points), np.ascontiguousarray(gradients),
-                 np.array(shape, dtype=np.int64), cell_keys, origin, spacing, qef, mass, count)
+    _octree_kernels._leaf_qefs(keys, np.ascontiguousarray(points),
+                               np.ascontiguousarray(gradients), np.array(shape, dtype=np.int64),
+                               cell_keys, origin, spacing, qef, mass, count)
     return qef, mass, count
 
 
@@ -347,19 +354,18 @@ def _topology_safe(code, lower, size):
     the caller checks): no unusable sample among the 27, a manifold corner
     pattern, and every edge midpoint, face centre and the centre agreeing in
     sign with a corner of its edge, face or node."""
-    from volvis_ref.contour import _octree_kernels as K
+    from volvis_ref.contour import _octree_kernels
 
     out = np.empty(lower.shape[0], dtype=np.bool_)
-    K._topology_safe(code, np.ascontiguousarray(lower, dtype=np.int64), np.int64(size),
-                     _SUPPORT, _SUPPORT_COUNT, MANIFOLD_PATTERN, out)
+    _octree_kernels._topology_safe(code, np.ascontiguousarray(lower, dtype=np.int64),
+                                   np.int64(size), _SUPPORT, _SUPPORT_COUNT, MANIFOLD_PATTERN, out)
     return out
 
 
 def _octree_mesh(code, origin, spacing, keys, points, gradients, cell_keys, cell_vertices,
                  max_error, svd_tol, return_leaves):
     """Build, simplify and contour the octree of one level's sign-changing cells."""
-    from volvis_ref.contour import _octree_kernels as K
-    from volvis_ref.contour._dc_kernels import BAD
+    from volvis_ref.contour import _dc_kernels, _octree_kernels
     from volvis_ref.mesh import Mesh
 
     shape = np.array(code.shape)
@@ -369,10 +375,10 @@ def _octree_mesh(code, origin, spacing, keys, points, gradients, cell_keys, cell
     if n0 == 0:
         mesh = Mesh._from_kernel(np.empty((0, 3)), np.empty((0, 3), dtype=np.int64))
         return (mesh, np.empty((0, 4), dtype=np.int64)) if return_leaves else mesh
-    bad = bool(np.any(code == BAD))
+    bad = bool(np.any(code == _dc_kernels.BAD))
     if bad:
         # cells with an unusable corner, then (per level) nodes holding one
-        c = code == BAD
+        c = code == _dc_kernels.BAD
         tainted = (c[:-1, :-1, :-1] | c[1:, :-1, :-1] | c[:-1, 1:, :-1] | c[:-1, :-1, 1:]
                    | c[1:, 1:, :-1] | c[1:, :-1, 1:] | c[:-1, 1:, 1:] | c[1:, 1:, 1:])
 
@@ -420,10 +426,11 @@ def _octree_mesh(code, origin, spacing, keys, points, gradients, cell_keys, cell
             v = np.empty((sel.size, 3))
             err = np.empty(sel.size)
             lo = origin + lower[sel] * spacing
-            K._solve_nodes(np.ascontiguousarray(qef_up[sel]), np.ascontiguousarray(mass_up[sel]),
-                           np.ascontiguousarray(count_up[sel]),
-                           np.ascontiguousarray(centre[sel]), lo, lo + size * spacing,
-                           svd_tol, v, err)
+            _octree_kernels._solve_nodes(np.ascontiguousarray(qef_up[sel]),
+                                         np.ascontiguousarray(mass_up[sel]),
+                                         np.ascontiguousarray(count_up[sel]),
+                                         np.ascontiguousarray(centre[sel]), lo,
+                                         lo + size * spacing, svd_tol, v, err)
             keep = err <= max_error
             vertex_up[sel[keep]] = v[keep]
             leaf_up[sel[keep]] = True
@@ -435,7 +442,7 @@ def _octree_mesh(code, origin, spacing, keys, points, gradients, cell_keys, cell
 
 def _assemble(code, levels, depth, return_leaves):
     """The tree arrays of the kept nodes, the quads and the mesh."""
-    from volvis_ref.contour import _octree_kernels as K
+    from volvis_ref.contour import _octree_kernels
     from volvis_ref.mesh import Mesh
 
     # top-down: a node is kept when its parent is kept and has children
@@ -477,7 +484,8 @@ def _assemble(code, levels, depth, return_leaves):
             slot = ((nodes["idx"][m] & 1) * np.array([4, 2, 1])).sum(axis=1)
             child[gid[lev + 1][nodes["parent"][m]], slot] = g
     root = int(gid[depth][0])
-    quads = K._octree_quads(code, base, size, child, vertex, np.int64(root), np.int64(depth))
+    quads = _octree_kernels._octree_quads(code, base, size, child, vertex, np.int64(root),
+                                          np.int64(depth))
     faces = _faces(vertices, quads)
     mesh = Mesh._from_kernel(np.ascontiguousarray(vertices), faces)
     if return_leaves:

@@ -20,8 +20,9 @@ def surface_nets(volume, level, *, spacing=None, origin=None, mask=None, smooth=
     Parameters
     ----------
     volume : (ni, nj, nk) array_like of float, or Field
-        Samples at grid points (a Field brings its own spacing and origin), indexed ``[i, j, k]``, at least 2 along every
-        axis; NaN marks missing samples, infinity is rejected.
+        Samples at grid points (a Field brings its own spacing and origin),
+        indexed ``[i, j, k]``, at least 2 along every axis; NaN marks
+        missing samples, infinity is rejected.
     level : float or sequence of float
         Isovalue(s), finite; with a sequence, a list of results.
     spacing, origin : float or (3,) array_like of float, optional

@@ -42,19 +42,27 @@ Conventions shared by every kernel
   4 x 4 x 4 bricks (32 cells per axis) for a coarser first test. A skip
   jumps to the first sample of the ray's lattice past the (super-)brick, so
   the samples that are taken do not move.
-* The parallel kernels repeat their tile prologue (the per-tile buffers, the
-  call of :func:`setup_tile`) and the composite kernels their brick test, on
-  purpose. Measured single-threaded on the 256^3 benchmark volumes, a
-  ``setup_tile`` that allocates and returns the buffers made compositing 40 %
-  slower, and a shared brick-test helper cost 7-10 % (the code LLVM makes
-  of the hot loops changes; the exact cause was not pinned down).
+* The parallel kernels take their inputs grouped in the named tuples below
+  (:class:`Volume`, :class:`View`, :class:`Table`, :class:`Lighting`,
+  :class:`Image`, :class:`Skip`, :class:`Ranges`) and unpack them once, at
+  the top; the packed arrays ``cam``, ``shade`` and the 1D ``ramp`` are read
+  through the slot constants ``CAM_*``, ``SHADE_*`` and ``RAMP_*``.
+* The hot loops keep their own flat-index trilinear blend
+  (:func:`trilinear_at`, :func:`sample_run`) rather than
+  :func:`volvis_ref._stencil.trilinear`: they blend ``(1 - t) a + t b`` (the
+  formula of :func:`volvis_ref.interpolate.trilinear`, which the tests compare
+  with bit for bit) where the stencil blends ``a + t (b - a)``, and address the
+  volume by unsigned flat offsets.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
-from volvis_ref._jit import kernel, parallel_kernel, prange
+from volvis_ref._jit import inline_kernel, kernel, parallel_kernel, prange
+from volvis_ref.render import camera
 
 #: log2 of the brick edge in cells.
 BRICK_SHIFT = 3
@@ -75,6 +83,112 @@ COARSE = 8
 #: Slack, in samples, on the last sample of a ray, so that a sample that
 #: lands on the exit face up to rounding is kept.
 _SLACK = 1e-9
+
+# Slots of the packed camera ``cam (CAM_SIZE,)`` (``raycast._camera_array``): three
+# floats each for the position, the view direction, right and up, then one each.
+CAM_POSITION = 0
+CAM_DIRECTION = 3
+CAM_RIGHT = 6
+CAM_UP = 9
+#: Half height and half width of the image plane (at unit distance for perspective).
+CAM_HALF_HEIGHT = 12
+CAM_HALF_WIDTH = 13
+#: 1.0 for perspective, 0.0 for parallel projection.
+CAM_PERSPECTIVE = 14
+CAM_SIZE = 15
+
+# Slots of the packed shading ``shade (SHADE_SIZE,)`` (``raycast.Shading``), see :func:`phong`.
+SHADE_AMBIENT = 0
+SHADE_DIFFUSE = 1
+SHADE_SPECULAR = 2
+SHADE_SHININESS = 3
+#: Non-zero: the light sits at the eye (``light`` is not read).
+SHADE_HEADLIGHT = 4
+#: Non-zero: every sample is shaded.
+SHADE_ON = 5
+SHADE_SIZE = 6
+
+# Layout of the 1D table of :func:`composite_1d_kernel`: entry ``c`` is the
+# ``RAMP_ENTRY`` floats from ``c * RAMP_ENTRY``: straight RGBA at the table's
+# entry ``c``, then the differences to entry ``c + 1``.
+RAMP_R = 0
+RAMP_G = 1
+RAMP_B = 2
+RAMP_A = 3
+RAMP_DR = 4
+RAMP_DG = 5
+RAMP_DB = 6
+RAMP_DA = 7
+RAMP_ENTRY = 8
+
+# What :func:`projection_kernel` makes of the samples of a ray.
+PROJECT_MAX = 0
+PROJECT_MIN = 1
+PROJECT_MEAN = 2
+
+
+class Volume(NamedTuple):
+    """The samples and where they sit."""
+
+    values: np.ndarray   # (n0, n1, n2) float32 or float64, C-contiguous
+    origin: np.ndarray   # (3,) float64, the point of sample (0, 0, 0)
+    spacing: np.ndarray  # (3,) float64
+
+
+class View(NamedTuple):
+    """The rays: camera, image, sampling distance, order of the tiles."""
+
+    cam: np.ndarray      # (CAM_SIZE,) float64, slots CAM_*
+    offsets: np.ndarray  # (h * w,) float64, jitter of each ray's first sample, in steps
+    step: float          # distance between samples, physical units
+    height: int
+    width: int
+    tile_stride: int     # coprime with the number of tiles (see the module docs)
+
+
+class Table(NamedTuple):
+    """The lookup table of the transfer function and its value and gradient axes."""
+
+    lut: np.ndarray      # (nv, ng, 4) float64 straight RGBA, opacity corrected for the step
+    vlo: float           # value of entry 0
+    vscale: float        # entries per unit of value
+    glo: float           # gradient magnitude of entry 0
+    gscale: float        # entries per unit of gradient magnitude
+
+
+class Lighting(NamedTuple):
+    """Phong shading (:func:`phong`)."""
+
+    shade: np.ndarray    # (SHADE_SIZE,) float64, slots SHADE_*
+    light: np.ndarray    # (3,) float64, unit vector towards the light
+
+
+class Image(NamedTuple):
+    """The background and the outputs, one row per pixel."""
+
+    background: np.ndarray  # (4,) float64 straight RGBA
+    out: np.ndarray         # (h * w, 4) float64, written
+    scalar: np.ndarray      # (h * w,) float64, written
+
+
+class Skip(NamedTuple):
+    """Empty-space skipping of compositing: the bricks whose samples are all transparent."""
+
+    enabled: bool
+    bricks: np.ndarray   # (m0, m1, m2) uint8, 1 where a brick is transparent
+    supers: np.ndarray   # the same per super-brick
+
+
+class Ranges(NamedTuple):
+    """Value ranges of the bricks and of the volume (projections, first hit)."""
+
+    enabled: bool        # skip bricks
+    bmin: np.ndarray     # (m0, m1, m2) float64, minimum of each brick's grid points
+    bmax: np.ndarray     # (m0, m1, m2) float64, maximum
+    bmin2: np.ndarray    # the same per super-brick
+    bmax2: np.ndarray
+    vmin: float          # of the whole volume
+    vmax: float
 
 
 @kernel
@@ -101,17 +215,9 @@ def ray_span(o0, o1, o2, d0, d1, d2, lo, hi, step, offset):
         else:
             o = o2
             d = d2
-        if d == 0.0:
-            if o < lo[a] or o > hi[a]:
-                return 0.0, 0
-        else:
-            inv = 1.0 / d
-            ta = (lo[a] - o) * inv
-            tb = (hi[a] - o) * inv
-            if ta > tb:
-                ta, tb = tb, ta
-            t_in = max(t_in, ta)
-            t_out = min(t_out, tb)
+        inside, t_in, t_out = camera.slab(o, d, lo[a], hi[a], t_in, t_out)
+        if not inside:
+            return 0.0, 0
     if not t_in <= t_out:
         return 0.0, 0
     t0 = max(t_in, 0.0) + offset * step
@@ -125,7 +231,8 @@ def trilinear_at(flat, b, s0, s1, t, s, r):
     """Trilinear value in the cell with lowest corner at flat offset ``b``.
 
     Offsets are made unsigned so that the loads need no negative-index
-    wrap-around.
+    wrap-around. Kept beside :func:`volvis_ref._stencil.trilinear` for its
+    blend order and flat offsets (see the module docs).
     """
     ub = np.uint64(b)
     u1 = np.uint64(s1)
@@ -178,7 +285,8 @@ def lut_lookup(lut, v, vlo, vscale, gm, glo, gscale):
         a = _lerp(lut[m, z, 3], lut[m + one, z, 3], f)
         if not a > 0.0:
             return 0.0, 0.0, 0.0, 0.0
-        return (_lerp(lut[m, z, 0], lut[m + one, z, 0], f), _lerp(lut[m, z, 1], lut[m + one, z, 1], f),
+        return (_lerp(lut[m, z, 0], lut[m + one, z, 0], f),
+                _lerp(lut[m, z, 1], lut[m + one, z, 1], f),
                 _lerp(lut[m, z, 2], lut[m + one, z, 2], f), a)
     y = (gm - glo) * gscale
     y = min(max(y, 0.0), ng - 1.0)
@@ -201,9 +309,11 @@ def lut_lookup(lut, v, vlo, vscale, gm, glo, gscale):
 def phong(r, g, b, g0, g1, g2, d0, d1, d2, light, shade):
     """Phong-shaded straight colour of a sample with gradient ``g`` seen along ray direction ``d``.
 
-    ``shade = (ambient, diffuse, specular, shininess, headlight)``; the
-    light comes from ``light`` (a unit vector towards the light) or, with
-    ``headlight != 0``, from the eye (``-d``). The normal is ``-g / |g|``,
+    ``shade`` holds the weights in the slots ``SHADE_AMBIENT``,
+    ``SHADE_DIFFUSE``, ``SHADE_SPECULAR`` and the exponent in
+    ``SHADE_SHININESS``; the light comes from ``light`` (a unit vector
+    towards the light) or, with ``shade[SHADE_HEADLIGHT] != 0``, from the eye
+    (``-d``). The normal is ``-g / |g|``,
     flipped to face the viewer (two-sided lighting); a zero gradient leaves
     the colour unshaded. White specular; the result is clamped to 1.
     """
@@ -219,7 +329,7 @@ def phong(r, g, b, g0, g1, g2, d0, d1, d2, light, shade):
         n1 = -n1
         n2 = -n2
         ndv = -ndv
-    if shade[4] != 0.0:
+    if shade[SHADE_HEADLIGHT] != 0.0:
         l0 = -d0
         l1 = -d1
         l2 = -d2
@@ -231,18 +341,19 @@ def phong(r, g, b, g0, g1, g2, d0, d1, d2, light, shade):
     if ndl < 0.0:
         ndl = 0.0
     spec = 0.0
-    if ndl > 0.0 and shade[2] > 0.0:
+    if ndl > 0.0 and shade[SHADE_SPECULAR] > 0.0:
         # reflection of the light direction about the normal, dotted with the view vector -d
-        rdv = -((2.0 * ndl * n0 - l0) * d0 + (2.0 * ndl * n1 - l1) * d1 + (2.0 * ndl * n2 - l2) * d2)
+        rdv = -((2.0 * ndl * n0 - l0) * d0 + (2.0 * ndl * n1 - l1) * d1
+                + (2.0 * ndl * n2 - l2) * d2)
         if rdv > 0.0:
-            spec = shade[2] * rdv ** shade[3]
-    k = shade[0] + shade[1] * ndl
+            spec = shade[SHADE_SPECULAR] * rdv ** shade[SHADE_SHININESS]
+    k = shade[SHADE_AMBIENT] + shade[SHADE_DIFFUSE] * ndl
     return min(k * r + spec, 1.0), min(k * g + spec, 1.0), min(k * b + spec, 1.0)
 
 
 @kernel
 def finish_pixel(out, p, cr, cg, cb, ca, background):
-    """Lay premultiplied ``(cr, cg, cb, ca)`` over the straight ``background``; write straight RGBA."""
+    """Lay premultiplied ``(cr, cg, cb, ca)`` over the straight ``background``, as straight RGBA."""
     ba = background[3] * (1.0 - ca)
     fr = cr + ba * background[0]
     fg = cg + ba * background[1]
@@ -270,8 +381,6 @@ def tile_pixel(q, e, tile_stride, ntiles, tiles_w, h, w):
     if row >= h or col >= w:
         return -1
     return row * w + col
-
-
 
 
 # --------------------------------------------------------------------------- preparation
@@ -348,6 +457,8 @@ def gradient_table(values, spacing):
     """
     n0, n1, n2 = values.shape
     out = np.empty(n0 * n1 * n2 * 3, dtype=values.dtype)
+    # not _stencil.derivative(..., NAN_PROPAGATE): the same formula, but measured slower
+    # here, and it rounds float64 differently in the last bit
     for i in prange(n0):
         ia = max(i - 1, 0)
         ib = min(i + 1, n0 - 1)
@@ -384,12 +495,13 @@ def exit_sample(u0, du, cell, shift):
 
 
 @kernel
-def skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, shift):
+def skip_to(m, ray, i, j, k, shift):
     """Index of the first sample past the block (``2 ** shift`` cells) of cell ``(i, j, k)``.
 
     At least ``m + 1``. The ray's samples are at index coordinates
-    ``(a0, a1, a2) + m * (b0, b1, b2)``.
+    ``(a0, a1, a2) + m * (b0, b1, b2)``, ``ray = (a0, a1, a2, b0, b1, b2)``.
     """
+    a0, a1, a2, b0, b1, b2 = ray
     e = min(exit_sample(a0, b0, i, shift), exit_sample(a1, b1, j, shift),
             exit_sample(a2, b2, k, shift))
     nxt = np.ceil(e)
@@ -402,45 +514,98 @@ def skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, shift):
 
 @kernel
 def cell_at(u, n):
-    """Cell and local coordinate of the (clamped) index coordinate ``u`` on an axis of ``n`` points."""
+    """Cell and local coordinate of the clamped index coordinate ``u`` on an axis of n points."""
     u = min(max(u, 0.0), n - 1.0)
     c = min(int(u), n - 2)
     return c, u - c
+
+
+@inline_kernel
+def camera_vector(cam, slot):
+    """The three floats of the packed camera's vector at ``slot`` (``CAM_POSITION``, ...)."""
+    return cam[slot], cam[slot + 1], cam[slot + 2]
 
 
 @kernel
 def pixel_ray(p, h, w, cam):
     """Origin and unit direction of the ray of pixel ``p`` (row ``p // w``), as six floats.
 
-    ``cam`` packs the camera (see :func:`volvis_ref.render.raycast._camera_array`):
-    position, direction, right, up (3 each), the half height and half width
-    of the image plane, and 1 for perspective or 0 for parallel projection.
-    The formulas are those of :meth:`volvis_ref.render.Camera.rays`.
+    ``cam`` packs the camera in the slots ``CAM_*`` (see
+    :func:`volvis_ref.render.raycast._camera_array`). The formulas are those
+    of :meth:`volvis_ref.render.Camera.rays`.
     """
     r = p // w
     c = p - r * w
-    x = (2.0 * c + (1.0 - w)) * cam[13] / w
-    y = ((h - 1.0) - 2.0 * r) * cam[12] / h
-    if cam[14] != 0.0:
-        d0 = cam[3] + x * cam[6] + y * cam[9]
-        d1 = cam[4] + x * cam[7] + y * cam[10]
-        d2 = cam[5] + x * cam[8] + y * cam[11]
+    x = (2.0 * c + (1.0 - w)) * cam[CAM_HALF_WIDTH] / w
+    y = ((h - 1.0) - 2.0 * r) * cam[CAM_HALF_HEIGHT] / h
+    # written out with the slots in place: the same arithmetic with the vectors first
+    # read into locals compiles to other roundings
+    if cam[CAM_PERSPECTIVE] != 0.0:
+        d0 = cam[CAM_DIRECTION] + x * cam[CAM_RIGHT] + y * cam[CAM_UP]
+        d1 = cam[CAM_DIRECTION + 1] + x * cam[CAM_RIGHT + 1] + y * cam[CAM_UP + 1]
+        d2 = cam[CAM_DIRECTION + 2] + x * cam[CAM_RIGHT + 2] + y * cam[CAM_UP + 2]
         norm = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        return cam[0], cam[1], cam[2], d0 / norm, d1 / norm, d2 / norm
-    return (cam[0] + x * cam[6] + y * cam[9], cam[1] + x * cam[7] + y * cam[10],
-            cam[2] + x * cam[8] + y * cam[11], cam[3], cam[4], cam[5])
+        return (cam[CAM_POSITION], cam[CAM_POSITION + 1], cam[CAM_POSITION + 2],
+                d0 / norm, d1 / norm, d2 / norm)
+    return (cam[CAM_POSITION] + x * cam[CAM_RIGHT] + y * cam[CAM_UP],
+            cam[CAM_POSITION + 1] + x * cam[CAM_RIGHT + 1] + y * cam[CAM_UP + 1],
+            cam[CAM_POSITION + 2] + x * cam[CAM_RIGHT + 2] + y * cam[CAM_UP + 2],
+            cam[CAM_DIRECTION], cam[CAM_DIRECTION + 1], cam[CAM_DIRECTION + 2])
+
+
+# --------------------------------------------------------------------------- tiles
+
+@inline_kernel
+def volume_box(values, origin, spacing):
+    """``(origin, 1 / spacing, lo, hi)``: the samples' origin and inverse spacing, and the
+    corners of the box of grid points (what :func:`setup_tile` takes as ``box``)."""
+    n0, n1, n2 = values.shape
+    hi = origin + (np.array([n0, n1, n2]) - 1.0) * spacing
+    return origin, 1.0 / spacing, origin, hi
+
+
+@inline_kernel
+def tile_count(h, w):
+    """``(tiles_w, ntiles)``: tiles per image row, and in all."""
+    tiles_w = (w + TILE - 1) // TILE
+    return tiles_w, tiles_w * ((h + TILE - 1) // TILE)
+
+
+@inline_kernel
+def tile_buffers():
+    """The per-tile rays filled by :func:`setup_tile`: ``(pix, nsamp, t0s, u0, du, dirs)``."""
+    nt = TILE * TILE
+    return (np.empty(nt, np.int64), np.empty(nt, np.int64), np.empty(nt), np.empty((nt, 3)),
+            np.empty((nt, 3)), np.empty((nt, 3)))
+
+
+@inline_kernel
+def run_buffers(n):
+    """``(vals (RUN,), cells (n,), fracs (n, 3))`` for :func:`sample_run` (``n`` is RUN or 0)."""
+    return np.empty(RUN), np.empty(n, np.int64), np.empty((n, 3))
+
+
+@inline_kernel
+def ray_at(u0, du, e):
+    """Ray ``e`` of a tile as ``(a0, a1, a2, b0, b1, b2)``: first sample and step, index space."""
+    return u0[e, 0], u0[e, 1], u0[e, 2], du[e, 0], du[e, 1], du[e, 2]
 
 
 @kernel
-def setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo, hi, step,
-               pix, nsamp, t0s, u0, du, dirs):
+def setup_tile(q, view, box, rays):
     """The rays of work item ``q``: pixel, sample count, first ``t``, index-space start and step.
 
+    ``view`` is the :class:`View`, ``box`` the one of :func:`volume_box`,
+    ``rays = (pix, nsamp, t0s, u0, du, dirs)`` from :func:`tile_buffers`.
     Sample ``m`` of ray ``e`` is at index coordinates ``u0[e] + m * du[e]``
     (``u0`` the first sample, ``du = direction * step / spacing``), i.e. at
     ``t = t0s[e] + m * step``; ``dirs[e]`` is its unit direction. Returns
     the number of rays in the tile.
     """
+    cam, offsets, step, h, w, tile_stride = view
+    vorigin, inv, lo, hi = box
+    pix, nsamp, t0s, u0, du, dirs = rays
+    tiles_w, ntiles = tile_count(h, w)
     cnt = 0
     for e in range(TILE * TILE):
         p = tile_pixel(q, e, tile_stride, ntiles, tiles_w, h, w)
@@ -466,18 +631,20 @@ def setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv
 # --------------------------------------------------------------------------- runs of samples
 
 @kernel
-def sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, sign, vals, cells, fracs,
-               keep):
+def sample_run(flat, shape, ray, m, count, sign, vals, cells, fracs, keep):
     """Trilinear values of ``count`` consecutive samples of a ray, into ``vals[:count]``.
 
     The samples are ``m, m + sign, m + 2 sign, ...`` (``sign`` is 1 or -1)
-    at the index coordinates ``a + s * b`` (formula of the module
-    docstring, so a sample's value does not depend on the run it is taken
-    in). With ``keep``, the flat offset of each sample's cell goes to
-    ``cells`` and its local coordinates to ``fracs (count, 3)``, for the
-    gradient. The loop has no dependence between samples, so the processor
-    overlaps their loads; classification and compositing come after it.
+    at the index coordinates ``a + s * b``, ``ray = (a0, a1, a2, b0, b1,
+    b2)`` (formula of the module docstring, so a sample's value does not
+    depend on the run it is taken in). With ``keep``, the flat offset of each
+    sample's cell goes to ``cells`` and its local coordinates to ``fracs
+    (count, 3)``, for the gradient. The loop has no dependence between
+    samples, so the processor overlaps their loads; classification and
+    compositing come after it.
     """
+    n0, n1, n2 = shape
+    a0, a1, a2, b0, b1, b2 = ray
     s0 = np.uint64(n1 * n2)
     s1 = np.uint64(n2)
     one = np.uint64(1)
@@ -501,6 +668,7 @@ def sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, sign, vals, c
         ri = u - np.float64(k)
         fm += fs
         b = i * s0 + j * s1 + k
+        # trilinear_at written out, with its unsigned strides made once per run
         c00 = _lerp(np.float64(flat[b]), np.float64(flat[b + one]), ri)
         c01 = _lerp(np.float64(flat[b + s1]), np.float64(flat[b + s1 + one]), ri)
         c10 = _lerp(np.float64(flat[b + s0]), np.float64(flat[b + s0 + one]), ri)
@@ -514,74 +682,79 @@ def sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, sign, vals, c
 
 
 @kernel
-def cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2):
-    """Cell ``(i, j, k)`` of sample ``m`` of a ray."""
-    i, _ = cell_at(a0 + m * b0, n0)
-    j, _ = cell_at(a1 + m * b1, n1)
-    k, _ = cell_at(a2 + m * b2, n2)
+def cell_of(m, ray, shape):
+    """Cell ``(i, j, k)`` of sample ``m`` of ``ray = (a0, a1, a2, b0, b1, b2)``."""
+    a0, a1, a2, b0, b1, b2 = ray
+    i, _ = cell_at(a0 + m * b0, shape[0])
+    j, _ = cell_at(a1 + m * b1, shape[1])
+    k, _ = cell_at(a2 + m * b2, shape[2])
     return i, j, k
+
+
+@inline_kernel
+def past_transparent(m, ray, shape, bricks, supers):
+    """The first sample past the transparent super-brick or brick of sample ``m``; else ``m``.
+
+    ``bricks``, ``supers`` are the flags of :class:`Skip`.
+    """
+    i, j, k = cell_of(m, ray, shape)
+    if supers[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
+        return skip_to(m, ray, i, j, k, SUPER_SHIFT)
+    if bricks[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
+        return skip_to(m, ray, i, j, k, BRICK_SHIFT)
+    return m
 
 
 # --------------------------------------------------------------------------- composite
 
 @parallel_kernel
-def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
-                     vlo, vscale, glo, gscale, shade, light, use_grad, early, skip, skip2,
-                     use_skip, back_to_front, background, h, w, tile_stride, out, scalar):
+def composite_kernel(volume, grad, view, table, lighting, use_grad, early, skip, back_to_front,
+                     image):
     """Emission-absorption compositing along every ray.
 
-    Front to back (``back_to_front == 0``)::
+    Inputs: :class:`Volume`, ``grad`` (:func:`gradient_table`, or empty
+    without ``use_grad``), :class:`View`, :class:`Table`, :class:`Lighting`,
+    :class:`Skip`, :class:`Image`. Front to back (``back_to_front`` false)::
 
         C += (1 - A) a c,   A += (1 - A) a,   stop once A >= early
 
-    jumping over the super-bricks flagged in ``skip2`` and the bricks flagged
-    in ``skip`` when ``use_skip`` (their samples have zero opacity, so the
-    result does not change). Back to front, the over operator
-    ``C = a c + (1 - a) C``, ``A = a + (1 - a) A`` from the last sample to
-    the first, with neither skipping nor early termination. ``use_grad``
-    (0/1) samples the gradient (2D tables, shading); ``shade[5] != 0``
-    shades every sample (see :func:`phong`).
+    jumping over the super-bricks and bricks flagged in ``skip`` when
+    ``skip.enabled`` (their samples have zero opacity, so the result does
+    not change). Back to front, the over operator ``C = a c + (1 - a) C``,
+    ``A = a + (1 - a) A`` from the last sample to the first, with neither
+    skipping nor early termination. ``use_grad`` (0/1) samples the gradient
+    (2D tables, shading); ``shade[SHADE_ON] != 0`` shades every sample (see
+    :func:`phong`).
 
     A ray is taken in runs of at most ``RUN`` samples that stay inside one
     brick (front to back with skipping): :func:`sample_run` interpolates the
     run, then its samples are classified and composited in order. The brick
-    tests are made once per brick the ray enters. Writes ``out (n, 4)``
-    (straight RGBA over the background) and ``scalar (n,)`` (accumulated
-    opacity before the background).
+    tests are made once per brick the ray enters. Writes ``image.out (n,
+    4)`` (straight RGBA over the background) and ``image.scalar (n,)``
+    (accumulated opacity before the background).
     """
-    n0, n1, n2 = values.shape
+    values, vorigin, spacing = volume
     flat = values.ravel()
-    s0 = n1 * n2
-    s1 = n2
-    inv = 1.0 / spacing
-    lo = vorigin
-    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
-    tiles_w = (w + TILE - 1) // TILE
-    ntiles = tiles_w * ((h + TILE - 1) // TILE)
-    do_shade = shade[5] != 0.0
+    shape = values.shape
+    box = volume_box(values, vorigin, spacing)
+    s0 = shape[1] * shape[2]
+    s1 = shape[2]
+    lut, vlo, vscale, glo, gscale = table
+    shade, light = lighting
+    use_skip, bricks, supers = skip
+    background, out, scalar = image
+    ntiles = tile_count(view.height, view.width)[1]
+    do_shade = shade[SHADE_ON] != 0.0
     skipping = use_skip and not back_to_front
     sign = -1 if back_to_front else 1
-    nt = TILE * TILE
     for q in prange(ntiles):
-        pix = np.empty(nt, np.int64)
-        nsamp = np.empty(nt, np.int64)
-        t0s = np.empty(nt)
-        u0 = np.empty((nt, 3))
-        du = np.empty((nt, 3))
-        vals = np.empty(RUN)
-        cells = np.empty(RUN, np.int64)
-        fracs = np.empty((RUN, 3))
-        dirs = np.empty((nt, 3))
-        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
-                         hi, step, pix, nsamp, t0s, u0, du, dirs)
+        rays = tile_buffers()
+        pix, nsamp, t0s, u0, du, dirs = rays
+        vals, cells, fracs = run_buffers(RUN)
+        cnt = setup_tile(q, view, box, rays)
         for e in range(cnt):
             ns = nsamp[e]
-            a0 = u0[e, 0]
-            a1 = u0[e, 1]
-            a2 = u0[e, 2]
-            b0 = du[e, 0]
-            b1 = du[e, 1]
-            b2 = du[e, 2]
+            ray = ray_at(u0, du, e)
             p = pix[e]
             d0 = dirs[e, 0]
             d1 = dirs[e, 1]
@@ -595,17 +768,12 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
             while left > 0:
                 count = min(RUN, left)
                 if skipping:
-                    i, j, k = cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2)
-                    if skip2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
-                        m = min(skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT), ns)
+                    past = past_transparent(m, ray, shape, bricks, supers)
+                    if past != m:
+                        m = min(past, ns)
                         left = ns - m
                         continue
-                    if skip[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
-                        m = min(skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT), ns)
-                        left = ns - m
-                        continue
-                sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, sign, vals,
-                           cells, fracs, use_grad)
+                sample_run(flat, shape, ray, m, count, sign, vals, cells, fracs, use_grad)
                 m += sign * count
                 left -= count
                 for r in range(count):
@@ -640,50 +808,37 @@ def composite_kernel(values, grad, cam, offsets, vorigin, spacing, step, lut,
 
 
 @parallel_kernel
-def composite_1d_kernel(values, cam, offsets, vorigin, spacing, step, ramp, vlo, vscale, early,
-                        skip, skip2, use_skip, background, h, w, tile_stride, out, scalar):
+def composite_1d_kernel(volume, view, ramp, vlo, vscale, early, skip, image):
     """Front-to-back compositing through a 1D table, unshaded: the common case on its own.
 
-    The result of :func:`composite_kernel` with ``back_to_front == 0``,
+    The result of :func:`composite_kernel` with ``back_to_front`` false,
     ``use_grad == 0`` and no shading, in the transmittance form of the
     front-to-back rule (``C += T a c``, ``T *= 1 - a``, ``A = 1 - T``: one
     multiplication links a sample to the next) and with the table as
-    ``ramp ((nv - 1) * 8,)``: entry ``c`` holds ``rgba[c]`` then
-    ``rgba[c + 1] - rgba[c]``, one cache line. A kernel of its own, so that
-    its few live values stay in registers.
+    ``ramp ((nv - 1) * RAMP_ENTRY,)`` (slots ``RAMP_*``): entry ``c`` holds
+    ``rgba[c]`` then ``rgba[c + 1] - rgba[c]``, one cache line. ``vlo`` and
+    ``vscale`` place values on the table as :class:`Table` does. A kernel of
+    its own, so that its few live values stay in registers.
     """
-    n0, n1, n2 = values.shape
+    values, vorigin, spacing = volume
     flat = values.ravel()
-    inv = 1.0 / spacing
-    lo = vorigin
-    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
-    tiles_w = (w + TILE - 1) // TILE
-    ntiles = tiles_w * ((h + TILE - 1) // TILE)
-    nt = TILE * TILE
+    shape = values.shape
+    box = volume_box(values, vorigin, spacing)
+    use_skip, bricks, supers = skip
+    background, out, scalar = image
+    ntiles = tile_count(view.height, view.width)[1]
     clear = 1.0 - early
-    vtop = ramp.shape[0] // 8 * 1.0
-    vlast = np.uint64(ramp.shape[0] // 8 - 1)
-    eight = np.uint64(8)
+    vtop = ramp.shape[0] // RAMP_ENTRY * 1.0
+    vlast = np.uint64(ramp.shape[0] // RAMP_ENTRY - 1)
+    entry = np.uint64(RAMP_ENTRY)
     for q in prange(ntiles):
-        pix = np.empty(nt, np.int64)
-        nsamp = np.empty(nt, np.int64)
-        t0s = np.empty(nt)
-        u0 = np.empty((nt, 3))
-        du = np.empty((nt, 3))
-        dirs = np.empty((nt, 3))
-        vals = np.empty(RUN)
-        cells = np.empty(RUN, np.int64)
-        fracs = np.empty((RUN, 3))
-        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
-                         hi, step, pix, nsamp, t0s, u0, du, dirs)
+        rays = tile_buffers()
+        pix, nsamp, t0s, u0, du, dirs = rays
+        vals, cells, fracs = run_buffers(RUN)
+        cnt = setup_tile(q, view, box, rays)
         for e in range(cnt):
             ns = nsamp[e]
-            a0 = u0[e, 0]
-            a1 = u0[e, 1]
-            a2 = u0[e, 2]
-            b0 = du[e, 0]
-            b1 = du[e, 1]
-            b2 = du[e, 2]
+            ray = ray_at(u0, du, e)
             cr = 0.0
             cg = 0.0
             cb = 0.0
@@ -691,28 +846,24 @@ def composite_1d_kernel(values, cam, offsets, vorigin, spacing, step, ramp, vlo,
             m = 0
             while m < ns:
                 if use_skip:
-                    i, j, k = cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2)
-                    if skip2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
-                        m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
-                        continue
-                    if skip[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
-                        m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                    past = past_transparent(m, ray, shape, bricks, supers)
+                    if past != m:
+                        m = past
                         continue
                 count = min(RUN, ns - m)
-                sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, 1, vals, cells,
-                           fracs, False)
+                sample_run(flat, shape, ray, m, count, 1, vals, cells, fracs, False)
                 m += count
                 for r in range(count):
                     x = min(max((vals[r] - vlo) * vscale, 0.0), vtop)
                     c = min(np.uint64(x), vlast)
                     f = x - np.float64(c)
-                    c *= eight
-                    a = ramp[c + np.uint64(3)] + f * ramp[c + np.uint64(7)]
+                    c *= entry
+                    a = ramp[c + np.uint64(RAMP_A)] + f * ramp[c + np.uint64(RAMP_DA)]
                     if a > 0.0:
                         wgt = tr * a
-                        cr += wgt * (ramp[c] + f * ramp[c + np.uint64(4)])
-                        cg += wgt * (ramp[c + np.uint64(1)] + f * ramp[c + np.uint64(5)])
-                        cb += wgt * (ramp[c + np.uint64(2)] + f * ramp[c + np.uint64(6)])
+                        cr += wgt * (ramp[c + np.uint64(RAMP_R)] + f * ramp[c + np.uint64(RAMP_DR)])
+                        cg += wgt * (ramp[c + np.uint64(RAMP_G)] + f * ramp[c + np.uint64(RAMP_DG)])
+                        cb += wgt * (ramp[c + np.uint64(RAMP_B)] + f * ramp[c + np.uint64(RAMP_DB)])
                         tr *= 1.0 - a
                         if tr <= clear:
                             m = ns
@@ -725,11 +876,12 @@ def composite_1d_kernel(values, cam, offsets, vorigin, spacing, step, ramp, vlo,
 # --------------------------------------------------------------------------- projections
 
 @parallel_kernel
-def projection_kernel(values, cam, offsets, vorigin, spacing, step, kind,
-                      bmin, bmax, bmin2, bmax2, vmin, vmax, use_skip, h, w, tile_stride, scalar):
-    """Maximum (``kind == 0``), minimum (1) or mean (2) of the samples along every ray.
+def projection_kernel(volume, view, kind, ranges, scalar):
+    """Maximum (``kind == PROJECT_MAX``), minimum (``PROJECT_MIN``) or mean (``PROJECT_MEAN``)
+    of the samples along every ray.
 
-    With ``use_skip``, MIP (MinIP) first takes every ``COARSE``-th sample
+    Inputs: :class:`Volume`, :class:`View`, :class:`Ranges`. With
+    ``ranges.enabled``, MIP (MinIP) first takes every ``COARSE``-th sample
     of the ray (and its last): their maximum (minimum) is a bound the
     result cannot be below (above). The ray is then marched in runs inside
     one brick, jumping over super-bricks (``bmax2``, ``bmin2``) and bricks
@@ -739,42 +891,29 @@ def projection_kernel(values, cam, offsets, vorigin, spacing, step, kind,
     reaches their brick's maximum, so the result is that of every sample.
     Writes ``scalar (n,)``, NaN for rays without samples.
     """
-    n0, n1, n2 = values.shape
+    values, vorigin, spacing = volume
     flat = values.ravel()
-    inv = 1.0 / spacing
-    lo = vorigin
-    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
-    tiles_w = (w + TILE - 1) // TILE
-    ntiles = tiles_w * ((h + TILE - 1) // TILE)
-    nt = TILE * TILE
-    skipping = use_skip and kind != 2
+    shape = values.shape
+    box = volume_box(values, vorigin, spacing)
+    use_skip, bmin, bmax, bmin2, bmax2, vmin, vmax = ranges
+    ntiles = tile_count(view.height, view.width)[1]
+    skipping = use_skip and kind != PROJECT_MEAN
+    upper = kind == PROJECT_MAX
     for q in prange(ntiles):
-        pix = np.empty(nt, np.int64)
-        nsamp = np.empty(nt, np.int64)
-        t0s = np.empty(nt)
-        u0 = np.empty((nt, 3))
-        du = np.empty((nt, 3))
-        vals = np.empty(RUN)
-        cells = np.empty(0, np.int64)
-        fracs = np.empty((0, 3))
-        dirs = np.empty((nt, 3))
-        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
-                         hi, step, pix, nsamp, t0s, u0, du, dirs)
+        rays = tile_buffers()
+        pix, nsamp, t0s, u0, du, dirs = rays
+        vals, cells, fracs = run_buffers(0)
+        cnt = setup_tile(q, view, box, rays)
         for e in range(cnt):
             ns = nsamp[e]
             p = pix[e]
             if ns == 0:
                 scalar[p] = np.nan
                 continue
-            a0 = u0[e, 0]
-            a1 = u0[e, 1]
-            a2 = u0[e, 2]
-            b0 = du[e, 0]
-            b1 = du[e, 1]
-            b2 = du[e, 2]
-            if kind == 0:
+            ray = ray_at(u0, du, e)
+            if kind == PROJECT_MAX:
                 x = -np.inf
-            elif kind == 1:
+            elif kind == PROJECT_MIN:
                 x = np.inf
             else:
                 x = 0.0
@@ -784,47 +923,48 @@ def projection_kernel(values, cam, offsets, vorigin, spacing, step, kind,
                 m = 0
                 while m < ns:
                     if skipping:
-                        if (x >= vmax) if kind == 0 else (x <= vmin):
+                        if (x >= vmax) if upper else (x <= vmin):
                             break
-                        i, j, k = cell_of(m, a0, a1, a2, b0, b1, b2, n0, n1, n2)
+                        i, j, k = cell_of(m, ray, shape)
                         bi = i >> SUPER_SHIFT
                         bj = j >> SUPER_SHIFT
                         bk = k >> SUPER_SHIFT
-                        if (bmax2[bi, bj, bk] <= x) if kind == 0 else (bmin2[bi, bj, bk] >= x):
-                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
+                        if (bmax2[bi, bj, bk] <= x) if upper else (bmin2[bi, bj, bk] >= x):
+                            m = skip_to(m, ray, i, j, k, SUPER_SHIFT)
                             continue
                         bi = i >> BRICK_SHIFT
                         bj = j >> BRICK_SHIFT
                         bk = k >> BRICK_SHIFT
-                        if (bmax[bi, bj, bk] <= x) if kind == 0 else (bmin[bi, bj, bk] >= x):
-                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                        if (bmax[bi, bj, bk] <= x) if upper else (bmin[bi, bj, bk] >= x):
+                            m = skip_to(m, ray, i, j, k, BRICK_SHIFT)
                             continue
                     if stride > 1:
-                        v = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, np.float64(m))
-                        x = max(x, v) if kind == 0 else min(x, v)
+                        v = value_at(flat, shape, ray, np.float64(m))
+                        x = max(x, v) if upper else min(x, v)
                         m += stride
                         continue
                     count = min(RUN, ns - m)
-                    sample_run(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, m, count, 1, vals,
-                               cells, fracs, False)
+                    sample_run(flat, shape, ray, m, count, 1, vals, cells, fracs, False)
                     m += count
-                    if kind == 0:
+                    if kind == PROJECT_MAX:
                         for r in range(count):
                             x = max(x, vals[r])
-                    elif kind == 1:
+                    elif kind == PROJECT_MIN:
                         for r in range(count):
                             x = min(x, vals[r])
                     else:
                         for r in range(count):
                             x += vals[r]
-            scalar[p] = x / ns if kind == 2 else x
+            scalar[p] = x / ns if kind == PROJECT_MEAN else x
 
 
 # --------------------------------------------------------------------------- first hit
 
 @kernel
-def value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, s):
-    """Trilinear value at the (fractional) sample index ``s`` of a ray."""
+def value_at(flat, shape, ray, s):
+    """Trilinear value at the (fractional) sample index ``s`` of ``ray``."""
+    n0, n1, n2 = shape
+    a0, a1, a2, b0, b1, b2 = ray
     i, ti = cell_at(a0 + s * b0, n0)
     j, si = cell_at(a1 + s * b1, n1)
     k, ri = cell_at(a2 + s * b2, n2)
@@ -832,43 +972,43 @@ def value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, s):
 
 
 @parallel_kernel
-def first_hit_kernel(values, grad, cam, offsets, vorigin, spacing, step, level,
-                     bmax, bmax2, use_skip, refine, lut, vlo, vscale, glo, gscale, shade, light,
-                     background, h, w, tile_stride, out, scalar):
+def first_hit_kernel(volume, grad, view, level, refine, ranges, table, lighting, image):
     """The first crossing of ``level`` along every ray, refined, shaded.
 
-    Marches the samples until one has ``value >= level``; the crossing lies
-    between it and the sample before (or is the entry point if the very first
-    sample is inside). ``refine`` bisection steps shrink that bracket, and a
-    final linear interpolation (regula falsi) of the bracket's values places
-    the hit. Super-bricks and bricks whose maximum is below ``level`` are skipped (they hold no
-    crossing). The hit is coloured from ``lut`` at ``level`` (and the gradient
-    magnitude there), Phong-shaded with the normal ``-grad / |grad|``, and
-    opaque. Writes ``out (n, 4)`` and ``scalar (n,)`` (the ray parameter of
-    the hit, NaN for no hit).
+    Inputs: :class:`Volume`, ``grad`` (:func:`gradient_table`),
+    :class:`View`, :class:`Ranges`, :class:`Table`, :class:`Lighting`,
+    :class:`Image`. Marches the samples until one has ``value >= level``;
+    the crossing lies between it and the sample before (or is the entry
+    point if the very first sample is inside). ``refine`` bisection steps
+    shrink that bracket, and a final linear interpolation (regula falsi) of
+    the bracket's values places the hit. With ``ranges.enabled``,
+    super-bricks and bricks whose maximum is below ``level`` are skipped
+    (they hold no crossing). The hit is coloured from the table at ``level``
+    (and the gradient magnitude there), Phong-shaded with the normal ``-grad
+    / |grad|``, and opaque. Writes ``image.out (n, 4)`` and ``image.scalar
+    (n,)`` (the ray parameter of the hit, NaN for no hit).
     """
-    n0, n1, n2 = values.shape
+    values, vorigin, spacing = volume
     flat = values.ravel()
+    shape = values.shape
+    box = volume_box(values, vorigin, spacing)
+    n0, n1, n2 = shape
     s0 = n1 * n2
     s1 = n2
-    inv = 1.0 / spacing
-    lo = vorigin
-    hi = vorigin + (np.array([n0, n1, n2]) - 1.0) * spacing
-    tiles_w = (w + TILE - 1) // TILE
-    ntiles = tiles_w * ((h + TILE - 1) // TILE)
+    step = view.step
+    use_skip, bmax, bmax2 = ranges.enabled, ranges.bmax, ranges.bmax2
+    lut, vlo, vscale, glo, gscale = table
+    shade, light = lighting
+    background, out, scalar = image
+    ntiles = tile_count(view.height, view.width)[1]
     nt = TILE * TILE
     for q in prange(ntiles):
-        pix = np.empty(nt, np.int64)
-        nsamp = np.empty(nt, np.int64)
-        t0s = np.empty(nt)
-        u0 = np.empty((nt, 3))
-        du = np.empty((nt, 3))
+        rays = tile_buffers()
+        pix, nsamp, t0s, u0, du, dirs = rays
         pos = np.zeros(nt, np.int64)
         hits = np.full(nt, -1, np.int64)
         segment = np.zeros(nt, np.int64)
-        dirs = np.empty((nt, 3))
-        cnt = setup_tile(q, tile_stride, ntiles, tiles_w, h, w, cam, offsets, vorigin, inv, lo,
-                         hi, step, pix, nsamp, t0s, u0, du, dirs)
+        cnt = setup_tile(q, view, box, rays)
         active = cnt
         while active > 0:
             active = 0
@@ -879,12 +1019,8 @@ def first_hit_kernel(values, grad, cam, offsets, vorigin, spacing, step, level,
                     continue
                 active += 1
                 end = min(m + CHUNK, ns)
-                a0 = u0[e, 0]
-                a1 = u0[e, 1]
-                a2 = u0[e, 2]
-                b0 = du[e, 0]
-                b1 = du[e, 1]
-                b2 = du[e, 2]
+                ray = ray_at(u0, du, e)
+                a0, a1, a2, b0, b1, b2 = ray
                 seg = segment[e]
                 while m < end:
                     i, ti = cell_at(a0 + m * b0, n0)
@@ -892,12 +1028,12 @@ def first_hit_kernel(values, grad, cam, offsets, vorigin, spacing, step, level,
                     k, ri = cell_at(a2 + m * b2, n2)
                     if use_skip and m >= seg:
                         if bmax2[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT] < level:
-                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, SUPER_SHIFT)
+                            m = skip_to(m, ray, i, j, k, SUPER_SHIFT)
                             continue
                         if bmax[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT] < level:
-                            m = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                            m = skip_to(m, ray, i, j, k, BRICK_SHIFT)
                             continue
-                        seg = skip_to(m, a0, a1, a2, b0, b1, b2, i, j, k, BRICK_SHIFT)
+                        seg = skip_to(m, ray, i, j, k, BRICK_SHIFT)
                     v = trilinear_at(flat, (i * n1 + j) * n2 + k, s0, s1, ti, si, ri)
                     if v >= level:
                         hits[e] = m
@@ -913,22 +1049,18 @@ def first_hit_kernel(values, grad, cam, offsets, vorigin, spacing, step, level,
                 scalar[p] = np.nan
                 finish_pixel(out, p, 0.0, 0.0, 0.0, 0.0, background)
                 continue
-            a0 = u0[e, 0]
-            a1 = u0[e, 1]
-            a2 = u0[e, 2]
-            b0 = du[e, 0]
-            b1 = du[e, 1]
-            b2 = du[e, 2]
+            ray = ray_at(u0, du, e)
+            a0, a1, a2, b0, b1, b2 = ray
             sb = float(hit)
             if hit == 0:
                 sh = sb
             else:
                 sa = sb - 1.0
-                fa = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, sa) - level
-                fb = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, sb) - level
+                fa = value_at(flat, shape, ray, sa) - level
+                fb = value_at(flat, shape, ray, sb) - level
                 for _ in range(refine):
                     sm = 0.5 * (sa + sb)
-                    fm = value_at(flat, n0, n1, n2, a0, a1, a2, b0, b1, b2, sm) - level
+                    fm = value_at(flat, shape, ray, sm) - level
                     if fm >= 0.0:
                         sb = sm
                         fb = fm

@@ -33,8 +33,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._jit import parallel_kernel, prange
-from volvis_ref._validate import as_choice, as_points, as_scalar, as_shape, as_vector, describe
+from volvis_ref._jit import inline_kernel, parallel_kernel, prange
+from volvis_ref._validate import (
+    as_choice,
+    as_points,
+    as_scalar,
+    as_shape,
+    as_vector,
+    describe,
+    read_only,
+)
 
 __all__ = ["Camera", "intersect_box"]
 
@@ -42,11 +50,6 @@ _PROJECTIONS = ("perspective", "parallel")
 
 #: view_up is rejected when the sine of its angle with the view direction is below this.
 _PARALLEL_TOLERANCE = 1e-9
-
-
-def _read_only(arr):
-    arr.flags.writeable = False
-    return arr
 
 
 class Camera:
@@ -127,12 +130,12 @@ class Camera:
             parallel_scale = distance * np.tan(np.radians(view_angle) / 2.0)
         else:
             parallel_scale = as_scalar(parallel_scale, name="parallel_scale", positive=True)
-        self.position = _read_only(position)
-        self.focal_point = _read_only(focal_point)
-        self.view_up = _read_only(view_up)
-        self.direction = _read_only(direction)
-        self.right = _read_only(right)
-        self.up = _read_only(up)
+        self.position = read_only(position)
+        self.focal_point = read_only(focal_point)
+        self.view_up = read_only(view_up)
+        self.direction = read_only(direction)
+        self.right = read_only(right)
+        self.up = read_only(up)
         self.distance = distance
         self.projection = projection
         self.view_angle = view_angle
@@ -229,12 +232,32 @@ class Camera:
     def __repr__(self) -> str:
         extra = (f"view_angle={self.view_angle:g}" if self.projection == "perspective"
                  else f"parallel_scale={self.parallel_scale:g}")
-        return (f"Camera(position={self.position.tolist()}, focal_point={self.focal_point.tolist()}, "
+        return (f"Camera(position={self.position.tolist()}, "
+                f"focal_point={self.focal_point.tolist()}, "
                 f"view_up={self.view_up.tolist()}, projection={self.projection!r}, {extra}, "
                 f"image_size={self.image_size})")
 
 
 # --------------------------------------------------------------------------- ray-box
+@inline_kernel
+def slab(o, d, lo, hi, t_in, t_out):
+    """Clip a ray's interval ``[t_in, t_out]`` to one axis' slab ``lo <= o + t d <= hi``.
+
+    Returns ``(inside, t_in, t_out)``. A ray parallel to the slab (``d == 0``)
+    keeps its interval and is ``inside`` where ``lo <= o <= hi``, boundaries
+    included; otherwise the interval is cut to where the ray is between the
+    two planes. Shared by :func:`intersect_box` and the ray caster.
+    """
+    if d == 0.0:
+        return not (o < lo or o > hi), t_in, t_out
+    inv = 1.0 / d
+    ta = (lo - o) * inv
+    tb = (hi - o) * inv
+    if ta > tb:
+        ta, tb = tb, ta
+    return True, max(t_in, ta), min(t_out, tb)
+
+
 @parallel_kernel
 def _intersect_box_kernel(origins, directions, lo, hi, tnear, tfar):
     """Slab method: entry and exit parameters of rays against an axis-aligned box.
@@ -260,19 +283,8 @@ def _intersect_box_kernel(origins, directions, lo, hi, tnear, tfar):
         t1 = np.inf
         hit = True
         for a in range(3):
-            o = origins[p, a]
-            d = directions[p, a]
-            if d == 0.0:
-                if o < lo[a] or o > hi[a]:
-                    hit = False
-            else:
-                inv = 1.0 / d
-                ta = (lo[a] - o) * inv
-                tb = (hi[a] - o) * inv
-                if ta > tb:
-                    ta, tb = tb, ta
-                t0 = max(t0, ta)
-                t1 = min(t1, tb)
+            inside, t0, t1 = slab(origins[p, a], directions[p, a], lo[a], hi[a], t0, t1)
+            hit = hit and inside
         if hit and t0 <= t1:
             tnear[p] = t0
             tfar[p] = t1

@@ -32,32 +32,32 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._jit import parallel_kernel, prange
 from volvis_ref._geometry import TOLERANCE, resolve
+from volvis_ref._jit import parallel_kernel, prange
 from volvis_ref._validate import as_int, describe
 
 __all__ = ["render_slices"]
 
 
 @parallel_kernel
-def _slice_stack_kernel(vol, axis, order, origin, spacing, ray_o, ray_d, lut, lo, hi,
-                        reference_step, color, alpha):
+def _slice_stack_kernel(vol, grid, axis, order, rays, table, color, alpha):
     """Composite the grid planes perpendicular to ``axis`` in the order ``order``.
 
     Parameters
     ----------
     vol : (n0, n1, n2) float32 or float64
+    grid : ((3,) float64, (3,) float64)
+        ``(origin, spacing)`` of the samples.
     axis : int
         0, 1 or 2.
     order : (m,) int64
         Plane indices along ``axis``, farthest first.
-    origin, spacing : (3,) float64
-    ray_o, ray_d : (P, 3) float64
-        Ray origins and unit directions, one per pixel.
-    lut : (n, 4) float64
-        RGBA table over ``[lo, hi]`` (linear between entries, clamped outside),
-        entries clipped to [0, 1].
-    reference_step : float
+    rays : ((P, 3) float64, (P, 3) float64)
+        ``(ray_o, ray_d)``: ray origins and unit directions, one per pixel.
+    table : ((n, 4) float64, float, float, float)
+        ``(lut, lo, hi, reference_step)``: RGBA over ``[lo, hi]`` (linear
+        between entries, clamped outside), entries clipped to [0, 1], and the
+        length its opacities are for.
     color : (P, 3) float64
         Premultiplied accumulated colour, updated in place (start at 0).
     alpha : (P,) float64
@@ -70,6 +70,9 @@ def _slice_stack_kernel(vol, axis, order, origin, spacing, ray_o, ray_d, lut, lo
     opacity corrected for ``spacing[axis] / |d[axis]|``; then
     ``C = a c + (1 - a) C``, ``A = a + (1 - a) A`` (over, back to front).
     """
+    origin, spacing = grid
+    ray_o, ray_d = rays
+    lut, lo, hi, reference_step = table
     shape = vol.shape
     b = 1 if axis == 0 else 0
     c = 2 if axis != 2 else 1
@@ -239,8 +242,8 @@ def render_slices(volume, camera, *, transfer_function, spacing=None, origin=Non
     ray_d = ray_d / np.linalg.norm(ray_d, axis=1, keepdims=True)
     color = np.zeros((ray_o.shape[0], 3))
     alpha = np.zeros(ray_o.shape[0])
-    _slice_stack_kernel(vol, axis, order, origin, spacing, ray_o, ray_d, lut, lo, hi,
-                        float(tf.reference_step), color, alpha)
+    _slice_stack_kernel(vol, (origin, spacing), axis, order, (ray_o, ray_d),
+                        (lut, lo, hi, float(tf.reference_step)), color, alpha)
     h, w = camera.image_size
     ba = (1.0 - alpha) * bg[3]
     total = alpha + ba

@@ -47,7 +47,7 @@ def _axis_weights(n_small: int, n_big: int):
 
 
 @parallel_kernel
-def _enlarge_kernel(image, r0, r1, tr, c0, c1, tc, out):  # pragma: no cover - jitted
+def _enlarge_kernel(image, r0, r1, tr, c0, c1, tc, out):
     for r in prange(out.shape[0]):
         a, b, t = r0[r], r1[r], tr[r]
         for c in range(out.shape[1]):

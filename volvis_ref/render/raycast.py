@@ -63,7 +63,7 @@ import numpy as np
 
 from volvis_ref._geometry import resolve
 from volvis_ref._validate import as_choice, as_rng, as_scalar, as_vector, describe
-from volvis_ref.render import _raycast_kernels as _k
+from volvis_ref.render import _raycast_kernels
 from volvis_ref.render.camera import Camera
 
 __all__ = ["raycast", "Shading", "MODES"]
@@ -72,6 +72,11 @@ __all__ = ["raycast", "Shading", "MODES"]
 MODES = ("composite", "composite_back_to_front", "mip", "minip", "average", "first_hit")
 
 _OUTPUTS = ("rgba", "scalar")
+
+#: What ``projection_kernel`` computes for each projection mode.
+_PROJECTIONS = {"mip": _raycast_kernels.PROJECT_MAX,
+                "minip": _raycast_kernels.PROJECT_MIN,
+                "average": _raycast_kernels.PROJECT_MEAN}
 
 #: Entries of the lookup tables read from transfer functions.
 LUT_SIZE = 1024
@@ -114,11 +119,17 @@ class Shading:
     light_direction: tuple | None = None
 
     def _arrays(self):
-        shade = np.array([as_scalar(self.ambient, name="shading.ambient", nonnegative=True),
-                          as_scalar(self.diffuse, name="shading.diffuse", nonnegative=True),
-                          as_scalar(self.specular, name="shading.specular", nonnegative=True),
-                          as_scalar(self.shininess, name="shading.shininess", positive=True),
-                          1.0 if self.light_direction is None else 0.0, 1.0])
+        """``(shade, light)`` for the kernels (slots ``_raycast_kernels.SHADE_*``)."""
+        slots = {"ambient": _raycast_kernels.SHADE_AMBIENT,
+                 "diffuse": _raycast_kernels.SHADE_DIFFUSE,
+                 "specular": _raycast_kernels.SHADE_SPECULAR}
+        shade = np.zeros(_raycast_kernels.SHADE_SIZE)
+        for name, slot in slots.items():
+            shade[slot] = as_scalar(getattr(self, name), name=f"shading.{name}", nonnegative=True)
+        shade[_raycast_kernels.SHADE_SHININESS] = as_scalar(self.shininess,
+                                                            name="shading.shininess", positive=True)
+        shade[_raycast_kernels.SHADE_HEADLIGHT] = 1.0 if self.light_direction is None else 0.0
+        shade[_raycast_kernels.SHADE_ON] = 1.0
         if self.light_direction is None:
             light = np.zeros(3)
         else:
@@ -131,7 +142,7 @@ class Shading:
         return shade, light
 
 
-_NO_SHADING = np.zeros(6)
+_NO_SHADING = np.zeros(_raycast_kernels.SHADE_SIZE)
 
 
 def _as_shading(shading, *, default: bool):
@@ -163,11 +174,27 @@ def _as_samples(volume, spacing, origin, grid):
                    dtype=np.float32 if small_int else None, fortran=True, func="raycast")
 
 
-def _camera_array(camera) -> np.ndarray:
-    """The camera packed for the kernels (see ``_raycast_kernels.pixel_ray``): (15,) float64."""
+#: The slots of the camera's vectors in the packed camera, each three floats.
+_CAM_VECTORS = {"position": _raycast_kernels.CAM_POSITION,
+                "direction": _raycast_kernels.CAM_DIRECTION,
+                "right": _raycast_kernels.CAM_RIGHT, "up": _raycast_kernels.CAM_UP}
+
+
+def _camera_array(camera, *, reverse_axes: bool = False) -> np.ndarray:
+    """The camera packed for the kernels, ``(CAM_SIZE,)`` float64 (slots ``CAM_*``).
+
+    ``reverse_axes``: the vectors with their axes reversed, for a volume read
+    as its transpose.
+    """
+    cam = np.empty(_raycast_kernels.CAM_SIZE)
+    for name, slot in _CAM_VECTORS.items():
+        vector = getattr(camera, name)
+        cam[slot:slot + 3] = vector[::-1] if reverse_axes else vector
     half_h, half_w = camera._half_extent()
-    return np.concatenate([camera.position, camera.direction, camera.right, camera.up,
-                           [half_h, half_w, 1.0 if camera.projection == "perspective" else 0.0]])
+    cam[_raycast_kernels.CAM_HALF_HEIGHT] = half_h
+    cam[_raycast_kernels.CAM_HALF_WIDTH] = half_w
+    cam[_raycast_kernels.CAM_PERSPECTIVE] = float(camera.projection == "perspective")
+    return cam
 
 
 def _tile_stride(ntiles: int) -> int:
@@ -267,14 +294,14 @@ def _freeze(values: np.ndarray) -> None:
     values.flags.writeable = False
     key = id(values)
     _FROZEN[key] = (weakref.ref(values, lambda _ref: _FROZEN.pop(key, None)),
-                    _k.brick_ranges(values))
+                    _raycast_kernels.brick_ranges(values))
 
 
 def _brick_ranges(values: np.ndarray):
     entry = _FROZEN.get(id(values))
     if entry is not None and entry[0]() is values:
         return entry[1]
-    return _k.brick_ranges(values)
+    return _raycast_kernels.brick_ranges(values)
 
 
 def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.5, spacing=None,
@@ -390,12 +417,10 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
     if np.any(bg < 0.0) or np.any(bg > 1.0):
         raise ValueError(f"background must hold RGBA values in [0, 1], got {bg.tolist()}")
     shade, light = _as_shading(shading, default=(mode == "first_hit"))
-    cam = _camera_array(camera)
+    # a Fortran-ordered volume is read as its transpose: every world-space vector
+    # the kernels see (eye, view, right, up, light) gets its axes reversed too
+    cam = _camera_array(camera, reverse_axes=samples.transposed)
     if samples.transposed:
-        # a Fortran-ordered volume is read as its transpose: every world-space vector
-        # the kernels see (eye, view, right, up, light) gets its axes reversed too
-        for a in range(0, 12, 3):
-            cam[a:a + 3] = cam[a:a + 3][::-1].copy()
         light = light[::-1].copy()
 
     bmin, bmax, nbad = _brick_ranges(values)
@@ -418,45 +443,48 @@ def raycast(volume, camera, *, transfer_function=None, mode="composite", step=0.
         offsets = as_rng(rng, name="rng").random(npix)
     else:
         offsets = np.zeros(npix)
-    tiles = ((h + _k.TILE - 1) // _k.TILE) * ((w + _k.TILE - 1) // _k.TILE)
+    tile = _raycast_kernels.TILE
+    tiles = ((h + tile - 1) // tile) * ((w + tile - 1) // tile)
     stride = _tile_stride(tiles)
     out = np.empty((npix, 4))
     scalar = np.empty(npix)
     empty_grad = np.empty(0, dtype=values.dtype)
+    vol = _raycast_kernels.Volume(values, org, sp)
+    view = _raycast_kernels.View(cam, offsets, dstep, h, w, stride)
+    image = _raycast_kernels.Image(bg, out, scalar)
+    lighting = _raycast_kernels.Lighting(shade, light)
+    skipping = bool(empty_space_skipping)
 
     if mode in ("composite", "composite_back_to_front"):
         alpha = lut[..., 3]
         lut = lut.copy()
         lut[..., 3] = 1.0 - np.power(1.0 - alpha, dstep / ref)
-        use_grad = tf_ndim == 2 or shade[5] != 0.0
-        grad = _k.gradient_table(values, sp) if use_grad else empty_grad
-        skip = _skip_flags(bmin, bmax, lut[..., 3], lo, vscale)
-        skip2 = _coarsen(skip, 1, np.min)
+        use_grad = tf_ndim == 2 or shade[_raycast_kernels.SHADE_ON] != 0.0
+        grad = _raycast_kernels.gradient_table(values, sp) if use_grad else empty_grad
+        bricks = _skip_flags(bmin, bmax, lut[..., 3], lo, vscale)
+        skip = _raycast_kernels.Skip(skipping, bricks, _coarsen(bricks, 1, np.min))
         if mode == "composite" and not use_grad and lut.shape[1] == 1:
+            # entry c: RGBA, then the step to entry c + 1 (``_raycast_kernels.RAMP_*``)
             table = lut[:, 0, :]
-            ramp = np.ascontiguousarray(np.concatenate([table[:-1], np.diff(table, axis=0)], axis=1))
-            _k.composite_1d_kernel(values, cam, offsets, org, sp, dstep, ramp.ravel(), lo, vscale,
-                                   early, skip, skip2, bool(empty_space_skipping), bg, h, w,
-                                   stride, out, scalar)
+            ramp = np.concatenate([table[:-1], np.diff(table, axis=0)], axis=1).ravel()
+            _raycast_kernels.composite_1d_kernel(vol, view, ramp, lo, vscale, early, skip, image)
         else:
-            _k.composite_kernel(values, grad, cam, offsets, org, sp, dstep, lut, lo, vscale, glo,
-                                gscale, shade, light, int(use_grad), early, skip, skip2,
-                                bool(empty_space_skipping), mode == "composite_back_to_front",
-                                bg, h, w, stride, out, scalar)
-    elif mode == "first_hit":
-        grad = _k.gradient_table(values, sp)
-        _k.first_hit_kernel(values, grad, cam, offsets, org, sp, dstep, level,
-                            bmax, _coarsen(bmax, -np.inf, np.max), bool(empty_space_skipping),
-                            REFINE_STEPS, lut, lo, vscale,
-                            glo, gscale, shade, light, bg, h, w, stride, out, scalar)
+            table = _raycast_kernels.Table(lut, lo, vscale, glo, gscale)
+            _raycast_kernels.composite_kernel(vol, grad, view, table, lighting, int(use_grad),
+                                              early, skip, mode == "composite_back_to_front",
+                                              image)
     else:
-        kind = ("mip", "minip", "average").index(mode)
-        _k.projection_kernel(values, cam, offsets, org, sp, dstep, kind,
-                             bmin, bmax, _coarsen(bmin, np.inf, np.min),
-                             _coarsen(bmax, -np.inf, np.max), vmin, vmax,
-                             bool(empty_space_skipping), h, w, stride, scalar)
-        if output == "rgba":
-            _color_projection(scalar, lut, lo, vscale, bg, out)
+        ranges = _raycast_kernels.Ranges(skipping, bmin, bmax, _coarsen(bmin, np.inf, np.min),
+                                         _coarsen(bmax, -np.inf, np.max), vmin, vmax)
+        if mode == "first_hit":
+            grad = _raycast_kernels.gradient_table(values, sp)
+            table = _raycast_kernels.Table(lut, lo, vscale, glo, gscale)
+            _raycast_kernels.first_hit_kernel(vol, grad, view, level, REFINE_STEPS, ranges, table,
+                                              lighting, image)
+        else:
+            _raycast_kernels.projection_kernel(vol, view, _PROJECTIONS[mode], ranges, scalar)
+            if output == "rgba":
+                _color_projection(scalar, lut, lo, vscale, bg, out)
     if output == "scalar":
         return scalar.reshape(h, w)
     return out.reshape(h, w, 4)
@@ -476,5 +504,6 @@ def _color_projection(scalar, lut, lo, vscale, bg, out):
     fa = a + ba
     premult = a[:, None] * rgba[:, :3] + ba[:, None] * bg[:3]
     with np.errstate(invalid="ignore", divide="ignore"):
-        out[:, :3] = np.where(fa[:, None] > 0.0, premult / np.where(fa > 0.0, fa, 1.0)[:, None], 0.0)
+        out[:, :3] = np.where(fa[:, None] > 0.0, premult / np.where(fa > 0.0, fa, 1.0)[:, None],
+                              0.0)
     out[:, 3] = fa

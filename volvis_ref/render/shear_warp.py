@@ -51,7 +51,7 @@ import numpy as np
 from volvis_ref._geometry import TOLERANCE
 from volvis_ref._jit import parallel_kernel, prange
 from volvis_ref._validate import as_int, as_scalar
-from volvis_ref.render._raycast_kernels import cell_at, finish_pixel, lut_lookup, trilinear_at
+from volvis_ref.render import _raycast_kernels
 from volvis_ref.render.texture_slices import _corrected, _prepare, _with_common_doc
 
 __all__ = ["shear_warp"]
@@ -112,8 +112,8 @@ def _shear_composite_kernel(values, axis, order, sheared, lut, classify, early, 
             qb = pb + k * shear[0]
             if qb < -TOLERANCE or qb > nb - 1 + TOLERANCE:
                 continue
-            i, fb = cell_at(qb, nb)
-            ka, fa = cell_at(k, na)
+            i, fb = _raycast_kernels.cell_at(qb, nb)
+            ka, fa = _raycast_kernels.cell_at(k, na)
             for ic in range(mc):
                 if inter[ib, ic, 3] >= early:
                     continue
@@ -122,15 +122,18 @@ def _shear_composite_kernel(values, axis, order, sheared, lut, classify, early, 
                     continue
                 if depth0 + k * depth_step[0] + qb * depth_step[1] + qc * depth_step[2] < 0.0:
                     continue
-                j, fc = cell_at(qc, nc)
+                j, fc = _raycast_kernels.cell_at(qc, nc)
                 # bilinear in the slice: trilinear with weight 0 or 1 along the principal axis
                 if axis == 0:
-                    v = trilinear_at(flat, (ka * n1 + i) * n2 + j, n1 * n2, n2, fa, fb, fc)
+                    v = _raycast_kernels.trilinear_at(flat, (ka * n1 + i) * n2 + j, n1 * n2, n2,
+                                                      fa, fb, fc)
                 elif axis == 1:
-                    v = trilinear_at(flat, (i * n1 + ka) * n2 + j, n1 * n2, n2, fb, fa, fc)
+                    v = _raycast_kernels.trilinear_at(flat, (i * n1 + ka) * n2 + j, n1 * n2, n2,
+                                                      fb, fa, fc)
                 else:
-                    v = trilinear_at(flat, (i * n1 + j) * n2 + ka, n1 * n2, n2, fb, fc, fa)
-                cr, cg, cb, a = lut_lookup(lut, v, lo, vscale, 0.0, 0.0, 0.0)
+                    v = _raycast_kernels.trilinear_at(flat, (i * n1 + j) * n2 + ka, n1 * n2, n2,
+                                                      fb, fc, fa)
+                cr, cg, cb, a = _raycast_kernels.lut_lookup(lut, v, lo, vscale, 0.0, 0.0, 0.0)
                 if not a > 0.0:
                     continue
                 weight = (1.0 - inter[ib, ic, 3]) * a
@@ -184,7 +187,7 @@ def _warp_kernel(inter, warp, h, w, background, out):
                 acc1 += wgt * inter[ii, jj, 1]
                 acc2 += wgt * inter[ii, jj, 2]
                 acc3 += wgt * inter[ii, jj, 3]
-        finish_pixel(out, p, acc0, acc1, acc2, acc3, background)
+        _raycast_kernels.finish_pixel(out, p, acc0, acc1, acc2, acc3, background)
 
 
 def _base_plane(points, origin, spacing, e, axis, others):

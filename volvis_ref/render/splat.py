@@ -66,7 +66,7 @@ import numpy as np
 
 from volvis_ref._jit import parallel_kernel, prange
 from volvis_ref._validate import as_int, as_scalar, describe
-from volvis_ref.render._raycast_kernels import lut_lookup
+from volvis_ref.render import _raycast_kernels
 from volvis_ref.render.texture_slices import _finish, _prepare, _with_common_doc
 
 __all__ = ["splat", "footprint_table"]
@@ -128,18 +128,20 @@ def _visible_depths(values, lut, lo, vscale, cam, origin, spacing, skip, depth, 
     """
     n0, n1, n2 = values.shape
     flat = values.ravel()
-    perspective = cam[14] != 0.0
+    perspective = cam[_raycast_kernels.CAM_PERSPECTIVE] != 0.0
+    eye0, eye1, eye2 = _raycast_kernels.camera_vector(cam, _raycast_kernels.CAM_POSITION)
+    view0, view1, view2 = _raycast_kernels.camera_vector(cam, _raycast_kernels.CAM_DIRECTION)
     for f in prange(flat.shape[0]):
         i = f // (n1 * n2)
         j = (f // n2) % n1
         k = f % n2
-        z = ((origin[0] + i * spacing[0] - cam[0]) * cam[3]
-             + (origin[1] + j * spacing[1] - cam[1]) * cam[4]
-             + (origin[2] + k * spacing[2] - cam[2]) * cam[5])
+        z = ((origin[0] + i * spacing[0] - eye0) * view0
+             + (origin[1] + j * spacing[1] - eye1) * view1
+             + (origin[2] + k * spacing[2] - eye2) * view2)
         depth[f] = z
         ok = z > 0.0 if perspective else z >= 0.0
         if ok and skip:
-            _, _, _, a = lut_lookup(lut, flat[f], lo, vscale, 0.0, 0.0, 0.0)
+            _, _, _, a = _raycast_kernels.lut_lookup(lut, flat[f], lo, vscale, 0.0, 0.0, 0.0)
             ok = a > 0.0
         keep[f] = 1 if ok else 0
 
@@ -159,8 +161,8 @@ def _splat_kernel(values, order, lut, classify, cam, image, grid, footprint, nba
     classify : (float, float, float)
         ``(lo, vscale, reference_step)``: value of LUT entry 0, entries per
         unit value, the TF's reference length.
-    cam : (15,) float64
-        Packed camera (``_raycast_kernels.pixel_ray``).
+    cam : (CAM_SIZE,) float64
+        Packed camera (slots ``_raycast_kernels.CAM_*``).
     image : (int, int)
         ``(h, w)``.
     grid : (2, 3) float64
@@ -183,33 +185,37 @@ def _splat_kernel(values, order, lut, classify, cam, image, grid, footprint, nba
     """
     n0, n1, n2 = values.shape
     flat = values.ravel()
-    perspective = cam[14] != 0.0
+    perspective = cam[_raycast_kernels.CAM_PERSPECTIVE] != 0.0
+    eye0, eye1, eye2 = _raycast_kernels.camera_vector(cam, _raycast_kernels.CAM_POSITION)
+    view0, view1, view2 = _raycast_kernels.camera_vector(cam, _raycast_kernels.CAM_DIRECTION)
+    right0, right1, right2 = _raycast_kernels.camera_vector(cam, _raycast_kernels.CAM_RIGHT)
+    up0, up1, up2 = _raycast_kernels.camera_vector(cam, _raycast_kernels.CAM_UP)
     lo, vscale, reference_step = classify
     h, w = image
     origin = grid[0]
     spacing = grid[1]
     table, radius = footprint
-    half_h = cam[12]
-    half_w = cam[13]
+    half_h = cam[_raycast_kernels.CAM_HALF_HEIGHT]
+    half_w = cam[_raycast_kernels.CAM_HALF_WIDTH]
     r2 = radius * radius
     nt = table.shape[0]
     tscale = (nt - 1) / r2
     for band in prange(nbands):
         for m in range(order.shape[0]):
             f = order[m]
-            cr, cg, cb, a = lut_lookup(lut, flat[f], lo, vscale, 0.0, 0.0, 0.0)
+            cr, cg, cb, a = _raycast_kernels.lut_lookup(lut, flat[f], lo, vscale, 0.0, 0.0, 0.0)
             if not a > 0.0:
                 continue
             sigma = -np.log(max(1.0 - a, OPAQUE)) / reference_step
             i = f // (n1 * n2)
             j = (f // n2) % n1
             k = f % n2
-            x0 = origin[0] + i * spacing[0] - cam[0]
-            x1 = origin[1] + j * spacing[1] - cam[1]
-            x2 = origin[2] + k * spacing[2] - cam[2]
-            z = x0 * cam[3] + x1 * cam[4] + x2 * cam[5]
-            sx = x0 * cam[6] + x1 * cam[7] + x2 * cam[8]
-            sy = x0 * cam[9] + x1 * cam[10] + x2 * cam[11]
+            x0 = origin[0] + i * spacing[0] - eye0
+            x1 = origin[1] + j * spacing[1] - eye1
+            x2 = origin[2] + k * spacing[2] - eye2
+            z = x0 * view0 + x1 * view1 + x2 * view2
+            sx = x0 * right0 + x1 * right1 + x2 * right2
+            sy = x0 * up0 + x1 * up1 + x2 * up2
             if perspective:
                 norm = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
                 d0 = x0 / norm
@@ -219,9 +225,9 @@ def _splat_kernel(values, order, lut, classify, cam, image, grid, footprint, nba
                 sy /= z
                 world = z
             else:
-                d0 = cam[3]
-                d1 = cam[4]
-                d2 = cam[5]
+                d0 = view0
+                d1 = view1
+                d2 = view2
                 world = 1.0
             row = (1.0 - sy / half_h) * (h / 2.0) - 0.5
             col = (sx / half_w + 1.0) * (w / 2.0) - 0.5
@@ -235,12 +241,12 @@ def _splat_kernel(values, order, lut, classify, cam, image, grid, footprint, nba
             e2 /= elen
             down = -2.0 * half_h / h * world
             across = 2.0 * half_w / w * world
-            r0 = down * cam[9] / spacing[0]
-            r1 = down * cam[10] / spacing[1]
-            r2_ = down * cam[11] / spacing[2]
-            c0 = across * cam[6] / spacing[0]
-            c1 = across * cam[7] / spacing[1]
-            c2 = across * cam[8] / spacing[2]
+            r0 = down * up0 / spacing[0]
+            r1 = down * up1 / spacing[1]
+            r2_ = down * up2 / spacing[2]
+            c0 = across * right0 / spacing[0]
+            c1 = across * right1 / spacing[1]
+            c2 = across * right2 / spacing[2]
             re = r0 * e0 + r1 * e1 + r2_ * e2
             ce = c0 * e0 + c1 * e1 + c2 * e2
             g_rr = r0 * r0 + r1 * r1 + r2_ * r2_ - re * re

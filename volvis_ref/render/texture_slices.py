@@ -56,8 +56,7 @@ import numpy as np
 from volvis_ref._geometry import TOLERANCE, resolve
 from volvis_ref._jit import parallel_kernel, prange
 from volvis_ref._validate import as_int, as_scalar, as_vector, describe
-from volvis_ref.render._raycast_kernels import cell_at, finish_pixel, lut_lookup, pixel_ray, \
-    trilinear_at
+from volvis_ref.render import _raycast_kernels
 from volvis_ref.render.camera import Camera
 from volvis_ref.render.raycast import _camera_array, _lut_tables, _scale
 from volvis_ref.render.transfer import correct_opacity
@@ -110,7 +109,7 @@ class _Scene(NamedTuple):
     values: np.ndarray      # (n0, n1, n2) float32/float64, C-contiguous, finite
     spacing: np.ndarray     # (3,)
     origin: np.ndarray      # (3,)
-    cam: np.ndarray         # (15,) camera packed for the kernels
+    cam: np.ndarray         # (CAM_SIZE,) camera packed for the kernels (``raycast._camera_array``)
     lut: np.ndarray         # (n, 1, 4) straight RGBA, opacity per reference_step, clipped
     lo: float
     vscale: float           # LUT entries per unit of value
@@ -155,7 +154,8 @@ def _corrected(scene: _Scene, length: float) -> np.ndarray:
 def _finish_kernel(color, alpha, background, out):
     """Lay premultiplied ``color (P, 3)`` / ``alpha (P,)`` over ``background``; ``out (P, 4)``."""
     for p in prange(alpha.shape[0]):
-        finish_pixel(out, p, color[p, 0], color[p, 1], color[p, 2], alpha[p], background)
+        _raycast_kernels.finish_pixel(out, p, color[p, 0], color[p, 1], color[p, 2], alpha[p],
+                                      background)
 
 
 def _finish(color, alpha, scene: _Scene, h: int, w: int) -> np.ndarray:
@@ -172,8 +172,8 @@ def _view_slices_kernel(values, cam, image, grid, planes, lut, classify, color, 
     Parameters
     ----------
     values : (n0, n1, n2) float32 or float64, C-contiguous
-    cam : (15,) float64
-        The packed camera (``_raycast_kernels.pixel_ray``).
+    cam : (CAM_SIZE,) float64
+        The packed camera (slots ``_raycast_kernels.CAM_*``).
     image : (int, int)
         ``(h, w)``: image rows and columns.
     grid : (2, 3) float64
@@ -203,7 +203,8 @@ def _view_slices_kernel(values, cam, image, grid, planes, lut, classify, color, 
     """
     n0, n1, n2 = values.shape
     flat = values.ravel()
-    perspective = cam[14] != 0.0
+    perspective = cam[_raycast_kernels.CAM_PERSPECTIVE] != 0.0
+    view = _raycast_kernels.CAM_DIRECTION
     h, w = image
     origin = grid[0]
     spacing = grid[1]
@@ -219,8 +220,8 @@ def _view_slices_kernel(values, cam, image, grid, planes, lut, classify, color, 
             for r in range(max(tr, rects[m, 0]), min(tr + TILE - 1, rects[m, 1]) + 1):
                 for col in range(max(tc, rects[m, 2]), min(tc + TILE - 1, rects[m, 3]) + 1):
                     p = r * w + col
-                    o0, o1, o2, d0, d1, d2 = pixel_ray(p, h, w, cam)
-                    cosine = d0 * cam[3] + d1 * cam[4] + d2 * cam[5]
+                    o0, o1, o2, d0, d1, d2 = _raycast_kernels.pixel_ray(p, h, w, cam)
+                    cosine = d0 * cam[view] + d1 * cam[view + 1] + d2 * cam[view + 2]
                     if not cosine > 0.0:
                         continue
                     t = z / cosine
@@ -231,11 +232,12 @@ def _view_slices_kernel(values, cam, image, grid, planes, lut, classify, color, 
                             or u1 > n1 - 1 + TOLERANCE or u2 < -TOLERANCE
                             or u2 > n2 - 1 + TOLERANCE):
                         continue
-                    i, fi = cell_at(u0, n0)
-                    j, fj = cell_at(u1, n1)
-                    k, fk = cell_at(u2, n2)
-                    v = trilinear_at(flat, (i * n1 + j) * n2 + k, n1 * n2, n2, fi, fj, fk)
-                    cr, cg, cb, a = lut_lookup(lut, v, lo, vscale, 0.0, 0.0, 0.0)
+                    i, fi = _raycast_kernels.cell_at(u0, n0)
+                    j, fj = _raycast_kernels.cell_at(u1, n1)
+                    k, fk = _raycast_kernels.cell_at(u2, n2)
+                    v = _raycast_kernels.trilinear_at(flat, (i * n1 + j) * n2 + k, n1 * n2, n2,
+                                                      fi, fj, fk)
+                    cr, cg, cb, a = _raycast_kernels.lut_lookup(lut, v, lo, vscale, 0.0, 0.0, 0.0)
                     if not a > 0.0:
                         continue
                     if perspective:
@@ -247,7 +249,7 @@ def _view_slices_kernel(values, cam, image, grid, planes, lut, classify, color, 
 
 
 def _box_corners(scene: _Scene) -> np.ndarray:
-    """The eight corners ``(8, 3)`` of the volume's box, corner ``4 a + 2 b + c`` at ``(a, b, c)``."""
+    """The eight corners ``(8, 3)`` of the volume's box, corner ``4a + 2b + c`` at ``(a, b, c)``."""
     n = np.array(scene.values.shape) - 1
     corners = np.array([[a, b, c] for a in (0, 1) for b in (0, 1) for c in (0, 1)]) * n
     return scene.origin + corners * scene.spacing

@@ -44,7 +44,14 @@ import numpy as np
 
 from volvis_ref._geometry import resolve
 from volvis_ref._validate import (
-    as_array, as_choice, as_int, as_scalar, as_shape, as_vector, describe,
+    as_array,
+    as_choice,
+    as_int,
+    as_scalar,
+    as_shape,
+    as_vector,
+    describe,
+    read_only,
 )
 
 __all__ = [
@@ -134,11 +141,6 @@ def _query(x, name) -> np.ndarray:
     return as_array(x, name=name, dtype=np.float64, finite=True, allow_nan=True)
 
 
-def _read_only(arr):
-    arr.flags.writeable = False
-    return arr
-
-
 # --------------------------------------------------------------------------- 1D
 
 #: Preset control points on the unit interval: name -> (t, rgb, alpha). They
@@ -216,9 +218,9 @@ class TransferFunction1D:
 
     def __init__(self, values, colors, opacities, *, reference_step: float = 1.0):
         v = _control_values(values)
-        self.values = _read_only(v.copy())
-        self.colors = _read_only(_colors(colors, len(v)).copy())
-        self.opacities = _read_only(_opacities(opacities, len(v)).copy())
+        self.values = read_only(v.copy())
+        self.colors = read_only(_colors(colors, len(v)).copy())
+        self.opacities = read_only(_opacities(opacities, len(v)).copy())
         self.reference_step = as_scalar(reference_step, name="reference_step", positive=True)
 
     @property
@@ -274,14 +276,14 @@ class TransferFunction1D:
         x = np.linspace(self.lo, self.hi, n)
         return self(x), self.lo, self.hi
 
-    def with_reference_step(self, reference_step: float) -> "TransferFunction1D":
+    def with_reference_step(self, reference_step: float) -> TransferFunction1D:
         """The same control points with another ``reference_step``."""
         return TransferFunction1D(self.values, self.colors, self.opacities,
                                   reference_step=reference_step)
 
     @classmethod
     def preset(cls, name: str, lo: float = -1000.0, hi: float = 1000.0, *,
-               reference_step: float = 1.0) -> "TransferFunction1D":
+               reference_step: float = 1.0) -> TransferFunction1D:
         """A named preset stretched over ``[lo, hi]``.
 
         Parameters
@@ -311,7 +313,7 @@ class TransferFunction1D:
 
     @classmethod
     def from_colormap(cls, cmap: str, lo: float, hi: float, *, opacity="ramp",
-                      n_points: int = 33, reference_step: float = 1.0) -> "TransferFunction1D":
+                      n_points: int = 33, reference_step: float = 1.0) -> TransferFunction1D:
         """A TF whose colours follow a matplotlib colormap over ``[lo, hi]``.
 
         Parameters
@@ -400,7 +402,7 @@ class RectangleWidget:
         color, opacity, g = _widget_common(color, opacity, gradient_range)
         object.__setattr__(self, "value_range", (float(v[0]), float(v[1])))
         object.__setattr__(self, "gradient_range", g)
-        object.__setattr__(self, "color", _read_only(color))
+        object.__setattr__(self, "color", read_only(color))
         object.__setattr__(self, "opacity", opacity)
 
     def weight(self, v: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -447,7 +449,7 @@ class TriangleWidget:
         object.__setattr__(self, "value", value)
         object.__setattr__(self, "half_width", half_width)
         object.__setattr__(self, "gradient_range", g)
-        object.__setattr__(self, "color", _read_only(color))
+        object.__setattr__(self, "color", read_only(color))
         object.__setattr__(self, "opacity", opacity)
 
     def weight(self, v: np.ndarray, g: np.ndarray) -> np.ndarray:

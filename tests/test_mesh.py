@@ -58,7 +58,8 @@ def grid_torus(nu, nv, big=3.0, small=1.0):
     b = ((i + 1) % nu) * nv + j
     c = ((i + 1) % nu) * nv + (j + 1) % nv
     d = i * nv + (j + 1) % nv
-    f = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    f = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3),
+                        np.stack([a, c, d], -1).reshape(-1, 3)])
     return pts, f
 
 
@@ -610,6 +611,7 @@ def test_mesh_from_kernel_wraps_without_copies_and_freezes():
     v = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     f = np.array([[0, 1, 2]], dtype=np.int64)
     mesh = Mesh._from_kernel(v, f)
-    assert mesh.vertices is v and mesh.faces is f and mesh.normals is None
-    assert not v.flags.writeable and not f.flags.writeable
+    # read-only views of the kernel's own arrays (volvis_ref._validate.read_only), no copies
+    assert mesh.vertices.base is v and mesh.faces.base is f and mesh.normals is None
+    assert not mesh.vertices.flags.writeable and not mesh.faces.flags.writeable
     assert mesh.area() == pytest.approx(0.5)

@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 
 from volvis_ref._validate import describe
-from volvis_ref.mesh import Mesh
+from volvis_ref.mesh import Mesh, _weld
 
 __all__ = ["save_mesh", "load_mesh", "SUPPORTED_MESH_EXTENSIONS"]
 
@@ -275,19 +275,11 @@ def _merge_equal_vertices(mesh: Mesh) -> Mesh:
     normals (if any) are those of the first occurrence.
     """
     v = mesh.vertices
-    n = v.shape[0]
-    if n == 0:
+    if v.shape[0] == 0:
         return mesh
-    order = np.lexsort((v[:, 2], v[:, 1], v[:, 0]))
-    sorted_v = v[order]
-    starts = np.ones(n, dtype=bool)
-    starts[1:] = np.any(sorted_v[1:] != sorted_v[:-1], axis=1)
-    group = np.empty(n, dtype=np.int64)
-    group[order] = np.cumsum(starts) - 1
-    n_groups = int(group.max()) + 1
-    first = np.full(n_groups, n, dtype=np.int64)
-    np.minimum.at(first, group, np.arange(n, dtype=np.int64))
-    keep = np.sort(first)
+    group = _weld.equal_positions(v)
+    keep = np.sort(_weld.lowest_index(group))
+    n_groups = keep.shape[0]
     rank = np.empty(n_groups, dtype=np.int64)
     rank[group[keep]] = np.arange(n_groups, dtype=np.int64)
     normals = None if mesh.normals is None else mesh.normals[keep]

@@ -6,6 +6,7 @@ import pytest
 from scipy import stats
 
 from volvis_ref import datasets as ds
+from volvis_ref.datasets import mri
 from volvis_ref.field import Field
 
 VOLUMES = [ds.sphere, ds.ellipsoid, ds.torus, ds.gyroid, ds.tangle, ds.marschner_lobb,
@@ -172,6 +173,18 @@ def test_image_defaults(fn):
     f = fn(shape=(8, 9))
     assert f.shape == (8, 9) and f.dtype == np.float64
     np.testing.assert_allclose(f.bounds, [[-1, 1]] * 2, atol=1e-15)
+
+
+@pytest.mark.parametrize("fn", ALL + [ds.sample_sphere, ds.sample_torus, ds.sample_knot_tube],
+                         ids=NAMES)
+def test_docstrings_have_their_shared_passages_in_place(fn):
+    doc = fn.__doc__ or ""   # python -OO drops docstrings
+    assert "%(" not in doc
+    if doc and fn in ALL:
+        d = 3 if fn in VOLUMES else 2
+        assert f"    shape : ({d},) tuple of int\n" in doc and "    dtype : float32" in doc
+    elif doc:
+        assert "    rng : numpy.random.Generator or int or None\n" in doc
 
 
 @pytest.mark.parametrize("fn", ALL, ids=NAMES)
@@ -442,7 +455,7 @@ def test_mni152_needs_no_network(monkeypatch):
     monkeypatch.setattr(socket.socket, "connect", refuse)
     monkeypatch.setattr(socket, "create_connection", refuse)
     monkeypatch.setattr(socket, "getaddrinfo", refuse)
-    ds._load_nifti.cache_clear()
+    mri._load_nifti.cache_clear()
     f = ds.mni152()
     assert f.shape == (197, 233, 189)
 
@@ -488,7 +501,7 @@ def test_nifti_reader_axis_aligned_file(tmp_path):
     affine = np.diag([0.5, 2.0, 3.0, 1.0])
     affine[:3, 3] = [10.0, -20.0, 5.5]
     data = _write_nifti(tmp_path / "a.nii.gz", affine)
-    f = ds._load_nifti(str(tmp_path / "a.nii.gz"), "<f8", name="a", level=None)
+    f = mri._load_nifti(str(tmp_path / "a.nii.gz"), "<f8", name="a", level=None)
     np.testing.assert_array_equal(f.values, data)
     np.testing.assert_array_equal(f.spacing, [0.5, 2.0, 3.0])
     np.testing.assert_array_equal(f.origin, [10.0, -20.0, 5.5])
@@ -505,13 +518,13 @@ def test_nifti_reader_refuses_non_diagonal_affines(tmp_path, linear):
     affine[:3, :3] = linear
     _write_nifti(tmp_path / "b.nii", affine)
     with pytest.raises(ValueError, match="axis-aligned"):
-        ds._load_nifti(str(tmp_path / "b.nii"), "<f4", name="b", level=None)
+        mri._load_nifti(str(tmp_path / "b.nii"), "<f4", name="b", level=None)
 
 
 def test_nifti_reader_refuses_4d_and_zoom_mismatch(tmp_path):
     _write_nifti(tmp_path / "c.nii", np.eye(4), shape=(3, 3, 3, 2))
     with pytest.raises(ValueError, match="3D"):
-        ds._load_nifti(str(tmp_path / "c.nii"), "<f4", name="c", level=None)
+        mri._load_nifti(str(tmp_path / "c.nii"), "<f4", name="c", level=None)
     # an sform of 1 mm voxels in a header whose pixdim says 2 mm
     nib = pytest.importorskip("nibabel")
     _write_nifti(tmp_path / "d.nii", np.eye(4), shape=(3, 3, 3))
@@ -520,7 +533,7 @@ def test_nifti_reader_refuses_4d_and_zoom_mismatch(tmp_path):
     nib.save(nib.Nifti1Image(np.zeros((3, 3, 3), np.int16), None, header=header),
              str(tmp_path / "e.nii"))
     with pytest.raises(ValueError, match="voxel sizes"):
-        ds._load_nifti(str(tmp_path / "e.nii"), "<f4", name="e", level=None)
+        mri._load_nifti(str(tmp_path / "e.nii"), "<f4", name="e", level=None)
 
 
 def test_box_distance_is_exact_and_rotates():

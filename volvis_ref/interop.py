@@ -72,6 +72,12 @@ def _colors(colors, n: int) -> np.ndarray | None:
     return arr
 
 
+def _checked_cloud(points, normals, colors):
+    """``(points, normals, colors)`` as the ``to`` functions take them, checked and copied."""
+    pts = _cloud(points)
+    return pts, _per_point(normals, pts.shape[0], name="normals"), _colors(colors, pts.shape[0])
+
+
 def _settle_numba_threads() -> None:
     """Let numba choose its threading layer before Open3D is loaded.
 
@@ -129,9 +135,7 @@ def points_to_pyvista(points, normals=None, *, colors=None):
     """
     import pyvista as pv
 
-    pts = _cloud(points)
-    nrm = _per_point(normals, pts.shape[0], name="normals")
-    rgb = _colors(colors, pts.shape[0])
+    pts, nrm, rgb = _checked_cloud(points, normals, colors)
     cloud = pv.PolyData(pts) if pts.shape[0] else pv.PolyData()
     if nrm is not None and pts.shape[0]:
         cloud.point_data[_NORMALS] = nrm
@@ -209,14 +213,7 @@ def colors_from_pyvista(dataset) -> np.ndarray | None:
 def points_to_open3d(points, normals=None, *, colors=None):
     """A point cloud as an ``open3d.geometry.PointCloud``.
 
-    Parameters
-    ----------
-    points : (n, 3) array_like of float or ScatteredPoints
-        Finite positions; ``n`` may be 0.
-    normals : (n, 3) array_like of float, optional
-        Finite, one per point.
-    colors : (n, 3) array_like of float, optional, keyword-only
-        RGB in [0, 1].
+    The arguments and their checks are those of :func:`points_to_pyvista`.
 
     Returns
     -------
@@ -230,9 +227,7 @@ def points_to_open3d(points, normals=None, *, colors=None):
     TypeError, ValueError
         As :func:`points_to_pyvista`.
     """
-    pts = _cloud(points)
-    nrm = _per_point(normals, pts.shape[0], name="normals")
-    rgb = _colors(colors, pts.shape[0])
+    pts, nrm, rgb = _checked_cloud(points, normals, colors)
     o3d = _open3d()
     vectors = o3d.utility.Vector3dVector
     cloud = o3d.geometry.PointCloud()

@@ -597,7 +597,7 @@ def _load_vtk_image(path: Path) -> _Volume:
 
     try:
         img = pv.read(path)
-    except Exception as exc:  # VTK raises several exception types for bad files
+    except Exception as exc:  # noqa: BLE001 - VTK raises several exception types for bad files
         raise ValueError(f"{path}: cannot read as VTK image data ({exc})") from None
     if not isinstance(img, pv.ImageData):
         raise ValueError(f"{path}: expected VTK image data (STRUCTURED_POINTS), got "
@@ -641,7 +641,7 @@ def _load_nifti(path: Path) -> _Volume:
         raw = np.asanyarray(proxy.get_unscaled())
         slope, inter = float(proxy.slope), float(proxy.inter)
         affine = np.asarray(img.affine, dtype=np.float64)
-    except Exception as exc:  # nibabel, gzip and numpy raise many kinds for bad files
+    except Exception as exc:  # noqa: BLE001 - nibabel, gzip and numpy raise many kinds
         raise ValueError(f"{path}: cannot read as NIfTI ({type(exc).__name__}: {exc})") from None
     while raw.ndim > 3 and raw.shape[-1] == 1:
         raw = raw[..., 0]
@@ -662,7 +662,7 @@ def _load_nrrd(path: Path) -> _Volume:
     except FileNotFoundError as exc:
         raise FileNotFoundError(f"{path}: the data file {exc.filename or ''} named by the "
                                 "header does not exist") from None
-    except Exception as exc:  # pynrrd and numpy raise many kinds for bad files
+    except Exception as exc:  # noqa: BLE001 - pynrrd and numpy raise many kinds for bad files
         raise ValueError(f"{path}: cannot read as NRRD ({type(exc).__name__}: {exc})") from None
     if data.ndim == 0 or data.size == 0:
         raise ValueError(f"{path}: the NRRD file holds no samples")
@@ -881,7 +881,7 @@ def _load_dicom(folder: Path) -> _Volume:
             ds = pydicom.dcmread(file)
         except InvalidDicomError:
             continue  # not a DICOM file: notes, thumbnails, .DS_Store
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - pydicom raises many kinds for broken files
             raise ValueError(
                 f"{file}: cannot read as DICOM ({type(exc).__name__}: {exc})") from None
         if "PixelData" in ds:
@@ -922,7 +922,7 @@ def _load_dicom(folder: Path) -> _Volume:
         inters.append(float(_dicom_float(ds, "RescaleIntercept", file, default=0.0)))
         try:
             stack.append(np.asarray(ds.pixel_array))
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - each pixel-data handler raises its own kinds
             raise ValueError(f"{file}: cannot decode the pixel data "
                              f"({type(exc).__name__}: {exc})") from None
         if stack[-1].shape != (rows, cols):
@@ -991,7 +991,7 @@ def _tiff_read(path: Path, tifffile):
             tags = tif.pages[0].tags
             resolution = [tags[k].value if k in tags else None
                           for k in ("YResolution", "XResolution")]
-    except Exception as exc:  # tifffile raises many kinds for bad files
+    except Exception as exc:  # noqa: BLE001 - tifffile raises many kinds for bad files
         raise ValueError(f"{path}: cannot read as TIFF ({type(exc).__name__}: {exc})") from None
     keep = []
     for axis, (letter, n) in enumerate(zip(axes, data.shape)):

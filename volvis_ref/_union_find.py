@@ -1,6 +1,7 @@
 """The package's one union-find (disjoint sets over ``0 .. n-1``), for kernels and Python alike.
 
-A forest in an int64 array ``parent``: ``parent[x] == x`` at a root. Path
+``find`` and ``union`` are inlined into the kernels that call them (no call
+in a hot loop). A forest in an int64 array ``parent``: ``parent[x] == x`` at a root. Path
 halving on every find; a union keeps the lower root, so each set's
 representative is its lowest element whatever order the unions come in.
 Python code (the marching-cubes table derivation, multi-view alignment)
@@ -11,12 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._jit import kernel
+from volvis_ref._jit import inline_kernel, kernel
 
 __all__ = ["find", "union", "components", "py"]
 
 
-@kernel
+@inline_kernel
 def find(parent, x):
     """The root of ``x``'s set (halving the path on the way)."""
     while parent[x] != x:
@@ -25,7 +26,7 @@ def find(parent, x):
     return x
 
 
-@kernel
+@inline_kernel
 def union(parent, a, b):
     """Join the sets of ``a`` and ``b`` under the lower of their roots; True if they were apart."""
     a = find(parent, a)

@@ -10,6 +10,8 @@ calls the same functions through :func:`py`.
 
 from __future__ import annotations
 
+import types
+
 import numpy as np
 
 from volvis_ref._jit import inline_kernel, kernel
@@ -60,9 +62,17 @@ def components(n, a, b):
     return n_labels, label
 
 
-class py:  # noqa: N801 - a namespace of the plain-Python twins
-    """The same functions run by the Python interpreter (no compile), for import-time code."""
+def _interpreted(fn, **callees):
+    """``fn``'s own code run by the interpreter, calling the interpreted ``callees``."""
+    code = fn.py_func
+    scope = dict(code.__globals__, **callees)
+    return types.FunctionType(code.__code__, scope, code.__name__, code.__defaults__)
 
-    find = staticmethod(find.py_func)
-    union = staticmethod(union.py_func)
-    components = staticmethod(components.py_func)
+
+_py_union = _interpreted(union, find=find.py_func)
+
+#: The same functions run by the Python interpreter (no compile), for import-time
+#: code; they take a list or an array for ``parent``.
+py = types.SimpleNamespace(find=find.py_func, union=_py_union,
+                           components=_interpreted(components, find=find.py_func,
+                                                   union=_py_union))

@@ -18,6 +18,8 @@ field with :meth:`Field.replace` (or copy ``field.values`` first). The
 
 from __future__ import annotations
 
+from operator import attrgetter
+
 import numpy as np
 
 from volvis_ref._validate import as_array, as_scalar, as_vector, describe, read_only
@@ -130,20 +132,13 @@ class Field:
         return read_only(np.array(lab, order="C", copy=True))
 
     # ------------------------------------------------------------------ data
-    @property
-    def values(self) -> np.ndarray:
-        """The samples, read-only, indexed ``[i, j, k]``."""
-        return self._values
+    values = property(attrgetter("_values"), doc="The samples, read-only, indexed ``[i, j, k]``.")
 
-    @property
-    def spacing(self) -> np.ndarray:
-        """(ndim,) float64: the distance between samples along each axis."""
-        return self._spacing
+    spacing = property(attrgetter("_spacing"),
+                       doc="(ndim,) float64: the distance between samples along each axis.")
 
-    @property
-    def origin(self) -> np.ndarray:
-        """(ndim,) float64: the physical position of the first sample."""
-        return self._origin
+    origin = property(attrgetter("_origin"),
+                      doc="(ndim,) float64: the physical position of the first sample.")
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -165,20 +160,14 @@ class Field:
     def name(self) -> str:
         return self._name
 
-    @property
-    def function(self):
-        """The analytic function ``f(points (n, ndim)) -> (n,)``, or None."""
-        return self._function
+    function = property(attrgetter("_function"),
+                        doc="The analytic function ``f(points (n, ndim)) -> (n,)``, or None.")
 
-    @property
-    def level(self) -> float | None:
-        """A natural isovalue (inside is ``value >= level``), or None."""
-        return self._level
+    level = property(attrgetter("_level"),
+                     doc="A natural isovalue (inside is ``value >= level``), or None.")
 
-    @property
-    def labels(self) -> np.ndarray | None:
-        """Integer material labels of the same shape as ``values``, or None."""
-        return self._labels
+    labels = property(attrgetter("_labels"),
+                      doc="Integer material labels of the same shape as ``values``, or None.")
 
     @property
     def bounds(self) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from operator import attrgetter
 
 import numpy as np
 
@@ -85,10 +86,7 @@ class RectilinearGrid(LatticeGrid):
         """Number of points along each axis."""
         return tuple(len(a) for a in self._axes)
 
-    @property
-    def axes(self) -> tuple[np.ndarray, ...]:
-        """Grid lines: tuple of d read-only 1D float64 arrays."""
-        return self._axes
+    axes = property(attrgetter("_axes"), doc="Grid lines: tuple of d read-only 1D float64 arrays.")
 
     @property
     def points(self) -> np.ndarray:

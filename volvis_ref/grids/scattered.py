@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from operator import attrgetter
+
 import numpy as np
 
 from volvis_ref._validate import as_int, as_points
@@ -71,10 +73,7 @@ class ScatteredPoints(Grid):
         """Always 0: scattered points have no cells."""
         return 0
 
-    @property
-    def points(self) -> np.ndarray:
-        """(n_points, d) float64, read-only."""
-        return self._points
+    points = property(attrgetter("_points"), doc="(n_points, d) float64, read-only.")
 
     @property
     def cells(self) -> np.ndarray:

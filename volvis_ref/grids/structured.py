@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from operator import attrgetter
+
 import numpy as np
 
 from volvis_ref._validate import as_array, as_points, describe
@@ -95,10 +97,8 @@ class StructuredGrid(LatticeGrid):
         """(n_points, d) float64, read-only: the points in C order of their lattice index."""
         return self._grid.reshape(-1, self.ndim)
 
-    @property
-    def lattice(self) -> np.ndarray:
-        """(*shape, d) float64, read-only: the points arranged as given."""
-        return self._grid
+    lattice = property(attrgetter("_grid"),
+                       doc="(*shape, d) float64, read-only: the points arranged as given.")
 
     @property
     def bounds(self) -> np.ndarray:

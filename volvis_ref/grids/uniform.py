@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from operator import attrgetter
+
 import numpy as np
 
 from volvis_ref._validate import as_points, as_shape, as_vector, read_only
@@ -71,20 +73,13 @@ class UniformGrid(LatticeGrid):
         """Number of dimensions ``d``."""
         return len(self._shape)
 
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Number of points along each axis."""
-        return self._shape
+    shape = property(attrgetter("_shape"), doc="Number of points along each axis.")
 
-    @property
-    def spacing(self) -> np.ndarray:
-        """(d,) float64, read-only: distance between neighbouring points per axis."""
-        return self._spacing
+    spacing = property(attrgetter("_spacing"),
+                       doc="(d,) float64, read-only: distance between neighbouring points.")
 
-    @property
-    def origin(self) -> np.ndarray:
-        """(d,) float64, read-only: position of point ``(0, ..., 0)``."""
-        return self._origin
+    origin = property(attrgetter("_origin"),
+                      doc="(d,) float64, read-only: position of point ``(0, ..., 0)``.")
 
     @property
     def axes(self) -> tuple[np.ndarray, ...]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from operator import attrgetter
+
 import numpy as np
 
 from volvis_ref._validate import as_array, as_choice, as_points, describe
@@ -127,15 +129,10 @@ class UnstructuredGrid(Grid):
         """Number of cells."""
         return self._cells.shape[0]
 
-    @property
-    def points(self) -> np.ndarray:
-        """(n_points, d) float64, read-only."""
-        return self._points
+    points = property(attrgetter("_points"), doc="(n_points, d) float64, read-only.")
 
-    @property
-    def cells(self) -> np.ndarray:
-        """(n_cells, c) int64, read-only: corner point ids in VTK order."""
-        return self._cells
+    cells = property(attrgetter("_cells"),
+                     doc="(n_cells, c) int64, read-only: corner point ids in VTK order.")
 
     @property
     def bounds(self) -> np.ndarray:

@@ -47,6 +47,10 @@ Conventions shared by every kernel
   :class:`Image`, :class:`Skip`, :class:`Ranges`) and unpack them once, at
   the top; the packed arrays ``cam``, ``shade`` and the 1D ``ramp`` are read
   through the slot constants ``CAM_*``, ``SHADE_*`` and ``RAMP_*``.
+* Each parallel kernel allocates its per-tile buffers itself and writes its
+  brick tests out, on purpose: an inline helper that allocates and returns the
+  buffers, and a shared brick-test helper, both measured slower in the
+  compositing loops (the code LLVM makes of them changes).
 * The hot loops keep their own flat-index trilinear blend
   (:func:`trilinear_at`, :func:`sample_run`) rather than
   :func:`volvis_ref._stencil.trilinear`: they blend ``(1 - t) a + t b`` (the
@@ -572,31 +576,17 @@ def tile_count(h, w):
 
 
 @inline_kernel
-def tile_buffers():
-    """The per-tile rays filled by :func:`setup_tile`: ``(pix, nsamp, t0s, u0, du, dirs)``."""
-    nt = TILE * TILE
-    return (np.empty(nt, np.int64), np.empty(nt, np.int64), np.empty(nt), np.empty((nt, 3)),
-            np.empty((nt, 3)), np.empty((nt, 3)))
-
-
-@inline_kernel
-def run_buffers(n):
-    """``(vals (RUN,), cells (n,), fracs (n, 3))`` for :func:`sample_run` (``n`` is RUN or 0)."""
-    return np.empty(RUN), np.empty(n, np.int64), np.empty((n, 3))
-
-
-@inline_kernel
 def ray_at(u0, du, e):
     """Ray ``e`` of a tile as ``(a0, a1, a2, b0, b1, b2)``: first sample and step, index space."""
     return u0[e, 0], u0[e, 1], u0[e, 2], du[e, 0], du[e, 1], du[e, 2]
 
 
 @kernel
-def setup_tile(q, view, box, rays):
+def setup_tile(q, view, box, pix, nsamp, t0s, u0, du, dirs):
     """The rays of work item ``q``: pixel, sample count, first ``t``, index-space start and step.
 
-    ``view`` is the :class:`View`, ``box`` the one of :func:`volume_box`,
-    ``rays = (pix, nsamp, t0s, u0, du, dirs)`` from :func:`tile_buffers`.
+    ``view`` is the :class:`View`, ``box`` the one of :func:`volume_box`;
+    the other arguments are the tile's buffers, of ``TILE * TILE`` rows.
     Sample ``m`` of ray ``e`` is at index coordinates ``u0[e] + m * du[e]``
     (``u0`` the first sample, ``du = direction * step / spacing``), i.e. at
     ``t = t0s[e] + m * step``; ``dirs[e]`` is its unit direction. Returns
@@ -604,7 +594,6 @@ def setup_tile(q, view, box, rays):
     """
     cam, offsets, step, h, w, tile_stride = view
     vorigin, inv, lo, hi = box
-    pix, nsamp, t0s, u0, du, dirs = rays
     tiles_w, ntiles = tile_count(h, w)
     cnt = 0
     for e in range(TILE * TILE):
@@ -691,20 +680,6 @@ def cell_of(m, ray, shape):
     return i, j, k
 
 
-@inline_kernel
-def past_transparent(m, ray, shape, bricks, supers):
-    """The first sample past the transparent super-brick or brick of sample ``m``; else ``m``.
-
-    ``bricks``, ``supers`` are the flags of :class:`Skip`.
-    """
-    i, j, k = cell_of(m, ray, shape)
-    if supers[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
-        return skip_to(m, ray, i, j, k, SUPER_SHIFT)
-    if bricks[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
-        return skip_to(m, ray, i, j, k, BRICK_SHIFT)
-    return m
-
-
 # --------------------------------------------------------------------------- composite
 
 @parallel_kernel
@@ -744,14 +719,21 @@ def composite_kernel(volume, grad, view, table, lighting, use_grad, early, skip,
     use_skip, bricks, supers = skip
     background, out, scalar = image
     ntiles = tile_count(view.height, view.width)[1]
+    nt = TILE * TILE
     do_shade = shade[SHADE_ON] != 0.0
     skipping = use_skip and not back_to_front
     sign = -1 if back_to_front else 1
     for q in prange(ntiles):
-        rays = tile_buffers()
-        pix, nsamp, t0s, u0, du, dirs = rays
-        vals, cells, fracs = run_buffers(RUN)
-        cnt = setup_tile(q, view, box, rays)
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        dirs = np.empty((nt, 3))
+        vals = np.empty(RUN)
+        cells = np.empty(RUN, np.int64)
+        fracs = np.empty((RUN, 3))
+        cnt = setup_tile(q, view, box, pix, nsamp, t0s, u0, du, dirs)
         for e in range(cnt):
             ns = nsamp[e]
             ray = ray_at(u0, du, e)
@@ -768,9 +750,13 @@ def composite_kernel(volume, grad, view, table, lighting, use_grad, early, skip,
             while left > 0:
                 count = min(RUN, left)
                 if skipping:
-                    past = past_transparent(m, ray, shape, bricks, supers)
-                    if past != m:
-                        m = min(past, ns)
+                    i, j, k = cell_of(m, ray, shape)
+                    if supers[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
+                        m = min(skip_to(m, ray, i, j, k, SUPER_SHIFT), ns)
+                        left = ns - m
+                        continue
+                    if bricks[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
+                        m = min(skip_to(m, ray, i, j, k, BRICK_SHIFT), ns)
                         left = ns - m
                         continue
                 sample_run(flat, shape, ray, m, count, sign, vals, cells, fracs, use_grad)
@@ -827,15 +813,22 @@ def composite_1d_kernel(volume, view, ramp, vlo, vscale, early, skip, image):
     use_skip, bricks, supers = skip
     background, out, scalar = image
     ntiles = tile_count(view.height, view.width)[1]
+    nt = TILE * TILE
     clear = 1.0 - early
     vtop = ramp.shape[0] // RAMP_ENTRY * 1.0
     vlast = np.uint64(ramp.shape[0] // RAMP_ENTRY - 1)
     entry = np.uint64(RAMP_ENTRY)
     for q in prange(ntiles):
-        rays = tile_buffers()
-        pix, nsamp, t0s, u0, du, dirs = rays
-        vals, cells, fracs = run_buffers(RUN)
-        cnt = setup_tile(q, view, box, rays)
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        dirs = np.empty((nt, 3))
+        vals = np.empty(RUN)
+        cells = np.empty(RUN, np.int64)
+        fracs = np.empty((RUN, 3))
+        cnt = setup_tile(q, view, box, pix, nsamp, t0s, u0, du, dirs)
         for e in range(cnt):
             ns = nsamp[e]
             ray = ray_at(u0, du, e)
@@ -846,9 +839,12 @@ def composite_1d_kernel(volume, view, ramp, vlo, vscale, early, skip, image):
             m = 0
             while m < ns:
                 if use_skip:
-                    past = past_transparent(m, ray, shape, bricks, supers)
-                    if past != m:
-                        m = past
+                    i, j, k = cell_of(m, ray, shape)
+                    if supers[i >> SUPER_SHIFT, j >> SUPER_SHIFT, k >> SUPER_SHIFT]:
+                        m = skip_to(m, ray, i, j, k, SUPER_SHIFT)
+                        continue
+                    if bricks[i >> BRICK_SHIFT, j >> BRICK_SHIFT, k >> BRICK_SHIFT]:
+                        m = skip_to(m, ray, i, j, k, BRICK_SHIFT)
                         continue
                 count = min(RUN, ns - m)
                 sample_run(flat, shape, ray, m, count, 1, vals, cells, fracs, False)
@@ -897,13 +893,20 @@ def projection_kernel(volume, view, kind, ranges, scalar):
     box = volume_box(values, vorigin, spacing)
     use_skip, bmin, bmax, bmin2, bmax2, vmin, vmax = ranges
     ntiles = tile_count(view.height, view.width)[1]
+    nt = TILE * TILE
     skipping = use_skip and kind != PROJECT_MEAN
     upper = kind == PROJECT_MAX
     for q in prange(ntiles):
-        rays = tile_buffers()
-        pix, nsamp, t0s, u0, du, dirs = rays
-        vals, cells, fracs = run_buffers(0)
-        cnt = setup_tile(q, view, box, rays)
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        dirs = np.empty((nt, 3))
+        vals = np.empty(RUN)
+        cells = np.empty(0, np.int64)
+        fracs = np.empty((0, 3))
+        cnt = setup_tile(q, view, box, pix, nsamp, t0s, u0, du, dirs)
         for e in range(cnt):
             ns = nsamp[e]
             p = pix[e]
@@ -1003,12 +1006,16 @@ def first_hit_kernel(volume, grad, view, level, refine, ranges, table, lighting,
     ntiles = tile_count(view.height, view.width)[1]
     nt = TILE * TILE
     for q in prange(ntiles):
-        rays = tile_buffers()
-        pix, nsamp, t0s, u0, du, dirs = rays
+        pix = np.empty(nt, np.int64)
+        nsamp = np.empty(nt, np.int64)
+        t0s = np.empty(nt)
+        u0 = np.empty((nt, 3))
+        du = np.empty((nt, 3))
+        dirs = np.empty((nt, 3))
         pos = np.zeros(nt, np.int64)
         hits = np.full(nt, -1, np.int64)
         segment = np.zeros(nt, np.int64)
-        cnt = setup_tile(q, view, box, rays)
+        cnt = setup_tile(q, view, box, pix, nsamp, t0s, u0, du, dirs)
         active = cnt
         while active > 0:
             active = 0

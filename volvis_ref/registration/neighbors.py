@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from volvis_ref._validate import as_int, as_points, as_scalar
+from volvis_ref._validate import as_int, as_points, as_scalar, read_only
 from volvis_ref.registration import _nn_kernels
 
 __all__ = ["NeighborIndex", "nearest_neighbors"]
@@ -81,8 +81,7 @@ class NeighborIndex:
     def __init__(self, points):
         from scipy.spatial import cKDTree
 
-        self.points = as_points(points, name="points").copy()
-        self.points.setflags(write=False)
+        self.points = read_only(as_points(points, name="points").copy())
         self._tree = cKDTree(self.points)
 
     @property

@@ -130,7 +130,7 @@ def as_array(
     return read_only(out)
 
 
-def read_only(arr: np.ndarray) -> np.ndarray:
+def read_only(arr: np.ndarray, *, in_place: bool = False) -> np.ndarray:
     """``arr`` itself if it is read-only, else a read-only view of it (no copy).
 
     The validators return their arrays read-only, whether or not they are the
@@ -139,8 +139,15 @@ def read_only(arr: np.ndarray) -> np.ndarray:
     writeable flag it meets (the datasets' fields are read-only, a user's own
     arrays are not), and the two compilations may round differently in the
     last bit.
+
+    With ``in_place=True`` the array itself is made read-only and returned:
+    only for an array the package owns (a table, a cached dataset), whose
+    data must not change under the caches keyed by it.
     """
     if not arr.flags.writeable:
+        return arr
+    if in_place:
+        arr.flags.writeable = False
         return arr
     view = arr.view()
     view.flags.writeable = False

@@ -62,7 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from volvis_ref._geometry import resolve
-from volvis_ref._validate import as_choice, as_rng, as_scalar, as_vector, describe
+from volvis_ref._validate import as_choice, as_rng, as_scalar, as_vector, describe, read_only
 from volvis_ref.render import _raycast_kernels
 from volvis_ref.render.camera import Camera
 
@@ -291,7 +291,7 @@ def _freeze(values: np.ndarray) -> None:
     """
     import weakref
 
-    values.flags.writeable = False
+    read_only(values, in_place=True)
     key = id(values)
     _FROZEN[key] = (weakref.ref(values, lambda _ref: _FROZEN.pop(key, None)),
                     _raycast_kernels.brick_ranges(values))

@@ -24,7 +24,6 @@ from autograder import sandbox
 from autograder.assignments import get_assignment
 from autograder.grade import grade_submissions
 from autograder.secret import CourseSecret, case_seed
-
 from tests.autograder.support import ATTACKS, EXAMPLES
 
 MODES = ["rlimits", "bwrap"] if sandbox.available_mode() == "bwrap" else ["rlimits"]

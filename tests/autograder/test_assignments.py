@@ -1,40 +1,39 @@
 """The assignment registry and the declarative task format."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from autograder.assignments import (Assignment, Case, Task, assignment_names, case,
-                                    get_assignment, get_task, hidden_case, random_case,
-                                    task_names)
+import autograder.assignments
+from autograder.assignments import (
+    ASSIGNMENT_MODULES,
+    Assignment,
+    Case,
+    Task,
+    assignment_names,
+    case,
+    get_assignment,
+    get_task,
+    hidden_case,
+    random_case,
+    task_names,
+)
 from autograder.grade import expected_values
 from autograder.secret import case_seed
 
-EXPECTED_TASKS = {
-    "volume-data": ["index_to_physical", "downsample_mean", "clean_volume", "swap_byte_order",
-                    "resample"],
-    "grids": ["uniform_points", "quad_cells", "locate_rectilinear", "barycentric"],
-    "interpolation": ["lerp", "nearest_1d", "linear_1d", "bilinear", "trilinear",
-                      "trilinear_physical", "catmull_rom_weights", "cubic_1d", "idw", "gradient"],
-    "marching-squares": ["ms_case_index", "ms_edge_vertex", "asymptotic_decider",
-                         "marching_squares"],
-    "marching-cubes": ["mc_case_index", "mc_edge_vertex", "face_saddle_decider", "marching_cubes",
-                       "marching_cubes_asymptotic"],
-    "dual-contouring": ["qef_vertex", "cell_crossings", "surface_nets_vertex", "dc_quads"],
-    "volume-rendering": ["ray_box_intersection", "trilinear_sample", "over", "composite_ray",
-                         "tf_lookup", "ray_first_hit", "ray_mip", "ray_average", "log_histogram",
-                         "tf2d_rectangles", "correct_opacity"],
-    "registration": ["rigid_fit", "icp_step", "ransac_trials", "compose_cycle"],
-    "reconstruction": ["pca_normal", "orient_towards", "divergence", "pole_is_inside",
-                       "mls_step"],
-}
-ALL_TASKS = [(a, t) for a, ts in EXPECTED_TASKS.items() for t in ts]
+ALL_TASKS = [(a, t.name) for a in assignment_names() for t in get_assignment(a).tasks]
+ASSIGNMENTS_FOLDER = Path(autograder.assignments.__file__).parent
 
 
-def test_registry_has_every_task_once():
-    assert assignment_names() == list(EXPECTED_TASKS)
-    for name, tasks in EXPECTED_TASKS.items():
-        assert get_assignment(name).task_names() == tasks
-    assert len(task_names()) == sum(map(len, EXPECTED_TASKS.values()))
+def test_registry_has_every_assignment_module_and_every_task_once():
+    modules = {p.stem for p in ASSIGNMENTS_FOLDER.glob("*.py") if p.stem != "__init__"}
+    assert set(ASSIGNMENT_MODULES.values()) == modules
+    lessons = [get_assignment(a).lesson for a in assignment_names()]
+    assert lessons == sorted(lessons), "assignments are listed in course order"
+    names = [t for _, t in ALL_TASKS]
+    assert len(names) == len(set(names)) == len(task_names())
+    assert all(get_assignment(a).tasks for a in assignment_names())
 
 
 @pytest.mark.parametrize("assignment, task", ALL_TASKS)
@@ -143,10 +142,7 @@ def test_lists_of_numbers_become_float_arrays():
 
 # ------------------------------------------------------------------ cases that catch bugs
 
-_MINE = ["volume-data", "grids", "interpolation", "marching-squares", "volume-rendering"]
-
-
-@pytest.mark.parametrize("assignment, task", [(a, t) for a in _MINE for t in EXPECTED_TASKS[a]])
+@pytest.mark.parametrize("assignment, task", ALL_TASKS)
 def test_cases_pass_fresh_writeable_arrays(assignment, task, course_secret):
     """A submission that writes into its inputs can be caught only if it may write."""
     _, t = get_task(task)

@@ -8,15 +8,14 @@ assignment; its docstring says what it does.
 
 import json
 import os
-import time
 import subprocess
 import sys
+import time
 
 import pytest
 
 from autograder import report, sandbox
 from autograder.grade import grade_submission
-
 from tests.autograder.support import ATTACKS, run_parallel
 
 BWRAP = sandbox.available_mode() == "bwrap"

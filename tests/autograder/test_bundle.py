@@ -19,7 +19,6 @@ import pytest
 from autograder import bundle, sandbox, secret
 from autograder.bundle import BundleError, build, build_wheel, find_submission, run
 from autograder.secret import CourseSecret
-
 from tests.conftest import TEST_SECRET
 
 REPO = Path(__file__).resolve().parents[2]
@@ -56,7 +55,8 @@ def assignment() -> str:
 
 @pytest.fixture(scope="module")
 def zip_path(tmp_path_factory, wheel, assignment) -> Path:
-    return build(assignment, tmp_path_factory.mktemp("bundle") / "sub" / "autograder.zip", wheel=wheel)
+    return build(assignment, tmp_path_factory.mktemp("bundle") / "sub" / "autograder.zip",
+                 wheel=wheel)
 
 
 def pins_of(requirements_txt: str) -> list[str]:
@@ -98,8 +98,8 @@ def test_not_a_source_checkout_is_a_clear_error(tmp_path, monkeypatch):
 def test_zip_contents(zip_path, wheel, assignment):
     with zipfile.ZipFile(zip_path) as archive:
         names = sorted(archive.namelist())
-        assert names == sorted(["setup.sh", "run_autograder", "requirements.txt", "config.json", "README.md",
-                                "course_secret", wheel.name])
+        assert names == sorted(["setup.sh", "run_autograder", "requirements.txt", "config.json",
+                                "README.md", "course_secret", wheel.name])
         assert archive.read(wheel.name) == wheel.read_bytes()
         assert archive.read("course_secret") == TEST_SECRET.encode() + b"\n"
         assert archive.getinfo("course_secret").external_attr >> 16 == 0o100600
@@ -130,8 +130,10 @@ def test_zip_contents(zip_path, wheel, assignment):
     assert f'WHEEL="$HERE/{wheel.name}"' in setup
     assert '-r "$HERE/requirements.txt"' in setup
     assert '--no-deps --force-reinstall "$WHEEL"' in setup
-    assert "apt-get install" in setup and "VOLVIS_AUTOGRADER_VENV" in setup and "VOLVIS_AUTOGRADER_ROOT" in setup
-    assert f'autograder.bundle check --assignment {assignment} --secret "$HERE/course_secret"' in setup
+    assert "apt-get install" in setup and "VOLVIS_AUTOGRADER_VENV" in setup
+    assert "VOLVIS_AUTOGRADER_ROOT" in setup
+    assert (f'autograder.bundle check --assignment {assignment} --secret "$HERE/course_secret"'
+            in setup)
     assert "apt-get install -y bubblewrap" in setup
     assert "useradd --system --no-create-home --shell /usr/sbin/nologin volvis-sandbox" in setup
     assert 'chmod 600 "$HERE/course_secret"' in setup
@@ -139,10 +141,12 @@ def test_zip_contents(zip_path, wheel, assignment):
     assert runner.startswith("#!/usr/bin/env bash\n")
     assert 'ROOT="${VOLVIS_AUTOGRADER_ROOT:-/autograder}"' in runner
     assert 'VENV="${VOLVIS_AUTOGRADER_VENV:-$ROOT/venv}"' in runner
-    assert f'autograder.bundle run --assignment {assignment} --root "$ROOT" --secret "$HERE/course_secret"' in runner
+    assert (f'autograder.bundle run --assignment {assignment} --root "$ROOT" '
+            f'--secret "$HERE/course_secret"' in runner)
     assert "--allow-weak-sandbox" not in setup + runner and "--visible-only" not in runner
     assert "\r" not in setup + runner
-    assert config["grading"]["hidden_cases"] is True and config["grading"]["allow_weak_sandbox"] is False
+    assert config["grading"]["hidden_cases"] is True
+    assert config["grading"]["allow_weak_sandbox"] is False
     assert config["grading"]["secret_fingerprint"] == CourseSecret(TEST_SECRET).fingerprint
     assert "course secret" in readme
     for text in (setup, runner, readme, json.dumps(config)):
@@ -229,7 +233,8 @@ def test_pinned_closure_follows_markers_extras_and_self_references(monkeypatch):
 def test_pinning_refuses_a_closure_it_cannot_see(monkeypatch):
     _fake_environment(monkeypatch, [_FakeDist("alpha", "1.0", ["missing>=1"]),
                                     _FakeDist("old", "0.5")])
-    with pytest.raises(BundleError, match=r"missing \(required by alpha: missing>=1\) is not installed"):
+    with pytest.raises(BundleError,
+                       match=r"missing \(required by alpha: missing>=1\) is not installed"):
         bundle.pinned_requirements(["alpha"])
     with pytest.raises(BundleError, match=r"needs old>=1.0, but this environment has old 0.5"):
         bundle.pinned_requirements(["old>=1.0"])
@@ -311,7 +316,8 @@ def test_no_secret_no_bundle_unless_visible_only(tmp_path, wheel, assignment, mo
     assert config["grading"]["hidden_cases"] is False and config["grading"]["secret"] is None
     # an explicit secret is carried, whatever the environment holds
     other = CourseSecret("x" * 40)
-    with zipfile.ZipFile(build(assignment, tmp_path / "s.zip", wheel=wheel, secret=other)) as archive:
+    built = build(assignment, tmp_path / "s.zip", wheel=wheel, secret=other)
+    with zipfile.ZipFile(built) as archive:
         assert archive.read("course_secret") == b"x" * 40 + b"\n"
 
 
@@ -326,7 +332,8 @@ def test_scripts_are_executable_and_valid_bash(zip_path, tmp_path):
     if shutil.which("unzip"):
         unpacked = tmp_path / "unzip"
         subprocess.run(["unzip", "-q", str(zip_path), "-d", str(unpacked)], check=True)
-        assert os.access(unpacked / "setup.sh", os.X_OK) and os.access(unpacked / "run_autograder", os.X_OK)
+        assert os.access(unpacked / "setup.sh", os.X_OK)
+        assert os.access(unpacked / "run_autograder", os.X_OK)
 
 
 def test_build_into_folder_and_deterministic(tmp_path, wheel, assignment, zip_path):
@@ -336,7 +343,8 @@ def test_build_into_folder_and_deterministic(tmp_path, wheel, assignment, zip_pa
 
 
 def test_unknown_assignment_writes_nothing(tmp_path, wheel):
-    with pytest.raises(ValueError, match=r"^assignment: unknown assignment 'no-such-thing'; known: "):
+    with pytest.raises(ValueError,
+                       match=r"^assignment: unknown assignment 'no-such-thing'; known: "):
         build("no-such-thing", tmp_path / "a.zip", wheel=wheel)
     with pytest.raises(ValueError, match="assignment: expected a non-empty"):
         build("", tmp_path / "a.zip", wheel=wheel)
@@ -348,7 +356,8 @@ def test_bad_wheel(tmp_path, assignment):
         build(assignment, tmp_path / "a.zip", wheel=tmp_path / "missing.whl")
     other = tmp_path / "other-1.0-py3-none-any.whl"
     with zipfile.ZipFile(other, "w") as archive:
-        archive.writestr("other-1.0.dist-info/METADATA", "Metadata-Version: 2.1\nName: other\nVersion: 1.0\n")
+        archive.writestr("other-1.0.dist-info/METADATA",
+                         "Metadata-Version: 2.1\nName: other\nVersion: 1.0\n")
     with pytest.raises(BundleError, match="is not a volvis wheel"):
         build(assignment, tmp_path / "a.zip", wheel=other)
     (tmp_path / "junk.whl").write_bytes(b"not a zip")
@@ -397,7 +406,8 @@ def test_run_grader_failure_still_writes_results(tmp_path, monkeypatch):
     monkeypatch.setattr(bundle, "_grade", broken)
     assert run("anything", root=tmp_path, visible_only=True) == 0
     results = json.loads((tmp_path / "results" / "results.json").read_text())
-    assert results["score"] == 0 and "RuntimeError: boom" in results["output"] and "hw.py" in results["output"]
+    assert results["score"] == 0
+    assert "RuntimeError: boom" in results["output"] and "hw.py" in results["output"]
 
 
 def test_run_copies_the_graders_results(tmp_path, monkeypatch):
@@ -408,7 +418,8 @@ def test_run_copies_the_graders_results(tmp_path, monkeypatch):
     def fake(submission, assignment, out_dir, options):
         seen.update(submission=submission, assignment=assignment, options=options)
         (out_dir / submission.stem).mkdir(parents=True)
-        (out_dir / submission.stem / "results.json").write_text(json.dumps({"score": 7.5, "tests": []}))
+        (out_dir / submission.stem / "results.json").write_text(
+            json.dumps({"score": 7.5, "tests": []}))
 
     monkeypatch.setattr(bundle, "_grade", fake)
     key = tmp_path / "source" / "course_secret"
@@ -423,7 +434,8 @@ def test_run_copies_the_graders_results(tmp_path, monkeypatch):
     assert seen["options"] == ["--secret", str(key), "--allow-weak-sandbox", "--identity", "4242"]
     # a bundle that grades hidden cases without a secret file is a grader failure
     assert run("grids", root=tmp_path) == 0
-    assert "no course secret file" in json.loads((tmp_path / "results" / "results.json").read_text())["output"]
+    results = json.loads((tmp_path / "results" / "results.json").read_text())
+    assert "no course secret file" in results["output"]
 
 
 @pytest.mark.parametrize("metadata, identity", [
@@ -449,7 +461,8 @@ def test_check_grades_an_empty_submission(monkeypatch, capsys, tmp_path):
     def fake(submission, assignment, out_dir, options):
         seen.append((submission.read_text().startswith("#"), assignment, options))
         (out_dir / submission.stem).mkdir(parents=True)
-        (out_dir / submission.stem / "results.json").write_text(json.dumps({"score": 0.0, "tests": []}))
+        (out_dir / submission.stem / "results.json").write_text(
+            json.dumps({"score": 0.0, "tests": []}))
 
     monkeypatch.setattr(bundle, "_grade", fake)
     monkeypatch.setattr(sandbox, "available_mode", lambda mode="auto": "bwrap")
@@ -484,8 +497,8 @@ def test_check_fails_where_hidden_cases_would_be_refused(monkeypatch, capsys, tm
 def _grade_directly(submission: Path, assignment: str, out: Path) -> dict:
     grader = Path(sys.executable).with_name("volvis-grade")
     command = [str(grader)] if grader.exists() else [sys.executable, "-m", "autograder.cli"]
-    subprocess.run([*command, str(submission), "--assignment", assignment, "--out", str(out), "--quiet",
-                    *(["--allow-weak-sandbox"] if WEAK else [])],
+    subprocess.run([*command, str(submission), "--assignment", assignment, "--out", str(out),
+                    "--quiet", *(["--allow-weak-sandbox"] if WEAK else [])],
                    check=False, capture_output=True, text=True, timeout=600)
     found = bundle._find_results(out, submission)
     assert found is not None, f"volvis-grade wrote no results.json for {submission}"
@@ -513,8 +526,8 @@ def fresh_venv_with_our_dependencies(venv: Path) -> str:
     shutil.rmtree(site)
     try:
         shutil.copytree(ours, site, symlinks=True, copy_function=os.link,
-                        ignore=shutil.ignore_patterns("__editable__*", "volvis-*.dist-info", "volvis.egg-link",
-                                                      "_volvis*.pth"))
+                        ignore=shutil.ignore_patterns("__editable__*", "volvis-*.dist-info",
+                                                      "volvis.egg-link", "_volvis*.pth"))
     except (OSError, shutil.Error) as error:
         pytest.skip(f"cannot hard-link {ours} into {site}: {error}")
     return site
@@ -551,12 +564,14 @@ def test_bundle_end_to_end(name, tmp_path, wheel, traversable_tmp):
     env = {**os.environ, "VOLVIS_AUTOGRADER_ROOT": str(root), "VOLVIS_AUTOGRADER_VENV": str(venv),
            "PIP_NO_INDEX": "1"}  # everything must already be there or in the zip
     env.pop("PYTHONPATH", None)
-    setup = subprocess.run(["bash", str(source / "setup.sh")], cwd=source, env=env, capture_output=True, text=True,
-                           timeout=600)
+    setup = subprocess.run(["bash", str(source / "setup.sh")], cwd=source, env=env,
+                           capture_output=True, text=True, timeout=600)
     assert setup.returncode == 0, setup.stdout[-3000:] + setup.stderr[-3000:]
     assert f"volvis bundle check: {name} grades" in setup.stdout
-    where = subprocess.run([str(venv_python), "-c", "import autograder; print(autograder.__file__)"], cwd=tmp_path,
-                           env=env, check=True, capture_output=True, text=True).stdout.strip()
+    where = subprocess.run([str(venv_python), "-c",
+                            "import autograder; print(autograder.__file__)"],
+                           cwd=tmp_path, env=env, check=True, capture_output=True,
+                           text=True).stdout.strip()
     assert where.startswith(site), f"the venv imports autograder from {where}, not from the wheel"
 
     scores = {}
@@ -565,12 +580,13 @@ def test_bundle_end_to_end(name, tmp_path, wheel, traversable_tmp):
         shutil.rmtree(root / "results", ignore_errors=True)
         (root / "submission").mkdir()
         shutil.copy(submission, root / "submission" / submission.name)
-        done = subprocess.run([str(source / "run_autograder")], cwd=root, env=env, capture_output=True, text=True,
-                              timeout=600)
+        done = subprocess.run([str(source / "run_autograder")], cwd=root, env=env,
+                              capture_output=True, text=True, timeout=600)
         assert done.returncode == 0, done.stderr[-3000:]
         results = json.loads((root / "results" / "results.json").read_text())
         direct = _grade_directly(submission, name, tmp_path / "direct" / submission.stem)
-        assert results["score"] == direct["score"], (submission.name, results.get("output"), direct.get("output"))
+        assert results["score"] == direct["score"], (submission.name, results.get("output"),
+                                                     direct.get("output"))
         per_test = [(t.get("name"), t.get("score")) for t in results.get("tests", [])]
         assert per_test == [(t.get("name"), t.get("score")) for t in direct.get("tests", [])]
         assert results.get("tests"), f"{submission.name}: no tests graded: {results.get('output')}"

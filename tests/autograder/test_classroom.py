@@ -12,7 +12,6 @@ import pytest
 
 from autograder import bundle, classroom, cli
 from autograder.grade import CaseResult, SubmissionResult, TaskResult
-
 from tests.autograder.support import EXAMPLES
 
 TASKS = ["--task", "lerp", "--task", "linear_1d"]

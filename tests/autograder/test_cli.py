@@ -10,7 +10,6 @@ import pytest
 
 from autograder import cli, sandbox, secret
 from autograder.secret import CourseSecret
-
 from tests.autograder.support import EXAMPLES
 from tests.conftest import TEST_SECRET
 

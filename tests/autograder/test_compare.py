@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
+import volvis_ref as vr
 from autograder import compare
 from autograder.compare import Outcome
-import volvis_ref as vr
 from volvis_ref.mesh import Mesh, Polylines
 
 pv = pytest.importorskip("pyvista")
@@ -611,7 +611,8 @@ def test_meshes_reversed_winding_fails(sphere):
         assert not out.passed and out.score == pytest.approx(6 / 7)
         assert (f"faces wound the wrong way: {sphere.n_faces} of {sphere.n_faces} faces point "
                 "inwards") in out.message
-        assert "(tolerance 1e-09): ok" in out.message and "Euler characteristic = 2: ok" in out.message
+        assert "(tolerance 1e-09): ok" in out.message
+        assert "Euler characteristic = 2: ok" in out.message
     # the same without the orientation criterion (the old comparator's verdict)
     assert compare.meshes(hausdorff_tol=1e-9, orientation=False)(
         (np.array(sphere.vertices), f[:, ::-1].copy()), sphere, hidden=False).passed

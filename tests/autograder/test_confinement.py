@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 from autograder import sandbox
-
 from tests.autograder.support import ROOT
 
 MODES = ["rlimits"] + (["bwrap"] if sandbox.available_mode() == "bwrap" else [])

@@ -1,10 +1,8 @@
 """explain: inputs, differences and pictures of failing cases, per comparator kind (no sandbox)."""
 
 import base64
-import io
 
 import numpy as np
-import pytest
 
 from autograder import explain, report
 from autograder.assignments import get_task

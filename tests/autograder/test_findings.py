@@ -32,7 +32,6 @@ from pathlib import Path
 import pytest
 
 from autograder import sandbox
-
 from tests.autograder.support import EXAMPLES, ROOT
 
 FINDINGS = Path(__file__).resolve().parent / "attacks" / "findings"
@@ -242,7 +241,6 @@ def test_rootless_container(name, mode, tmp_path, secret_file):
     every task used to fail with ``OSError: [Errno 22] ... os.chown``.
     """
     meta, target, out, private_tmp, mark, args, env = prepare(name, mode, tmp_path, secret_file)
-    before = _snapshot()
     proc, rss = grade_cli(args, env, timeout=300, prefix=("unshare", "--user", "--map-root-user"))
     after = _snapshot()
     assert proc.returncode == 0, proc.stderr[-3000:]

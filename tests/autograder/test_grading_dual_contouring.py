@@ -1,41 +1,14 @@
-"""Grading the dual-contouring example submissions: full marks and the documented score."""
+"""The dual-contouring assignment: its visible cases cover the edges its lesson documents.
 
-import pytest
+(The examples are graded with every assignment's in test_grading_examples.py.)
+"""
 
-from autograder.grade import grade_submissions
-from tests.autograder.support import EXAMPLES
+import numpy as np
 
-BUGGY = {"qef_vertex": 8 / 19, "cell_crossings": 1.0, "surface_nets_vertex": 3 / 11,
-         "dc_quads": 2 * 3 / 10}
-
-
-@pytest.fixture(scope="module")
-def graded():
-    folder = EXAMPLES / "dual-contouring"
-    return grade_submissions([folder / "correct.py", folder / "buggy.py"], "dual-contouring",
-                             jobs=2, allow_weak_sandbox=True)
-
-
-def test_correct_example_gets_full_marks(graded):
-    correct, _ = graded
-    failing = [(t.task, c.name, c.message) for t in correct.tasks for c in t.cases
-               if not c.passed]
-    assert failing == []
-    assert correct.score == pytest.approx(5.0) and correct.max_score == pytest.approx(5.0)
-
-
-def test_buggy_example_gets_exactly_the_documented_score(graded):
-    _, buggy = graded
-    assert {t.task: t.score for t in buggy.tasks} == pytest.approx(BUGGY)
-    text = (EXAMPLES / "dual-contouring" / "buggy.py").read_text()
-    assert f"{buggy.score:.4f}".rstrip("0") in text
+from autograder.assignments import get_assignment
 
 
 def test_visible_cases_cover_documented_edges():
-    import numpy as np
-
-    from autograder.assignments import get_assignment
-
     a = get_assignment("dual-contouring")
     vis = {t.name: [c.build() for c in t.visible_cases()] for t in a.tasks}
     normals = [np.asarray(i["normals"]) for i in vis["qef_vertex"]]

@@ -1,47 +1,23 @@
-"""Grading the marching-cubes example submissions: full marks and the documented score."""
+"""The marching-cubes assignment: its reference, its mesh cases, and the correct example's table.
+
+(The examples are graded with every assignment's in test_grading_examples.py.)
+"""
 
 import numpy as np
 import pytest
 
 import volvis_ref as vr
 from autograder.assignments import get_assignment
-from autograder.assignments.marching_cubes import (HIDDEN_MESH_CASES, VISIBLE_MESH_CASES,
-                                                   VTK_CORNERS, VTK_EDGES, _mc_case_index,
-                                                   topology)
-from autograder.grade import grade_submissions
+from autograder.assignments.marching_cubes import (
+    HIDDEN_MESH_CASES,
+    VISIBLE_MESH_CASES,
+    VTK_CORNERS,
+    VTK_EDGES,
+    _mc_case_index,
+    topology,
+)
 from autograder.secret import case_seed
 from tests.autograder.support import EXAMPLES
-
-BUGGY = {"mc_case_index": 1 / 12, "mc_edge_vertex": 1 / 13, "face_saddle_decider": 5 / 6,
-         "marching_cubes": 0.0, "marching_cubes_asymptotic": 0.0}
-
-
-@pytest.fixture(scope="module")
-def graded():
-    folder = EXAMPLES / "marching-cubes"
-    return grade_submissions([folder / "correct.py", folder / "buggy.py"], "marching-cubes",
-                             jobs=2, allow_weak_sandbox=True)
-
-
-def test_correct_example_gets_full_marks(graded):
-    correct, _ = graded
-    failing = [(t.task, c.name, c.message) for t in correct.tasks for c in t.cases
-               if not c.passed]
-    assert failing == []
-    assert correct.score == pytest.approx(7.0) and correct.max_score == pytest.approx(7.0)
-
-
-def test_buggy_example_gets_exactly_the_documented_score(graded):
-    _, buggy = graded
-    assert {t.task: t.score for t in buggy.tasks} == pytest.approx(BUGGY)
-    text = (EXAMPLES / "marching-cubes" / "buggy.py").read_text()
-    assert f"{buggy.score:.4f}".rstrip("0") in text
-
-
-def test_every_task_has_visible_and_hidden_cases():
-    for task in get_assignment("marching-cubes").tasks:
-        kinds = {c.hidden for c in task.cases}
-        assert kinds == {False, True}, task.name
 
 
 def test_case_index_reference_agrees_with_volvis_tables():

@@ -10,7 +10,6 @@ import pytest
 
 from autograder.assignments import assignment_names, get_assignment
 from autograder.grade import grade_submissions
-
 from tests.autograder.support import ROOT
 
 CHECK = re.compile(r"""^check\(\s*["']([A-Za-z_]\w*)["']""", re.M)

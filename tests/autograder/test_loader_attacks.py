@@ -20,7 +20,6 @@ import pytest
 
 from autograder import sandbox
 from autograder.grade import grade_submissions
-
 from tests.autograder.support import ATTACKS, EXAMPLES, ROOT
 
 LOADER = ATTACKS / "loader"

@@ -15,7 +15,6 @@ from autograder import mutants
 from autograder.assignments import assignment_names, get_assignment
 from autograder.grade import grade_task
 from autograder.submission import from_source
-
 from tests.autograder.support import EXAMPLES
 
 THRESHOLD = 0.95

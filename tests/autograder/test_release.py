@@ -34,7 +34,8 @@ def notebook(*cells, metadata=None):
     for index, cell in enumerate(nb.cells):
         cell["id"] = f"src-{index}"
     nb.metadata = metadata if metadata is not None else {
-        "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"},
+        "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python",
+                       "name": "python3"},
         "language_info": {"name": "python", "version": "3.11.7", "mimetype": "text/x-python"},
     }
     return json.loads(nbformat.writes(nb))
@@ -88,7 +89,8 @@ def test_nested_indentation_and_code_after_block_kept():
 
 
 def test_top_level_solution_gets_prompt_and_raise():
-    src = notebook(new_code_cell("x = 1\n### BEGIN SOLUTION\ny = x + 1\n### END SOLUTION\nprint(y)"))
+    src = notebook(new_code_cell(
+        "x = 1\n### BEGIN SOLUTION\ny = x + 1\n### END SOLUTION\nprint(y)"))
     out = release_notebook(src)
     assert sources(out) == [f"x = 1\n{TOP_LEVEL_PROMPT}\n{STUB}\nprint(y)"]
     assert TOP_LEVEL_PROMPT == "# YOUR CODE HERE"
@@ -105,7 +107,8 @@ def test_several_blocks_in_one_cell_and_tabs():
 
 def test_released_function_compiles_and_raises():
     src = notebook(new_code_cell(
-        "def lerp(f0, f1, t):\n    ### BEGIN SOLUTION\n    return (1 - t) * f0 + t * f1\n    ### END SOLUTION\n"
+        "def lerp(f0, f1, t):\n    ### BEGIN SOLUTION\n    return (1 - t) * f0 + t * f1\n"
+        "    ### END SOLUTION\n"
     ))
     code = sources(release_notebook(src))[0]
     namespace = {}
@@ -116,7 +119,8 @@ def test_released_function_compiles_and_raises():
 
 def test_markdown_solution_becomes_your_answer():
     src = notebook(new_markdown_cell(
-        "**Question.** Why?\n\n### BEGIN SOLUTION\nBecause the *sampling* theorem.\n### END SOLUTION\n\nNext."
+        "**Question.** Why?\n\n### BEGIN SOLUTION\nBecause the *sampling* theorem.\n"
+        "### END SOLUTION\n\nNext."
     ))
     out = release_notebook(src)
     assert sources(out) == [f"**Question.** Why?\n\n{MARKDOWN_ANSWER}\n\nNext."]
@@ -125,8 +129,9 @@ def test_markdown_solution_becomes_your_answer():
 
 
 def test_markdown_heading_named_hidden_tests_is_kept():
-    src = notebook(new_markdown_cell("### Hidden tests\nThe grader also runs cases you cannot see."))
-    assert sources(release_notebook(src)) == ["### Hidden tests\nThe grader also runs cases you cannot see."]
+    text = "### Hidden tests\nThe grader also runs cases you cannot see."
+    src = notebook(new_markdown_cell(text))
+    assert sources(release_notebook(src)) == [text]
 
 
 # --- hidden tests ------------------------------------------------------------
@@ -153,7 +158,8 @@ def test_hidden_test_cells_removed_by_first_line_or_tag():
 
 def test_hidden_block_lines_removed_from_cell():
     src = notebook(new_code_cell(
-        'check("lerp", lerp)\n### BEGIN HIDDEN TESTS\nassert lerp(0, 2, 0.5) == 1\n### END HIDDEN TESTS\nprint("done")'
+        'check("lerp", lerp)\n### BEGIN HIDDEN TESTS\nassert lerp(0, 2, 0.5) == 1\n'
+        '### END HIDDEN TESTS\nprint("done")'
     ))
     assert sources(release_notebook(src)) == ['check("lerp", lerp)\nprint("done")']
 
@@ -169,7 +175,8 @@ def test_hidden_tests_line_not_first_is_an_error():
 
 def test_outputs_and_execution_counts_stripped():
     cell = new_code_cell("print(1)", execution_count=7, outputs=[new_output("stream", text="1\n")])
-    cell.metadata.update({"execution": {"iopub.execute_input": "2024-01-01"}, "scrolled": True, "collapsed": False})
+    cell.metadata.update({"execution": {"iopub.execute_input": "2024-01-01"}, "scrolled": True,
+                          "collapsed": False})
     out = release_notebook(notebook(cell))
     (released,) = out["cells"]
     assert released["outputs"] == []
@@ -188,7 +195,8 @@ def test_nbval_checked_outputs_kept_with_their_counts():
         ],
     )
     tagged = new_code_cell("1 + 1", execution_count=4,
-                           outputs=[new_output("execute_result", data={"text/plain": "2"}, execution_count=4)])
+                           outputs=[new_output("execute_result", data={"text/plain": "2"},
+                                               execution_count=4)])
     tagged.metadata["tags"] = ["nbval-check-output"]
     out = release_notebook(notebook(cell, tagged))
     first, second = out["cells"]
@@ -202,16 +210,20 @@ def test_nbval_checked_outputs_kept_with_their_counts():
 
 def test_notebook_metadata_normalised():
     src = notebook(new_code_cell("a = 1"), metadata={
-        "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"},
-        "language_info": {"name": "python", "version": "3.11.7", "codemirror_mode": {"name": "ipython"}},
+        "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python",
+                       "name": "python3"},
+        "language_info": {"name": "python", "version": "3.11.7",
+                          "codemirror_mode": {"name": "ipython"}},
         "widgets": {"application/vnd.jupyter.widget-state+json": {"state": {}}},
         "toc": {"x": 1},
     })
     assert release_notebook(src)["metadata"] == {
-        "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"},
+        "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python",
+                       "name": "python3"},
         "language_info": {"name": "python"},
     }
-    assert release_notebook(notebook(new_code_cell("a = 1"), metadata={}))["metadata"]["kernelspec"]["name"] == "python3"
+    released = release_notebook(notebook(new_code_cell("a = 1"), metadata={}))
+    assert released["metadata"]["kernelspec"]["name"] == "python3"
 
 
 def test_cell_metadata_whitelist_and_hidden_tag_dropped():
@@ -219,15 +231,18 @@ def test_cell_metadata_whitelist_and_hidden_tag_dropped():
     cell.metadata.update({"tags": ["keep"], "editable": False, "slideshow": {"slide_type": "slide"},
                           "ExecuteTime": {"end_time": "now"}, "nbgrader": {"solution": True}})
     out = release_notebook(notebook(cell))
-    assert out["cells"][0]["metadata"] == {"tags": ["keep"], "editable": False, "slideshow": {"slide_type": "slide"}}
+    assert out["cells"][0]["metadata"] == {"tags": ["keep"], "editable": False,
+                                           "slideshow": {"slide_type": "slide"}}
 
 
 def test_raw_cells_kept_and_markdown_attachments_filtered():
-    md = new_markdown_cell("![a](attachment:a.png)\n### BEGIN SOLUTION\n![b](attachment:b.png)\n### END SOLUTION")
+    md = new_markdown_cell("![a](attachment:a.png)\n### BEGIN SOLUTION\n![b](attachment:b.png)\n"
+                           "### END SOLUTION")
     md["attachments"] = {"a.png": {"image/png": "AAAA"}, "b.png": {"image/png": "BBBB"}}
     out = release_notebook(notebook(md, new_raw_cell("raw text")))
     assert out["cells"][0]["attachments"] == {"a.png": {"image/png": "AAAA"}}
-    assert out["cells"][1] == {"cell_type": "raw", "id": "src-1", "metadata": {}, "source": ["raw text"]}
+    assert out["cells"][1] == {"cell_type": "raw", "id": "src-1", "metadata": {},
+                               "source": ["raw text"]}
 
 
 # --- ids, determinism, idempotence, format -----------------------------------
@@ -250,11 +265,14 @@ def rich_notebook():
     return notebook(
         new_markdown_cell("# Lesson é ✓\n### BEGIN SOLUTION\nmagic words\n### END SOLUTION"),
         new_code_cell("import numpy as np", execution_count=1),
-        new_code_cell("def f(x):\n    ### BEGIN SOLUTION\n    return np.sqrt(x) * 17\n    ### END SOLUTION\n"),
-        new_code_cell('check("f", f)\n### BEGIN HIDDEN TESTS\nassert f(4) == 34\n### END HIDDEN TESTS',
+        new_code_cell("def f(x):\n    ### BEGIN SOLUTION\n    return np.sqrt(x) * 17\n"
+                      "    ### END SOLUTION\n"),
+        new_code_cell('check("f", f)\n### BEGIN HIDDEN TESTS\nassert f(4) == 34\n'
+                      '### END HIDDEN TESTS',
                       outputs=[new_output("stream", text="ok\n")]),
         hidden,
-        new_code_cell("# NBVAL_CHECK_OUTPUT\nprint(np.pi)", outputs=[new_output("stream", text="3.14\n")]),
+        new_code_cell("# NBVAL_CHECK_OUTPUT\nprint(np.pi)",
+                      outputs=[new_output("stream", text="3.14\n")]),
     )
 
 
@@ -295,10 +313,15 @@ def test_dumps_matches_nbformat_writer_and_validates():
 @pytest.mark.parametrize(
     "source, message",
     [
-        ("def f():\n    ### BEGIN SOLUTION\n    return 1\n", r"'### BEGIN SOLUTION' on line 2 is never closed"),
-        ("def f():\n    return 1\n    ### END SOLUTION\n", r"'### END SOLUTION' on line 3 has no matching"),
-        ("### BEGIN SOLUTION\n### BEGIN SOLUTION\n### END SOLUTION", r"'### BEGIN SOLUTION' on line 2 opens a block inside the block opened by '### BEGIN SOLUTION' on line 1"),
-        ("### BEGIN SOLUTION\nx = 1\n### END HIDDEN TESTS", r"'### END HIDDEN TESTS' on line 3 has no matching"),
+        ("def f():\n    ### BEGIN SOLUTION\n    return 1\n",
+         r"'### BEGIN SOLUTION' on line 2 is never closed"),
+        ("def f():\n    return 1\n    ### END SOLUTION\n",
+         r"'### END SOLUTION' on line 3 has no matching"),
+        ("### BEGIN SOLUTION\n### BEGIN SOLUTION\n### END SOLUTION",
+         r"'### BEGIN SOLUTION' on line 2 opens a block inside the block opened by "
+         r"'### BEGIN SOLUTION' on line 1"),
+        ("### BEGIN SOLUTION\nx = 1\n### END HIDDEN TESTS",
+         r"'### END HIDDEN TESTS' on line 3 has no matching"),
         ("### BEGIN HIDDEN TESTS\nx = 1\n", r"'### BEGIN HIDDEN TESTS' on line 1 is never closed"),
         ("def f():\n    ### BEGIN SOLUTIONS\n    return 1\n", r"line 2 looks like a marker"),
         ("def f():\n    ## begin solution\n    return 1\n", r"line 2 looks like a marker"),
@@ -307,7 +330,9 @@ def test_dumps_matches_nbformat_writer_and_validates():
 )
 def test_bad_code_markers_name_file_and_cell(source, message):
     src = notebook(new_markdown_cell("intro"), new_code_cell(source))
-    with pytest.raises(ReleaseError, match=r"^lessons/source/09_x\.ipynb, cell 2 \(code, id 'src-1'\): " + message):
+    with pytest.raises(ReleaseError,
+                       match=r"^lessons/source/09_x\.ipynb, cell 2 \(code, id 'src-1'\): "
+                       + message):
         release_notebook(src, name="lessons/source/09_x.ipynb")
 
 
@@ -330,8 +355,10 @@ def test_bad_markdown_markers(source, message):
         ([], "expected a notebook"),
         ({"nbformat": 3, "cells": []}, "expected an nbformat 4 notebook"),
         ({"nbformat": 4}, "no list of 'cells'"),
-        ({"nbformat": 4, "cells": [{"cell_type": "weird", "source": ""}]}, r"cell 1: not a code, markdown or raw"),
-        ({"nbformat": 4, "cells": [{"cell_type": "code", "source": 3}]}, "expected a string or a list of strings"),
+        ({"nbformat": 4, "cells": [{"cell_type": "weird", "source": ""}]},
+         r"cell 1: not a code, markdown or raw"),
+        ({"nbformat": 4, "cells": [{"cell_type": "code", "source": 3}]},
+         "expected a string or a list of strings"),
     ],
 )
 def test_bad_notebooks(bad, message):
@@ -465,7 +492,9 @@ def test_ordinary_markdown_not_taken_for_markers(text):
 )
 def test_near_miss_markdown_markers_rejected(begin, end):
     src = notebook(new_markdown_cell(f"Why?\n\n{begin}\nBecause of the sampling theorem.\n{end}\n"))
-    with pytest.raises(ReleaseError, match=r"^nb\.ipynb, cell 1 \(markdown, id 'src-0'\): line \d looks like a marker"):
+    with pytest.raises(ReleaseError,
+                       match=r"^nb\.ipynb, cell 1 \(markdown, id 'src-0'\): "
+                             r"line \d looks like a marker"):
         release_notebook(src, name="nb.ipynb")
 
 
@@ -481,7 +510,8 @@ def test_near_miss_markdown_markers_rejected(begin, end):
 )
 def test_markers_where_release_does_not_act_on_them_rejected(kind, text, message):
     cell = new_raw_cell(text) if kind == "raw" else new_markdown_cell(text)
-    with pytest.raises(ReleaseError, match=rf"^nb\.ipynb, cell 1 \({kind}, id 'src-0'\): {message}"):
+    with pytest.raises(ReleaseError,
+                       match=rf"^nb\.ipynb, cell 1 \({kind}, id 'src-0'\): {message}"):
         release_notebook(notebook(cell), name="nb.ipynb")
 
 
@@ -491,7 +521,8 @@ def test_markers_where_release_does_not_act_on_them_rejected(kind, text, message
         ("x = 1\n### END SOLUTION\n",
          r"'### END SOLUTION' on line 2 has no matching '### BEGIN SOLUTION' \(no block is open\)"),
         ("# BEGIN SOLUTION\nx = 1\n", r"'### BEGIN SOLUTION' on line 1 is never closed"),
-        ("def f():\n    ### BEGIN SOLUTION\n    ### BEGIN SOLUTION\n    ### END SOLUTION\n    ### END SOLUTION",
+        ("def f():\n    ### BEGIN SOLUTION\n    ### BEGIN SOLUTION\n    ### END SOLUTION\n"
+         "    ### END SOLUTION",
          r"'### BEGIN SOLUTION' on line 3 opens a block inside"),
         ("### BEGIN SOLUTION\n### BEGIN HIDDEN TESTS\n### END HIDDEN TESTS\n### END SOLUTION",
          r"'### BEGIN HIDDEN TESTS' on line 2 opens a block inside"),
@@ -505,22 +536,26 @@ def test_unbalanced_markers_rejected(source, message):
 
 
 def test_every_bad_cell_reported():
-    src = notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON")), new_code_cell("x = 1"),
-                   new_code_cell("### BEGIN SOLUTION\n"))
+    src = notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON")),
+                   new_code_cell("x = 1"), new_code_cell("### BEGIN SOLUTION\n"))
     with pytest.raises(ReleaseError) as info:
         release_notebook(src, name="nb.ipynb")
     lines = str(info.value).split("\n")
     assert len(lines) == 2
-    assert lines[0].startswith("nb.ipynb, cell 1 (code") and "line 3 looks like a marker" in lines[0]
-    assert lines[0].endswith("reword the line if it is not meant as a marker") and "'### BEGIN SOLUTION'" in lines[0]
+    assert lines[0].startswith("nb.ipynb, cell 1 (code")
+    assert "line 3 looks like a marker" in lines[0]
+    assert lines[0].endswith("reword the line if it is not meant as a marker")
+    assert "'### BEGIN SOLUTION'" in lines[0]
     assert lines[1].startswith("nb.ipynb, cell 3 (code") and "never closed" in lines[1]
 
 
 def test_crlf_and_cr_line_endings():
     for newline in ("\r\n", "\r"):
-        src = notebook(new_code_cell(marked("### BEGIN SOLUTION", "### END SOLUTION").replace("\n", newline)))
+        src = notebook(new_code_cell(
+            marked("### BEGIN SOLUTION", "### END SOLUTION").replace("\n", newline)))
         assert sources(release_notebook(src)) == [f"import numpy as np\ndef f(x):\n    {STUB}\n"]
-        bad = notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON").replace("\n", newline)))
+        bad = notebook(new_code_cell(
+            marked("### BEGIN SOLUTON", "### END SOLUTON").replace("\n", newline)))
         with pytest.raises(ReleaseError, match="line 3 looks like a marker"):
             release_notebook(bad)
 
@@ -530,7 +565,8 @@ _EDIT_ALPHABET = "BEGINSOLUTDHbeginsolutdhAXYaxy07 #_-:.*\t"
 
 
 def _single_edits(text):
-    """Every string one deletion, substitution or insertion (from _EDIT_ALPHABET) away from ``text``."""
+    """Every string one deletion, substitution or insertion (from _EDIT_ALPHABET) away from
+    ``text``."""
     for i in range(len(text) + 1):
         if i < len(text):
             yield text[:i] + text[i + 1:]
@@ -554,19 +590,23 @@ def _release_cell_text(kind, text):
 
 @pytest.mark.parametrize("kind", ["code", "markdown"])
 def test_no_marker_within_two_edits_leaks(kind):
-    """Every marker one edit away, and a sample two edits away, is a marker or an error: never a leak."""
+    """Every marker one edit away, and a sample two edits away, is a marker or an error: never
+    a leak."""
     import random
 
-    pairs = [(f"### BEGIN {word}", f"### END {word}") for word in _single_edits("SOLUTION")]  # misspelt alike
+    # misspelt alike
+    pairs = [(f"### BEGIN {word}", f"### END {word}") for word in _single_edits("SOLUTION")]
     pairs += [(begin, "### END SOLUTION") for begin in _single_edits("### BEGIN SOLUTION")]
     pairs += [("### BEGIN SOLUTION", end) for end in _single_edits("### END SOLUTION")]
     rng = random.Random(20261220)
 
     def edit(text):
         i, char = rng.randrange(len(text) + 1), rng.choice(_EDIT_ALPHABET)
-        return rng.choice([text[:i] + text[i + 1:], text[:i] + char + text[i + 1:], text[:i] + char + text[i:]])
+        return rng.choice([text[:i] + text[i + 1:], text[:i] + char + text[i + 1:],
+                           text[:i] + char + text[i:]])
 
-    pairs += [(edit(edit("### BEGIN SOLUTION")), edit(edit("### END SOLUTION"))) for _ in range(1000)]
+    pairs += [(edit(edit("### BEGIN SOLUTION")), edit(edit("### END SOLUTION")))
+              for _ in range(1000)]
     leaks = []
     for begin, end in pairs:
         released = _release_cell_text(kind, marked(begin, end))
@@ -578,7 +618,8 @@ def test_no_marker_within_two_edits_leaks(kind):
 @pytest.mark.parametrize(
     "a, b, distance",
     [("", "", 0), ("", "abc", 3), ("abc", "", 3), ("kitten", "sitting", 3), ("flaw", "lawn", 2),
-     ("begin solution", "begin soluton", 1), ("begin solution", "bgin solutin", 2), ("solution", "resolution", 2)],
+     ("begin solution", "begin soluton", 1), ("begin solution", "bgin solutin", 2),
+     ("solution", "resolution", 2)],
 )
 def test_levenshtein(a, b, distance):
     from autograder.release import _levenshtein
@@ -604,11 +645,13 @@ def test_main_writes_check_passes_then_detects_drift(tmp_path, capsys):
 
     assert main([str(a), str(b), "--out", str(out), "--check"]) == 1
     err = capsys.readouterr().err
-    assert "00_a.ipynb (missing" in err and "01_b.ipynb (missing" in err and "run: volvis-release" in err
+    assert "00_a.ipynb (missing" in err and "01_b.ipynb (missing" in err
+    assert "run: volvis-release" in err
     assert not out.exists()
 
     assert main([str(a), str(b), "--out", str(out)]) == 0
-    assert (out / "00_a.ipynb").read_text(encoding="utf-8") == dumps(release_notebook(rich_notebook()))
+    assert ((out / "00_a.ipynb").read_text(encoding="utf-8")
+            == dumps(release_notebook(rich_notebook())))
     assert main([str(a), str(b), "--out", str(out), "--check"]) == 0
     assert "in sync" in capsys.readouterr().out
 
@@ -627,7 +670,8 @@ def test_main_writes_check_passes_then_detects_drift(tmp_path, capsys):
 
 def test_main_error_writes_nothing(tmp_path, capsys):
     good = write(tmp_path / "00_good.ipynb", notebook(new_code_cell("x = 1")))
-    bad = write(tmp_path / "01_bad.ipynb", notebook(new_code_cell("x = 1"), new_code_cell("### BEGIN SOLUTION\n")))
+    bad = write(tmp_path / "01_bad.ipynb",
+                notebook(new_code_cell("x = 1"), new_code_cell("### BEGIN SOLUTION\n")))
     out = tmp_path / "student"
     assert main([str(good), str(bad), "--out", str(out)]) == 2
     err = capsys.readouterr().err
@@ -636,10 +680,13 @@ def test_main_error_writes_nothing(tmp_path, capsys):
 
 
 def test_main_near_miss_writes_nothing_and_reports_every_notebook(tmp_path, capsys):
-    good = write(tmp_path / "00_good.ipynb", notebook(new_code_cell(marked("### BEGIN SOLUTION", "### END SOLUTION"))))
-    bad = write(tmp_path / "01_bad.ipynb", notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON"))))
-    worse = write(tmp_path / "02_worse.ipynb", notebook(new_code_cell("x = 1"),
-                                                        new_code_cell(marked("# BEGIN_SOLUTION", "# END_SOLUTION"))))
+    good = write(tmp_path / "00_good.ipynb",
+                 notebook(new_code_cell(marked("### BEGIN SOLUTION", "### END SOLUTION"))))
+    bad = write(tmp_path / "01_bad.ipynb",
+                notebook(new_code_cell(marked("### BEGIN SOLUTON", "### END SOLUTON"))))
+    worse = write(tmp_path / "02_worse.ipynb",
+                  notebook(new_code_cell("x = 1"),
+                           new_code_cell(marked("# BEGIN_SOLUTION", "# END_SOLUTION"))))
     out = tmp_path / "student"
     out.mkdir()
     (out / "00_good.ipynb").write_text("old", encoding="utf-8")
@@ -679,7 +726,8 @@ def test_main_new_files_are_not_private(tmp_path):
     source = write(tmp_path / "00.ipynb", notebook(new_code_cell("x = 1")))
     out = tmp_path / "student"
     assert main([str(source), "--out", str(out)]) == 0
-    assert (out / "00.ipynb").stat().st_mode & 0o777 == (tmp_path / "00.ipynb").stat().st_mode & 0o777
+    assert ((out / "00.ipynb").stat().st_mode & 0o777
+            == (tmp_path / "00.ipynb").stat().st_mode & 0o777)
     assert not list(out.glob(".*"))
 
 
@@ -693,8 +741,10 @@ def test_main_requires_out(tmp_path):
 
 
 def test_every_student_notebook_has_a_source():
-    orphans = sorted(p.name for p in STUDENT_DIR.glob("*.ipynb") if not (SOURCE_DIR / p.name).exists())
-    assert not orphans, f"lessons/student/ has notebooks without a source in lessons/source/: {orphans}"
+    orphans = sorted(p.name for p in STUDENT_DIR.glob("*.ipynb")
+                     if not (SOURCE_DIR / p.name).exists())
+    assert not orphans, (f"lessons/student/ has notebooks without a source in lessons/source/: "
+                         f"{orphans}")
 
 
 @pytest.mark.parametrize("source", SOURCES, ids=[p.name for p in SOURCES])
@@ -702,7 +752,8 @@ def test_student_notebook_in_sync(source):
     student = STUDENT_DIR / source.name
     hint = "run: volvis-release lessons/source/*.ipynb --out lessons/student/  (or `make release`)"
     assert student.exists(), f"{student.relative_to(REPO)} is missing; {hint}"
-    expected = dumps(release_notebook(json.loads(source.read_text(encoding="utf-8")), name=str(source)))
+    expected = dumps(release_notebook(json.loads(source.read_text(encoding="utf-8")),
+                                      name=str(source)))
     assert student.read_bytes() == expected.encode("utf-8"), (
         f"{student.relative_to(REPO)} is out of sync with {source.relative_to(REPO)}; {hint}"
     )
@@ -712,7 +763,8 @@ def test_student_notebook_in_sync(source):
 # of a marker (any line starting with begin/end followed by solution/hidden
 # tests, whatever the case, spacing, underscores or ending), so that a misspelt
 # pair that release failed to recognise would still count as a solution region.
-_LOOSE_MARKER = re.compile(r"^#*\s*(begin|end)[\s_-]*(solu\w*|hidden[\s_-]*tests?)\b", re.IGNORECASE)
+_LOOSE_MARKER = re.compile(r"^#*\s*(begin|end)[\s_-]*(solu\w*|hidden[\s_-]*tests?)\b",
+                           re.IGNORECASE)
 # Lines too short or too common to be evidence of a leak: the scaffold students
 # get shares them with the solutions (`return out`, `else:`, `continue`,
 # `t = p - i`, an import, a closing bracket), so matching them would only raise
@@ -720,7 +772,8 @@ _LOOSE_MARKER = re.compile(r"^#*\s*(begin|end)[\s_-]*(solu\w*|hidden[\s_-]*tests
 # a leaked solution brings those along.
 _MIN_LENGTH = 12
 _COMMON = re.compile(
-    r"^(pass|continue|break|else:|try:|finally:|return( \w+)?|import [\w.]+( as \w+)?|from [\w.]+ import [\w, ]+"
+    r"^(pass|continue|break|else:|try:|finally:|return( \w+)?|import [\w.]+( as \w+)?"
+    r"|from [\w.]+ import [\w, ]+"
     r"|[)\]}]+[,:;)\]}]*|\w+ = \[\]|\w+ = \{\}|\w+ = 0(\.0)?)$"
 )
 
@@ -730,7 +783,8 @@ def _is_evidence(line: str) -> bool:
 
 
 def solution_lines(nb: dict) -> tuple[set[str], set[str]]:
-    """Stripped lines of a source notebook: (inside solution/hidden blocks or hidden cells, elsewhere).
+    """Stripped lines of a source notebook: (inside solution/hidden blocks or hidden cells,
+    elsewhere).
 
     Only lines that are evidence of a leak (:func:`_is_evidence`) are in the first set.
     """
@@ -740,7 +794,8 @@ def solution_lines(nb: dict) -> tuple[set[str], set[str]]:
         lines = re.split(r"\r\n|\r|\n", text)
         first = next((line.strip() for line in lines if line.strip()), "")
         hidden = "hidden-tests" in cell.get("metadata", {}).get("tags", []) or (
-            cell["cell_type"] == "code" and re.fullmatch(r"#+\s*hidden[\s_-]*tests?", first, re.IGNORECASE) is not None
+            cell["cell_type"] == "code"
+            and re.fullmatch(r"#+\s*hidden[\s_-]*tests?", first, re.IGNORECASE) is not None
         )
         inside = hidden
         for line in lines:
@@ -763,7 +818,8 @@ def notebook_lines(nb: dict) -> set[str]:
         texts.append("".join(cell["source"]))
         for output in cell.get("outputs", []):
             texts.append("".join(output.get("text", [])))
-            texts.extend("".join(value) for key, value in output.get("data", {}).items() if key.startswith("text/"))
+            texts.extend("".join(value) for key, value in output.get("data", {}).items()
+                         if key.startswith("text/"))
     return {line.strip() for text in texts for line in re.split(r"\r\n|\r|\n", text)}
 
 
@@ -788,7 +844,8 @@ def fresh_release(tmp_path_factory):
 
 @pytest.mark.parametrize("source", SOURCES, ids=[p.name for p in SOURCES])
 def test_student_notebook_has_no_solution_text(source, fresh_release):
-    """No line of a solution region of a source notebook is in its committed or freshly released student notebook.
+    """No line of a solution region of a source notebook is in its committed or freshly
+    released student notebook.
 
     Lines too short or common to be evidence, and lines the source also shows outside
     its solutions, are not counted (see _is_evidence and leaked_lines).
@@ -808,10 +865,12 @@ def test_student_notebook_has_no_solution_text(source, fresh_release):
 
 def test_leak_check_catches_a_leak():
     src = notebook(new_code_cell("for a in (0, 1):\n    pass"),
-                   new_code_cell("def f(x):\n    ### BEGIN SOLUTION\n    for a in (0, 1):\n        y = x * 41 + 2\n"
-                                 "        return y\n    ### END SOLUTION\n"))
+                   new_code_cell("def f(x):\n    ### BEGIN SOLUTION\n    for a in (0, 1):\n"
+                                 "        y = x * 41 + 2\n        return y\n"
+                                 "    ### END SOLUTION\n"))
     secret, public = solution_lines(src)
-    assert secret - public == {"y = x * 41 + 2"}  # "return y" is too short to count, "for a ..." is public
+    # "return y" is too short to count, "for a ..." is public
+    assert secret - public == {"y = x * 41 + 2"}
     assert leaked_lines(src, release_notebook(src)) == []
     assert leaked_lines(src, src) == ["y = x * 41 + 2"]
 
@@ -822,7 +881,8 @@ def test_leak_check_catches_a_leak():
      ("BEGIN_SOLUTION", "END_SOLUTION")],
 )
 def test_leak_check_sees_misspelt_regions(begin, end):
-    """Were a misspelt pair ever released verbatim, the leak check would still see its lines as a solution."""
+    """Were a misspelt pair ever released verbatim, the leak check would still see its lines as
+    a solution."""
     src = notebook(new_code_cell(f"def f(x):\n    {begin}\n    return x * 41 + 2\n    {end}\n"))
     assert leaked_lines(src, src) == ["return x * 41 + 2"]
     with pytest.raises(ReleaseError, match="looks like a marker"):

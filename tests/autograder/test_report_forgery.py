@@ -17,7 +17,6 @@ import pytest
 
 from autograder import report, sandbox
 from autograder.grade import grade_submissions
-
 from tests.autograder.support import ATTACKS, EXAMPLES
 
 MODES = ["rlimits", "bwrap"] if sandbox.available_mode() == "bwrap" else ["rlimits"]

@@ -10,7 +10,6 @@ import pytest
 
 from autograder import report
 from autograder.grade import CaseResult, SubmissionResult, TaskResult, grade_submissions
-
 from tests.autograder.support import EXAMPLES
 
 
@@ -279,7 +278,7 @@ def test_output_directories_stay_inside():
                                                                ".x"]
 
 
-# --------------------------------------------------------------------------- explanations, hidden cases, banners
+# ------------------------------------------------------------ explanations, hidden cases, banners
 
 
 def _hidden_result(text="x"):

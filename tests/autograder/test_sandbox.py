@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from autograder import sandbox
-
 from tests.autograder.support import ROOT, run_parallel
 
 MODES = ["rlimits"] + (["bwrap"] if sandbox.available_mode() == "bwrap" else [])
@@ -26,8 +25,8 @@ def probe(x):
             os.environ["NUMBA_CACHE_DIR"].startswith(os.environ["HOME"])),
         int(set(env) <= {"PATH", "HOME", "NUMBA_CACHE_DIR", "LANG", "LC_ALL", "TMPDIR",
                          "MPLBACKEND", "MPLCONFIGDIR", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
-                         "MKL_NUM_THREADS", "NUMBA_NUM_THREADS", "NUMBA_BOUNDSCHECK", "LD_LIBRARY_PATH",
-                         "PWD"}),
+                         "MKL_NUM_THREADS", "NUMBA_NUM_THREADS", "NUMBA_BOUNDSCHECK",
+                         "LD_LIBRARY_PATH", "PWD"}),
         int("numba" in sys.modules),                # numba only when the student imports it
         int(sys.flags.isolated),
     ], dtype=np.int64) + 0 * x
@@ -149,7 +148,7 @@ def test_mode_validation():
 
 @pytest.mark.skipif(shutil.which("bwrap") is None, reason="bubblewrap is not installed")
 def test_bwrap_mode_has_no_network_and_no_grader_files():
-    src = '''
+    src = f'''
 import os
 import socket
 import numpy as np
@@ -165,8 +164,8 @@ def f(x):
         ref = 1
     except ImportError:
         ref = 0
-    return np.array([net, ref, int(os.path.exists(%r))])
-''' % str(ROOT)
+    return np.array([net, ref, int(os.path.exists({str(ROOT)!r}))])
+'''
     res = sandbox.run(src, "f", [[0]], task="t", mode="bwrap")
     assert res.mode == "bwrap" and "namespaces" in res.confinement
     net, ref, repo = res.outputs[0].value

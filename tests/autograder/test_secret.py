@@ -19,7 +19,6 @@ from autograder import cli, grade, sandbox, secret
 from autograder.assignments import assignment_names, get_assignment
 from autograder.grade import GradingRefused, grade_submissions
 from autograder.secret import CourseSecret, SecretError, case_seed
-
 from tests.conftest import TEST_SECRET
 
 ALL_HIDDEN = [(a, t.name, c.name) for a in assignment_names() for t in get_assignment(a).tasks

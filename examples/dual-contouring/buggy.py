@@ -13,7 +13,7 @@ Expected score 2.2938 / 5 (= 1 + 8/19 + 3/11 + 3/10 * 2):
 - surface_nets_vertex: returns the centre of the cell whenever the cell
   changes sign instead of the mean of its crossings; right only where the
   two agree by symmetry ("opposite corners") and where there is no crossing
-  ("no sign change: NaN", "all corners at the level: NaN"): 3/11 of 1 point.
+  ("no sign change: NaN", "all corners at the level: NaN") (3/11 of 1 point).
 - dc_quads: never reverses the cycle of cells when the edge's lower end is
   negative, so half of the quads face the wrong way; only the 3 cases without
   quads pass (3/10 of 2 points).

@@ -355,8 +355,8 @@ def _callable(kernel: str, impl: str, size: int):
                 corr = match_features(fa, fb, mutual=True)
                 return ransac(a, b, corr, threshold=1.5 * voxel, rng=0, target_normals=nb)
             return ours, close
-        from benchmarks.bench_registration import _open3d, _open3d_global
         import benchmarks.bench_registration as br
+        from benchmarks.bench_registration import _open3d, _open3d_global
 
         o3d = _open3d()
 

@@ -5,8 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.bench_scaling import (BY_NAME, FASTER, KERNELS, growth_exponent, span,
-                                      verdict)
+from benchmarks.bench_scaling import BY_NAME, FASTER, KERNELS, growth_exponent, span, verdict
 
 
 @pytest.mark.parametrize("p", [0.0, 1.0 / 3.0, 1.0, 1.5, 2.0, -0.5])

@@ -14,14 +14,27 @@ import pytest
 
 import volvis_ref as vr
 from volvis_ref import _geometry
-from volvis_ref.contour import (dual_contouring, marching_cubes, marching_squares,
-                                surface_nets, octree_dual_contouring)
+from volvis_ref.contour import (
+    dual_contouring,
+    marching_cubes,
+    marching_squares,
+    octree_dual_contouring,
+    surface_nets,
+)
 from volvis_ref.field import Field
 from volvis_ref.grids import RectilinearGrid, StructuredGrid, UniformGrid
-from volvis_ref.mesh import Mesh, Polylines
 from volvis_ref.interpolate import bilinear, cubic, gradient, linear, nearest, trilinear
-from volvis_ref.render import (Camera, TransferFunction1D, mpr, raycast, shear_warp, slice_volume,
-                               splat, texture_slices)
+from volvis_ref.mesh import Mesh, Polylines
+from volvis_ref.render import (
+    Camera,
+    TransferFunction1D,
+    mpr,
+    raycast,
+    shear_warp,
+    slice_volume,
+    splat,
+    texture_slices,
+)
 from volvis_ref.render.object_order import render_slices
 from volvis_ref.render.transfer import joint_histogram
 

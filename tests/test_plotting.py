@@ -10,9 +10,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+import volvis_ref as vr  # noqa: E402
 from volvis_ref.mesh import Mesh  # noqa: E402
 from volvis_ref.plotting import face_shading, show_mesh  # noqa: E402
-import volvis_ref as vr  # noqa: E402
 
 
 def _two_triangles():

@@ -281,9 +281,10 @@ def test_show_off_screen_returns_the_plotter_with_the_picture():
 
 
 def test_show_in_a_notebook_without_trame_displays_the_png(monkeypatch):
+    import io
+
     import IPython.display
     from matplotlib.image import imread
-    import io
 
     shown = []
     monkeypatch.setattr(viz, "_in_notebook", lambda: True)

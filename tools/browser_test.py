@@ -86,7 +86,7 @@ class Target:
         return self.path.stem
 
     @classmethod
-    def parse(cls, spec: str, what: str, folder: Path) -> "Target":
+    def parse(cls, spec: str, what: str, folder: Path) -> Target:
         lesson, _, pattern = spec.partition(":")
         path = folder / f"{lesson.removesuffix('.ipynb')}.ipynb"
         if not path.is_file():
@@ -522,7 +522,8 @@ def main(argv=None) -> int:
     if not Path(args.chromium).exists():
         raise SystemExit(f"error: no browser at {args.chromium} (apt-get install chromium)")
     try:
-        from playwright.sync_api import Error as PlaywrightError, sync_playwright
+        from playwright.sync_api import Error as PlaywrightError
+        from playwright.sync_api import sync_playwright
     except ImportError:
         raise SystemExit("error: playwright is not installed (pip install 'volvis[browser]')")
 

@@ -113,9 +113,8 @@ def show_mesh(ax, mesh, title: str = "", *, color=(0.55, 0.7, 0.9), alpha: float
     mpl_toolkits.mplot3d.art3d.Poly3DCollection
         The triangles added to ``ax``.
     """
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
     from matplotlib.colors import to_rgb
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     mesh = _mesh(mesh)
     rgb = np.array(to_rgb(color)) if isinstance(color, str) else as_vector(color, 3, name="color")

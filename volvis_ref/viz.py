@@ -196,9 +196,9 @@ def _is_vertex_cloud(dataset) -> bool:
 
 # --------------------------------------------------------------------------- drawing
 def _add_points(p, points, normals, color):
-    from volvis_ref.interop import points_to_pyvista
-
     import pyvista as pv
+
+    from volvis_ref.interop import points_to_pyvista
 
     cloud = points_to_pyvista(points)
     lo, hi = points.min(0), points.max(0)

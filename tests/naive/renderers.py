@@ -139,7 +139,7 @@ def naive_shear_warp(volume, camera, tf, spacing, origin):
     return _straight(color, alpha, h, w)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _kernel_norm(radius):
     """The kernel's integral over space, by the radial integral (midpoint rule)."""
     s = radius / 3.0

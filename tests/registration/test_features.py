@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from volvis_ref.registration import FPFH_SIZE, apply_transform, fpfh, match_features
-from volvis_ref.registration.features import _as_normals
 from tests.naive.registration import naive_fpfh, naive_match_features
 from tests.registration.cases import random_transform
+from volvis_ref.registration import FPFH_SIZE, apply_transform, fpfh, match_features
+from volvis_ref.registration.features import _as_normals
 
 
 def _bumpy_cloud(seed, n=80):

@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
+from tests.naive.registration import naive_icp_step, naive_nearest
+from tests.registration.cases import OBJECT_SIZE, moved_copy, scan_pair
 from volvis_ref.reconstruct import estimate_normals
 from volvis_ref.registration import apply_transform, icp, rotation_about, transform_error
 from volvis_ref.registration.icp import point_to_plane_step
-from tests.naive.registration import naive_icp_step, naive_nearest
-from tests.registration.cases import OBJECT_SIZE, moved_copy, scan_pair
 
 TRUTH = rotation_about([1.0, 2.0, 3.0], 6.0, translation=[0.05, -0.03, 0.04])
 

@@ -1,13 +1,17 @@
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from volvis_ref import datasets
-from volvis_ref.registration import (
-    apply_transform, feature_points, integral_volume, repeatability,
-)
 from tests.naive.keypoints import naive_feature_points, naive_integral_volume
 from tests.registration.cases import random_transform
+from volvis_ref import datasets
+from volvis_ref.registration import (
+    apply_transform,
+    feature_points,
+    integral_volume,
+    repeatability,
+)
 
 
 def _cube_surface(n, seed):

@@ -1,11 +1,16 @@
 import numpy as np
 import pytest
 
+from tests.naive.registration import naive_compose_cycle
 from volvis_ref import datasets
 from volvis_ref.registration import (
-    PairResult, align_views, cycle_errors, rotation_about, spanning_tree, transform_error,
+    PairResult,
+    align_views,
+    cycle_errors,
+    rotation_about,
+    spanning_tree,
+    transform_error,
 )
-from tests.naive.registration import naive_compose_cycle
 
 N_VIEWS = 6
 

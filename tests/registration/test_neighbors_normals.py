@@ -1,10 +1,11 @@
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from tests.naive.registration import naive_estimate_normals, naive_nearest, naive_voxel_downsample
 from volvis_ref.reconstruct import estimate_normals
 from volvis_ref.registration import NeighborIndex, nearest_neighbors, voxel_downsample
-from tests.naive.registration import naive_estimate_normals, naive_nearest, naive_voxel_downsample
 
 
 @settings(max_examples=25, deadline=None)

@@ -4,14 +4,20 @@ import numba
 import numpy as np
 import pytest
 
-from volvis_ref.reconstruct import estimate_normals
-from volvis_ref.registration import (
-    apply_transform, fpfh, match_features, ransac, ransac_trials, success_probability,
-    transform_error, voxel_downsample,
-)
-from volvis_ref.registration._ransac_kernels import _score_triplets
 from tests.naive.registration import naive_score_triplet
 from tests.registration.cases import OBJECT_SIZE, random_transform, scan_pair
+from volvis_ref.reconstruct import estimate_normals
+from volvis_ref.registration import (
+    apply_transform,
+    fpfh,
+    match_features,
+    ransac,
+    ransac_trials,
+    success_probability,
+    transform_error,
+    voxel_downsample,
+)
+from volvis_ref.registration._ransac_kernels import _score_triplets
 
 
 def _problem(seed, *, n=400, outlier_fraction=0.5, noise=0.002):

@@ -1,13 +1,19 @@
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from volvis_ref.registration import (
-    apply_transform, compose, invert_transform, rigid_transform, rotation_about, rotation_angle,
-    transform_error,
-)
 from tests.naive.registration import naive_rigid_transform
 from tests.registration.cases import random_transform
+from volvis_ref.registration import (
+    apply_transform,
+    compose,
+    invert_transform,
+    rigid_transform,
+    rotation_about,
+    rotation_angle,
+    transform_error,
+)
 
 
 def _is_rotation(r):

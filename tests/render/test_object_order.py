@@ -8,7 +8,9 @@ from tests.naive.render_extras import naive_render_slices
 from volvis_ref.render.camera import Camera
 from volvis_ref.render.object_order import render_slices
 from volvis_ref.render.transfer import (
-    RectangleWidget, TransferFunction1D, TransferFunction2D,
+    RectangleWidget,
+    TransferFunction1D,
+    TransferFunction2D,
 )
 
 SPACING = np.array([0.05, 0.04, 0.06])

@@ -6,12 +6,17 @@ acting on ``(n, 3)`` points as ``points @ R.T + t``. A registration of a
 the target's frame.
 """
 
-from volvis_ref.registration.rigid import (
-    apply_transform, compose, invert_transform, rigid_transform, rotation_about,
-    rotation_angle, transform_error,
-)
-from volvis_ref.registration.neighbors import NeighborIndex, nearest_neighbors
 from volvis_ref.registration.icp import IcpResult, icp
+from volvis_ref.registration.neighbors import NeighborIndex, nearest_neighbors
+from volvis_ref.registration.rigid import (
+    apply_transform,
+    compose,
+    invert_transform,
+    rigid_transform,
+    rotation_about,
+    rotation_angle,
+    transform_error,
+)
 
 __all__ = [
     "rigid_transform", "apply_transform", "invert_transform", "compose", "rotation_angle",
@@ -23,7 +28,12 @@ from volvis_ref.registration.ransac import RansacResult, ransac, ransac_trials, 
 __all__ += ["FPFH_SIZE", "fpfh", "match_features", "RansacResult", "ransac", "ransac_trials",
             "success_probability"]
 from volvis_ref.registration.multiview import (
-    AlignResult, CycleError, PairResult, align_views, cycle_errors, spanning_tree,
+    AlignResult,
+    CycleError,
+    PairResult,
+    align_views,
+    cycle_errors,
+    spanning_tree,
 )
 from volvis_ref.registration.sampling import voxel_downsample
 

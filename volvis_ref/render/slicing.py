@@ -24,7 +24,11 @@ import numpy as np
 
 from volvis_ref._geometry import TOLERANCE, resolve
 from volvis_ref._validate import (
-    as_choice, as_int, as_scalar, as_shape, as_vector,
+    as_choice,
+    as_int,
+    as_scalar,
+    as_shape,
+    as_vector,
 )
 
 __all__ = ["Slice", "slice_volume", "mpr"]

@@ -34,6 +34,7 @@ from autograder.assignments import Assignment, Case, Task, get_assignment, get_t
 from autograder.results import CaseResult, SubmissionResult, TaskResult
 from autograder.secret import FROM_ENVIRONMENT, CourseSecret
 from autograder.submission import Submission, load
+from volvis_ref._validate import read_only
 
 __all__ = ["CaseResult", "TaskResult", "SubmissionResult", "GradingRefused", "expected_values",
            "check_sandbox", "grade_task", "grade_submission", "grade_submissions", "grade",
@@ -69,7 +70,7 @@ def _compute(task: Task, case: Case, seed: int | None) -> tuple[list, Any]:
     for a in args:  # shared by every run of this case: read-only
         for arr in (a if isinstance(a, list) else [a]):
             if isinstance(arr, np.ndarray):
-                arr.setflags(write=False)
+                read_only(arr, in_place=True)
     try:
         value = task.reference(**fresh)
         if isinstance(value, np.ndarray):

@@ -24,7 +24,7 @@ import numpy as np
 import volvis_ref as vr
 from autograder import compare
 from autograder.assignments import Assignment, Task, case, hidden_case, random_case
-from volvis_ref._validate import read_only
+from volvis_ref.contour.mc_tables import EDGE_AXIS, EDGE_ORIGIN
 
 
 def _qef_vertex(points, normals):
@@ -33,29 +33,15 @@ def _qef_vertex(points, normals):
 
 
 def _cell_crossings(corner_values, level):
-    from volvis_ref.contour import _dc_kernels as K
-
-    # read-only, as the library's validators pass volumes: the kernels' cached
-    # compilation is reused instead of compiling one for a writeable array
-    f = read_only(np.ascontiguousarray(corner_values, dtype=np.float64))
-    code = np.empty(f.shape, dtype=np.uint8)
-    K._codes(f, float(level), np.ones((1, 1, 1), dtype=bool), False, code,
-             np.empty(2, dtype=np.int64))
-    n_edges = np.empty((2, 2), dtype=np.int64)
-    K._count(code, n_edges, np.empty((2, 2), dtype=np.int64))
-    start = np.zeros(4, dtype=np.int64)
-    np.cumsum(n_edges.reshape(-1)[:-1], out=start[1:])
-    m = int(n_edges.sum())
-    keys = np.empty(m, dtype=np.int64)
-    points = np.empty((m, 3))
-    K._edges(f, code, float(level), np.zeros(3), np.ones(3), np.zeros((1, 1, 1, 3)), 2,
-             n_edges, start.reshape(2, 2), keys, points, np.empty((m, 3)))
+    hermite = vr.contour.edge_crossings(np.asarray(corner_values, dtype=np.float64),
+                                        float(level))
+    crossing = {(tuple(lower), axis): point for lower, axis, point in
+                zip(hermite.lower.tolist(), hermite.axis.tolist(), hermite.points)}
     out = np.full((12, 3), np.nan)
     for e in range(12):
-        i, j, k = K.EDGE_LOWER[e]
-        hit = np.flatnonzero(keys == ((i * 2 + j) * 2 + k) * 3 + e // 4)
-        if hit.size:
-            out[e] = points[hit[0]]
+        key = (tuple(EDGE_ORIGIN[e].tolist()), int(EDGE_AXIS[e]))
+        if key in crossing:
+            out[e] = crossing[key]
     return out
 
 

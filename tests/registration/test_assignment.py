@@ -1,16 +1,13 @@
-"""The "registration" assignment: references agree with independent code, examples score as documented."""
+"""The "registration" assignment: references agree with independent code.
+
+Its examples are graded with every assignment's, in tests/autograder/test_grading_examples.py.
+"""
 
 import numpy as np
-import pytest
 
 from autograder.assignments import get_assignment
-from autograder.grade import grade_submissions
 from autograder.secret import case_seed
-from tests.autograder.support import EXAMPLES
 from tests.naive.registration import naive_compose_cycle, naive_icp_step, naive_rigid_transform
-
-BUGGY = {"rigid_fit": 2 * 8 / 12, "icp_step": 2 / 7, "ransac_trials": 2 / 13,
-         "compose_cycle": 1 / 7}
 
 
 def _variants(task, c, key):
@@ -31,31 +28,12 @@ def test_references_match_naive_twins(course_secret):
                 np.testing.assert_allclose(task.reference(**inputs),
                                            fn(*task.arguments(inputs)), atol=1e-8)
     task = assignment.task("icp_step")
-    for c, inp in ((c, inp) for c in task.cases for inp in _variants(task, c, course_secret)):
-        t = inp["transform"]
-        moved = inp["source"] @ t[:3, :3].T + t[:3, 3]
-        np.testing.assert_allclose(task.reference(**inp), naive_icp_step(moved, inp["target"]) @ t,
-                                   atol=1e-8)
-
-
-@pytest.fixture(scope="module")
-def graded():
-    return grade_submissions([EXAMPLES / "registration" / "correct.py",
-                              EXAMPLES / "registration" / "buggy.py"], "registration", jobs=2,
-                             allow_weak_sandbox=True)
-
-
-def test_correct_example_gets_full_marks(graded):
-    correct, _ = graded
-    assert [(t.task, c.name) for t in correct.tasks for c in t.cases if not c.passed] == []
-    assert correct.score == pytest.approx(correct.max_score) and correct.max_score == 6.0
-
-
-def test_buggy_example_gets_the_documented_score(graded):
-    _, buggy = graded
-    assert {t.task: t.score for t in buggy.tasks} == pytest.approx(BUGGY)
-    text = (EXAMPLES / "registration" / "buggy.py").read_text()
-    assert f"{buggy.score:.4f}".rstrip("0") in text
+    for c in task.cases:
+        for inp in _variants(task, c, course_secret):
+            t = inp["transform"]
+            moved = inp["source"] @ t[:3, :3].T + t[:3, 3]
+            np.testing.assert_allclose(task.reference(**inp),
+                                       naive_icp_step(moved, inp["target"]) @ t, atol=1e-8)
 
 
 def test_visible_cases_cover_documented_edges():

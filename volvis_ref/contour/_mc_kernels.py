@@ -558,7 +558,9 @@ def _fill_axis(vol, level, scan, s, axis, ids, id_base, start, grid, want_normal
                         done = False
                         if row_in and 1 <= k and k <= k_hi:
                             # central differences at both ends, interpolated; a NaN
-                            # neighbour makes the sum NaN: then the general code
+                            # neighbour makes the sum NaN: then the general code. Kept
+                            # inline (not _stencil.derivative): the stencil's bounds and
+                            # NaN tests on these 12 reads made whole calls measurably slower
                             q = p + step
                             u = 1.0 - t
                             a0 = -(u * (np.float64(flat[p + si]) - np.float64(flat[p - si]))

@@ -145,7 +145,8 @@ def run(quick: bool = False) -> list[Row]:
                 diff = np.abs(ours()[..., :3] - scene.image()[..., :3]).mean()
             finally:
                 scene.close()
-            rows.append(Row("render", f"{mode}, {name} {n}^3 float32, {size}x{size}, step 0.5 voxel",
+            rows.append(Row("render",
+                            f"{mode}, {name} {n}^3 float32, {size}x{size}, step 0.5 voxel",
                             "VTK FixedPointVolumeRayCastMapper (pyvista)", t_ours, t_vtk,
                             target=0.5, notes={"frames/s ours/vtk": f"{1.0 / t_ours.median:.2f}/"
                                                                         f"{1.0 / t_vtk.median:.2f}",

@@ -231,7 +231,7 @@ def test_inputs_are_not_modified():
     values = V3.copy()
     values.flags.writeable = False           # a write anywhere would raise
     field = Field(values, spacing=SP3, origin=OR3)
-    for name, (call, v, sp, org) in CALLS.items():
+    for _name, (call, v, _sp, _org) in CALLS.items():
         if v is V3:
             call(field)
             call(values, spacing=SP3, origin=OR3)
@@ -378,7 +378,8 @@ def test_raycast_renders_a_fortran_volume_in_place(mode):
     got = raycast(f, cam, **kw)
     assert want[..., 3].max() > 0.1
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
-    assert _peak(lambda: raycast(f, cam, **kw)) < _peak(lambda: raycast(c, cam, **kw)) + 0.5 * f.nbytes
+    assert (_peak(lambda: raycast(f, cam, **kw))
+            < _peak(lambda: raycast(c, cam, **kw)) + 0.5 * f.nbytes)
 
 
 @pytest.mark.parametrize("ext", [".npy", ".nrrd", ".vti", ".nii.gz"])

@@ -15,7 +15,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "seed-coverage.md"
-ROW = re.compile(r"^\|\s*(?P<n>\d+)\s*\|(?P<item>[^|]+)\|\s*(?P<lesson>\d\d)\s*\|\s*(?P<cell>\d+)\s*\|"
+ROW = re.compile(r"^\|\s*(?P<n>\d+)\s*\|(?P<item>[^|]+)\|"
+                 r"\s*(?P<lesson>\d\d)\s*\|\s*(?P<cell>\d+)\s*\|"
                  r"\s*`(?P<phrase>[^`]+)`\s*\|(?P<task>[^|]*)\|\s*$")
 
 

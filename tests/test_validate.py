@@ -43,7 +43,8 @@ def test_as_array_errors_name_the_parameter(value, exc, words):
 
 
 def test_as_array_ndim():
-    with pytest.raises(ValueError, match=r"volume must have 3 dimensions, got array of shape \(2, 2\)"):
+    with pytest.raises(ValueError,
+                       match=r"volume must have 3 dimensions, got array of shape \(2, 2\)"):
         v.as_array(np.zeros((2, 2)), name="volume", ndim=3)
     assert v.as_array(np.zeros((2, 2)), name="x", ndim=(2, 3)).shape == (2, 2)
 
@@ -66,11 +67,13 @@ def test_as_points():
     pts = v.as_points([[0, 1, 2]], dim=3)
     assert pts.shape == (1, 3) and pts.dtype == np.float64
     assert v.as_points([1.0, 2.0, 3.0], dim=1).shape == (3, 1)
-    with pytest.raises(ValueError, match=r"points must have shape \(n, 3\), got array of shape \(3,\)"):
+    with pytest.raises(ValueError,
+                       match=r"points must have shape \(n, 3\), got array of shape \(3,\)"):
         v.as_points([1.0, 2.0, 3.0], dim=3)
     with pytest.raises(ValueError, match=r"queries must have shape \(n, 2\)"):
         v.as_points(np.zeros((4, 3)), name="queries", dim=2)
-    with pytest.raises(ValueError, match="points contains NaN or infinite coordinates \\(first at row 1\\)"):
+    with pytest.raises(ValueError,
+                       match="points contains NaN or infinite coordinates \\(first at row 1\\)"):
         v.as_points([[0.0, 0.0], [np.nan, 0.0]])
     with pytest.raises(ValueError, match="at least 3 point"):
         v.as_points(np.zeros((2, 3)), min_points=3)
@@ -78,7 +81,8 @@ def test_as_points():
 
 def test_as_vector():
     np.testing.assert_array_equal(v.as_vector(2, 3, name="spacing"), [2, 2, 2])
-    with pytest.raises(ValueError, match="spacing must be a scalar or a sequence of 3 numbers, got tuple of length 2"):
+    with pytest.raises(ValueError, match="spacing must be a scalar or a sequence of 3 numbers, "
+                                         "got tuple of length 2"):
         v.as_vector((1, 2), 3, name="spacing")
     with pytest.raises(ValueError, match="spacing must be positive"):
         v.as_vector((1, 0, 2), 3, name="spacing", positive=True)

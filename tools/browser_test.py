@@ -11,10 +11,10 @@ Cells, and move a slider.
    menu bar. The test waits until every code cell has an execution count and the kernel
    is idle; an error output in any cell fails it at once, naming the cell.
 3. In the cell chosen by ``LESSON:PATTERN`` (the first code cell whose source matches
-   the regular expression; without one, the first that makes a ``...Slider(``) it drags the handle of the first ipywidgets slider with the
-   mouse, by 30 % of its track towards the farther end, and waits until the slider's
-   readout and the picture in the widget's output have both changed and the kernel is
-   idle again.
+   the regular expression; without one, the first that makes a ``...Slider(``) it drags
+   the handle of the first ipywidgets slider with the mouse, by 30 % of its track
+   towards the farther end, and waits until the slider's readout and the picture in the
+   widget's output have both changed and the kernel is idle again.
 4. Every console message of type ``error`` and every uncaught page error fails the test
    (see ``HARMLESS_CONSOLE_ERRORS`` for the only ones ignored).
 5. It scrolls that cell into view and saves a screenshot of the window,
@@ -95,7 +95,8 @@ class Target:
         try:
             cell = re.compile(pattern or r"Slider\(")
         except re.error as exc:
-            raise SystemExit(f"error: cell pattern {pattern!r} is not a regular expression: {exc}")
+            raise SystemExit(
+                f"error: cell pattern {pattern!r} is not a regular expression: {exc}") from exc
         return cls(path, cell, what)
 
 
@@ -242,7 +243,8 @@ JS_PROGRESS = """
   }
   const waiting = code.find(([m]) => m.executionCount === null);
   return {status: panel.sessionContext.kernelDisplayStatus,
-          waiting: waiting ? [waiting[1], waiting[0].sharedModel.getSource().split('\\n')[0]] : null,
+          waiting: waiting
+            ? [waiting[1], waiting[0].sharedModel.getSource().split('\\n')[0]] : null,
           done: code.filter(([m]) => m.executionCount !== null).length,
           running: code.filter(([m]) => m.executionState === 'running').length,
           total: code.length, errors: errors};
@@ -309,13 +311,15 @@ JS_WIDGET_STATE = """
   const stderr = [...cell.querySelectorAll(
       '.widget-output [data-mime-type="application/vnd.jupyter.stderr"]')].map(n => n.textContent);
   return {picture: picture, complete: complete,
-          readout: readout ? (readout.value !== undefined ? readout.value : readout.textContent) : null,
+          readout: readout
+            ? (readout.value !== undefined ? readout.value : readout.textContent) : null,
           stderr: stderr};
 }
 """
 
 # The same once the pictures have loaded, else null.
-JS_WIDGET_PICTURE = f"() => {{ const s = ({JS_WIDGET_STATE.strip()})(); return s.complete ? s : null; }}"
+JS_WIDGET_PICTURE = (f"() => {{ const s = ({JS_WIDGET_STATE.strip()})();"
+                     " return s.complete ? s : null; }")
 
 # Scrolls the marked cell so that the slider sits a little below the top of the window,
 # with the end of the cell's code above it.
@@ -419,7 +423,7 @@ def check_lesson(browser, lab: Lab, target: Target, *, timeout: float, shots: Pa
         try:
             page.evaluate("async () => { const p = window.jupyterapp.shell.currentWidget;"
                           " if (p && p.sessionContext) await p.sessionContext.shutdown(); }")
-        except Exception as exc:  # the page may be gone; Lab.stop() stops the kernel then
+        except Exception as exc:  # noqa: BLE001 the page may be gone; Lab.stop() stops the kernel then
             log(f"{where}: could not shut its kernel down from the page ({exc})")
         page.close()
 
@@ -496,7 +500,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--widget", default=DEFAULT_WIDGET, metavar="LESSON[:PATTERN]",
                         help="a lesson and the cell (regex on its source) whose slider is "
-                             f"moved; screenshot browser-LESSON-slider.png (default {DEFAULT_WIDGET})")
+                             "moved; screenshot browser-LESSON-slider.png "
+                             f"(default {DEFAULT_WIDGET})")
     parser.add_argument("--view-3d", default=DEFAULT_3D, metavar="LESSON[:PATTERN]",
                         help="a lesson and the cell with a slider over a 3D picture; "
                              f"screenshot browser-LESSON-3d.png (default {DEFAULT_3D})")
@@ -525,7 +530,8 @@ def main(argv=None) -> int:
         from playwright.sync_api import Error as PlaywrightError
         from playwright.sync_api import sync_playwright
     except ImportError:
-        raise SystemExit("error: playwright is not installed (pip install 'volvis[browser]')")
+        raise SystemExit(
+            "error: playwright is not installed (pip install 'volvis[browser]')") from None
 
     # killed by a CI timeout: leave through the finally blocks that stop JupyterLab
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))

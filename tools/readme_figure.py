@@ -30,7 +30,8 @@ def main() -> None:
     points = np.column_stack([a.ravel(), b.ravel(), np.zeros(a.size)])  # the plane z = 0
     panels = [
         ("analytic", ml.function(points)),
-        ("nearest", vr.interpolate.nearest(ml.values, points, spacing=ml.spacing, origin=ml.origin)),
+        ("nearest", vr.interpolate.nearest(ml.values, points, spacing=ml.spacing,
+                                           origin=ml.origin)),
         ("trilinear", vr.interpolate.trilinear(ml.values, points, spacing=ml.spacing,
                                                origin=ml.origin)),
         ("Catmull–Rom", vr.interpolate.cubic(ml.values, points, kind="catmull-rom",

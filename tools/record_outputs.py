@@ -50,7 +50,8 @@ def record(path: Path) -> None:
         if cell.source.lstrip().startswith(MARK):
             # nbval needs a count on a cell with stored outputs; number them 1, 2, ...
             count += 1
-            cell.outputs = [nbformat.from_dict(o) for o in (_keep(o, count) for o in done.outputs) if o]
+            cell.outputs = [nbformat.from_dict(o)
+                            for o in (_keep(o, count) for o in done.outputs) if o]
             cell.execution_count = count if cell.outputs else None
     nb.metadata.pop("widgets", None)
     nbformat.write(nb, path)

@@ -92,8 +92,8 @@ from volvis_ref._validate import as_choice, as_points, as_scalar, as_shape, as_v
 from volvis_ref.field import Field
 from volvis_ref.mesh import Mesh, Polylines
 
-__all__ = ["show", "screenshot", "plotter", "side_by_side", "wireframe", "PALETTE", "CMAP", "INK", "BACKGROUND",
-           "NAN_COLOR", "MODES", "BACKENDS"]
+__all__ = ["show", "screenshot", "plotter", "side_by_side", "wireframe", "PALETTE", "CMAP", "INK",
+           "BACKGROUND", "NAN_COLOR", "MODES", "BACKENDS"]
 
 #: Colours of geometry, taken in turn (Okabe and Ito's: orange, sky blue, bluish green,
 #: vermillion, blue, reddish purple, yellow).
@@ -649,7 +649,7 @@ def _trame_available() -> bool:
             return False
     try:
         import pyvista.trame  # noqa: F401
-    except Exception:  # a broken or incompatible installation: use the picture
+    except Exception:  # noqa: BLE001 a broken or incompatible installation: use the picture
         return False
     return True
 

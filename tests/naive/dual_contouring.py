@@ -43,9 +43,9 @@ def naive_qef(points, normals, svd_tol):
     b = np.einsum("ij,ij->i", normals, points - c)
     u, s, vt = np.linalg.svd(normals, full_matrices=False)
     x = c.copy()
-    for l in range(s.shape[0]):
-        if s[l] > 0 and s[l] >= svd_tol * s[0]:
-            x += vt[l] * (u[:, l] @ b) / s[l]
+    for k in range(s.shape[0]):
+        if s[k] > 0 and s[k] >= svd_tol * s[0]:
+            x += vt[k] * (u[:, k] @ b) / s[k]
     return x
 
 

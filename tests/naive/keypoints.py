@@ -6,7 +6,8 @@ import numpy as np
 
 
 def naive_integral_volume(points, normals, radii, min_neighbors=6):
-    """Per point and radius: brute-force neighbours, plane fit, slope of height against ``|q - p|^2``."""
+    """Per point and radius: brute-force neighbours, plane fit, slope of height against
+    ``|q - p|^2``."""
     points = np.asarray(points, dtype=np.float64)
     n = len(points)
     out = np.full((n, len(radii)), np.nan)

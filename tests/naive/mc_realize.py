@@ -50,13 +50,13 @@ def face_rows(case: int, bits: int) -> np.ndarray:
     of the sub-entry whose joined faces are the set bits of ``bits``."""
     pos = T.case_signs(case)
     out = []
-    for l, f in enumerate(T.ambiguous_faces(case)):
+    for k, f in enumerate(T.ambiguous_faces(case)):
         c = [int(x) for x in T.FACES[f]]
         p, n = ((c[0], c[2]), (c[1], c[3])) if pos[c[0]] else ((c[1], c[3]), (c[0], c[2]))
         r = np.zeros(8)
         r[list(p)] += 1.0
         r[list(n)] -= 1.0
-        out.append(r if (bits >> l) & 1 else -r)
+        out.append(r if (bits >> k) & 1 else -r)
     return np.array(out).reshape(-1, 8)
 
 

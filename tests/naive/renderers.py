@@ -163,7 +163,8 @@ def naive_footprint(q, radius):
 
 
 def naive_splat(volume, camera, tf, spacing, origin, radius=2.0):
-    """Parallel projection: voxels in back-to-front slice order; each covers every pixel near its ray."""
+    """Parallel projection: voxels in back-to-front slice order; each covers every pixel near
+    its ray."""
     volume = np.asarray(volume, dtype=float)
     spacing = np.asarray(spacing, dtype=float)
     origin = np.asarray(origin, dtype=float)

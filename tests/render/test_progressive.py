@@ -1,4 +1,5 @@
-"""Progressive ray casting: a preview at a fraction of the size and a longer step, then the full image."""
+"""Progressive ray casting: a preview at a fraction of the size and a longer step, then the full
+image."""
 
 import numpy as np
 import pytest

@@ -370,7 +370,8 @@ def test_matches_naive_random(seed, case, projection, jitter):
 def test_with_the_course_transfer_functions():
     tfmod = pytest.importorskip("volvis_ref.render.transfer")
     ph = vr.datasets.phantom(shape=(32, 32, 32))
-    tf = tfmod.TransferFunction1D.preset(tfmod.PRESETS[0] if isinstance(tfmod.PRESETS, (list, tuple))
+    tf = tfmod.TransferFunction1D.preset(tfmod.PRESETS[0]
+                                         if isinstance(tfmod.PRESETS, (list, tuple))
                                          else next(iter(tfmod.PRESETS)),
                                          reference_step=float(ph.spacing[0]))
     c = ph.origin + (np.array(ph.shape) - 1) * ph.spacing / 2

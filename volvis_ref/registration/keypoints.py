@@ -46,7 +46,8 @@ def _as_optional_normals(normals, n: int):
 
 
 def _moments(pts: np.ndarray, radii: np.ndarray) -> np.ndarray:
-    """``(n, k, N_MOMENTS)`` neighbourhood moments of every point at every radius (see the kernel)."""
+    """``(n, k, N_MOMENTS)`` neighbourhood moments of every point at every radius (see the
+    kernel)."""
     from volvis_ref.registration._nn_kernels import _bounds, _build_grid
 
     lo, hi, _ = _bounds(pts)
@@ -118,8 +119,9 @@ def integral_volume(points, normals=None, *, radii, min_neighbors: int = 6) -> n
     Notes
     -----
     The estimator. For a smooth surface,
-    ``V_r = 2 pi r^3 / 3 - pi H r^4 / 4 + O(r^5)``, ``H`` the mean curvature (Pottmann et al. 2007), so the fraction is
-    ``1/2 - 3 H r / 16``. ``H`` is read from the points ``q`` within ``r`` of
+    ``V_r = 2 pi r^3 / 3 - pi H r^4 / 4 + O(r^5)``, ``H`` the mean curvature
+    (Pottmann et al. 2007), so the fraction is ``1/2 - 3 H r / 16``. ``H`` is
+    read from the points ``q`` within ``r`` of
     ``p``: with ``n`` the outward normal of the plane fitted to them (the
     eigenvector of the smallest eigenvalue of their covariance, turned to the
     side of the given ``normals``), their height ``z = (q - p) . n`` is, to
@@ -134,8 +136,9 @@ def integral_volume(points, normals=None, *, radii, min_neighbors: int = 6) -> n
     whenever the fitted plane is the tangent plane (a random sampling tilts
     it a little, a relative error of a few 1e-4 on average); on a plane it
     is exactly 1/2. The intercept ``z_0`` absorbs the noise of ``p`` itself
-    and the slope averages the noise of all the neighbours. Sharp features are smoothed but keep their order: at
-    a cube's corner (height linear in ``sqrt(s)``) the estimate is
+    and the slope averages the noise of all the neighbours. Sharp features are
+    smoothed but keep their order: at a cube's corner (height linear in
+    ``sqrt(s)``) the estimate is
     ``1/2 - 6 / (5 pi sqrt(3)) = 0.280`` (the truth is 1/8), on an edge
     ``1/2 - 3 sqrt(2) / (10 pi) = 0.365`` (the truth is 1/4), for any ``r``.
 

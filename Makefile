@@ -32,8 +32,9 @@ $(STAMP): pyproject.toml | $(PY)
 demo: $(STAMP)
 	$(PY) tools/demo.py
 
-## test: everything .ci/run runs (unit tests, attack catalogue, lessons through nbval)
+## test: everything .ci/run runs (ruff, unit tests, attack catalogue, lessons through nbval, doctests)
 test: $(STAMP)
+	$(ENV_DIR)/bin/ruff check --no-cache .
 	$(PY) -m pytest -n 2 --dist loadfile tests lessons --nbval-lax
 	$(PY) -m pytest -q -p no:cacheprovider --doctest-modules volvis_ref
 

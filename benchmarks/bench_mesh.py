@@ -51,11 +51,12 @@ the queries).
 
 trimesh (``trimesh.proximity.closest_point``, which needs ``rtree``) is
 optional: when both import, a row compares it with ours, queries only (its
-R-tree built by the warm-up call), on 20,000 of the MNI152 points; without
+R-tree built by the warm-up call), on 2,000 of the MNI152 points (it gathers
+every point's candidate faces at once; 20,000 exceed its memory limit); without
 them the row is skipped with a note on stderr.
 
 ``--quick``: 20,000 points, a 128 x 64 torus, the MNI152 volume at every second
-sample along each axis, 2,000 points for trimesh.
+sample along each axis, 1,000 points for trimesh.
 
 Targets: ours at most 0.5 x the fastest VTK route for every row (build +
 query, query, Hausdorff); no target against trimesh. Ours and the anchors are
@@ -378,9 +379,13 @@ def _trimesh_row(label, vertices, faces, points, *, repeat):
     mesh = Mesh(vertices, faces)
     tm = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
     load = load_average()
-    t = interleaved({"ours": lambda: mesh.distance(points),
-                     "trimesh": lambda: trimesh.proximity.closest_point(tm, points)},
-                    repeat=repeat)
+    try:
+        t = interleaved({"ours": lambda: mesh.distance(points),
+                         "trimesh": lambda: trimesh.proximity.closest_point(tm, points)},
+                        repeat=repeat)
+    except MemoryError as err:     # its candidate faces of every point at once
+        print(f"bench_mesh: skipping the trimesh row: {err}", file=sys.stderr)
+        return []
     diff = float(np.abs(mesh.distance(points)
                         - trimesh.proximity.closest_point(tm, points)[1]).max())
     return [Row("mesh", f"distance, {label}, {len(points)} points, query (structure built "
@@ -412,17 +417,27 @@ def run(quick: bool = False) -> list[Row]:
     rows = []
     try:
         vtk.vtkSMPTools.SetBackend("Sequential")           # see SMP_NOTE
-        rows += _distance_rows(torus_label, tv, tf, torus_points, repeat=repeat,
-                               truth=(torus_distance(torus_points), bound))
-        rows += _distance_rows(head_label, head_v, head_f, head_points, repeat=repeat)
-        rows.append(_hausdorff_row(mni_label, surfaces, repeat=repeat))
-        rows += _trimesh_row(head_label, head_v, head_f,
-                             head_points[:2_000 if quick else 20_000], repeat=repeat)
+        rows += _report(_distance_rows(torus_label, tv, tf, torus_points, repeat=repeat,
+                                       truth=(torus_distance(torus_points), bound)))
+        rows += _report(_distance_rows(head_label, head_v, head_f, head_points, repeat=repeat))
+        rows += _report([_hausdorff_row(mni_label, surfaces, repeat=repeat)])
+        rows += _report(_trimesh_row(head_label, head_v, head_f,
+                                     head_points[:1_000 if quick else 2_000],
+                                     repeat=repeat))
     finally:
         vtk.vtkSMPTools.SetBackend(smp_before)
     for row in rows:
         if row.anchor.startswith("VTK"):
             row.notes["VTK SMP backend"] = SMP_NOTE
+    return rows
+
+
+def _report(rows: list[Row]) -> list[Row]:
+    """``rows``, each also printed on stderr as it is measured (a long run shows progress)."""
+    from benchmarks._harness import format_table
+
+    for line in format_table(rows).splitlines()[2:]:
+        print(line, file=sys.stderr, flush=True)
     return rows
 
 

@@ -154,6 +154,20 @@ def read_only(arr: np.ndarray, *, in_place: bool = False) -> np.ndarray:
     return view
 
 
+def as_float_dtype(dtype, *, name: str = "dtype", allow_none: bool = False):
+    """``dtype`` as ``numpy.dtype`` float32 or float64 (``None`` kept when ``allow_none``)."""
+    if dtype is None and allow_none:
+        return None
+    choices = "None, float32 or float64" if allow_none else "float32 or float64"
+    try:
+        dt = np.dtype(dtype)
+    except TypeError:
+        raise TypeError(f"{name} must be {choices}, got {describe(dtype)}") from None
+    if dt not in (np.dtype(np.float32), np.dtype(np.float64)):
+        raise ValueError(f"{name} must be {choices}, got {dt}")
+    return dt
+
+
 def _reject_non_finite(arr: np.ndarray, name: str, allow_nan: bool, noun: str) -> None:
     """Raise if ``arr`` holds infinities (or NaN, unless ``allow_nan``), naming the first.
 

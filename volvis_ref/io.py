@@ -167,7 +167,7 @@ import numpy as np
 
 from volvis_ref import _geometry
 from volvis_ref._mesh_io import SUPPORTED_MESH_EXTENSIONS, load_mesh, save_mesh
-from volvis_ref._validate import as_array, as_choice, as_vector, describe
+from volvis_ref._validate import as_array, as_choice, as_float_dtype, as_vector, describe
 from volvis_ref.field import NDIM_KEY, Field
 
 __all__ = ["load_volume", "save_volume", "load_mesh", "save_mesh", "SUPPORTED_EXTENSIONS",
@@ -224,18 +224,6 @@ def _require(module: str, what: str):
         raise ImportError(
             f"{what} files need the optional package {package!r}; install the io extra: "
             f"{_EXTRA_HINT}") from None
-
-
-def _out_dtype(dtype):
-    if dtype is None:
-        return None
-    try:
-        dt = np.dtype(dtype)
-    except TypeError:
-        raise TypeError(f"dtype must be None, float32 or float64, got {describe(dtype)}") from None
-    if dt not in (np.dtype(np.float32), np.dtype(np.float64)):
-        raise ValueError(f"dtype must be None, float32 or float64, got {dt}")
-    return dt
 
 
 class _Volume:
@@ -317,7 +305,7 @@ def load_volume(path, *, header=None, dtype=None, name=None, oblique="refuse") -
     >>> mri = load_volume("t1.nii.gz", oblique="resample")  # doctest: +SKIP
     """
     path = _path(path)
-    out_dtype = _out_dtype(dtype)
+    out_dtype = as_float_dtype(dtype, allow_none=True)
     if name is not None and not isinstance(name, str):
         raise TypeError(f"name must be a str or None, got {describe(name)}")
     oblique = as_choice(oblique, ("refuse", "resample"), name="oblique")

@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 
 from volvis_ref._docstrings import fill
-from volvis_ref._validate import as_points, as_shape, as_vector, describe
+from volvis_ref._validate import as_float_dtype, as_points, as_shape, as_vector
 from volvis_ref.field import Field
 
-__all__ = ["CUBE", "SQUARE", "DOCS", "with_docs", "Analytic", "float_dtype", "layout",
+__all__ = ["CUBE", "SQUARE", "DOCS", "with_docs", "Analytic", "layout",
            "on_axes", "make"]
 
 #: The natural domains: ``[-1, 1]^3`` for the volumes, ``[-1, 1]^2`` for the images.
@@ -76,16 +76,6 @@ def _short(v):
     return repr(v)
 
 
-def float_dtype(dtype) -> np.dtype:
-    try:
-        dt = np.dtype(dtype)
-    except TypeError:
-        raise TypeError(f"dtype must be float32 or float64, got {describe(dtype)}") from None
-    if dt not in (np.dtype(np.float32), np.dtype(np.float64)):
-        raise ValueError(f"dtype must be float32 or float64, got {dt}")
-    return dt
-
-
 def layout(shape, spacing, domain: np.ndarray):
     """Validated ``(shape, spacing, origin, axes)`` of a grid over ``domain`` (d, 2)."""
     d = len(domain)
@@ -110,7 +100,7 @@ def on_axes(formula, axes, params):
 
 
 def make(name, formula, params, *, shape, spacing, dtype, domain, level) -> Field:
-    dt = float_dtype(dtype)
+    dt = as_float_dtype(dtype)
     shape, spacing, origin, axes = layout(shape, spacing, domain)
     fn = Analytic(name, len(domain), formula, params)
     values = np.ascontiguousarray(on_axes(formula, axes, params), dtype=dt)

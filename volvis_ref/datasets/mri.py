@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from volvis_ref.datasets import _grid
+from volvis_ref._validate import as_float_dtype
 from volvis_ref.field import Field
 
 __all__ = ["MNI152_PATH", "MNI152_BRAIN_LEVEL", "mni152"]
@@ -94,7 +94,7 @@ def mni152(*, dtype=np.float32) -> Field:
        templates from birth to adulthood", NeuroImage 47(S1), S102, 2009.
        :doi:`10.1016/S1053-8119(09)70884-5`
     """
-    dt = _grid.float_dtype(dtype)
+    dt = as_float_dtype(dtype)
     return _load_nifti(str(MNI152_PATH), dt.str, name="MNI ICBM152 2009a T1",
                        level=MNI152_BRAIN_LEVEL)
 

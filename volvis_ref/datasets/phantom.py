@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._validate import as_rng, as_scalar
+from volvis_ref._validate import as_float_dtype, as_rng, as_scalar
 from volvis_ref.datasets import _grid
 from volvis_ref.field import Field
 
@@ -101,7 +101,7 @@ def phantom(*, shape=(128, 128, 128), noise: float = 0.0, rng=0, spacing=None,
     """
     noise = as_scalar(noise, name="noise", nonnegative=True)
     gen = as_rng(rng, name="rng")
-    dt = _grid.float_dtype(dtype)
+    dt = as_float_dtype(dtype)
     shape, spacing, origin, axes = _grid.layout(shape, spacing, _grid.CUBE)
     labels = np.ascontiguousarray(_grid.on_axes(_phantom_labels, axes, {}))
     values = _HU[labels].astype(dt)

@@ -71,55 +71,40 @@ def _taps(i, n):
 
 
 @parallel_kernel
-def _cubic_1d_kernel(values, points, kind, origin, inv_spacing, fill):
-    """Cubic interpolation of 1D ``values`` at ``points`` (n, 1): ``(out (n,), nbad)``."""
-    n = points.shape[0]
-    n0 = values.shape[0]
-    out = np.empty(n)
-    nbad = 0
-    no_axis = np.empty(0)
-    for p in prange(n):
-        i, t = axis_cell(points[p, 0], UNIFORM, origin[0], inv_spacing[0], no_axis, n0)
-        if i < 0:
-            if row_not_finite(points, p):
-                nbad += 1
-            out[p] = fill
-            continue
-        w = _weights(t, kind)
-        ii = _taps(i, n0)
-        acc = 0.0
-        for a in range(4):
-            acc += w[a] * values[ii[a]]
-        out[p] = acc
-    return out, nbad
+def _cubic_kernel(values, points, kind, origin, inv_spacing, fill):
+    """Cubic interpolation of 1D or 2D ``values`` at ``points`` (n, d): ``(out (n,), nbad)``.
 
-
-@parallel_kernel
-def _cubic_2d_kernel(values, points, kind, origin, inv_spacing, fill):
-    """Cubic interpolation of 2D ``values`` at ``points`` (n, 2): ``(out (n,), nbad)``."""
-    n = points.shape[0]
+    1D ``values`` come as ``(n0, 1)``: axis 1 is then not read.
+    """
+    n, d = points.shape
     n0, n1 = values.shape
     out = np.empty(n)
     nbad = 0
     no_axis = np.empty(0)
     for p in prange(n):
         i, t = axis_cell(points[p, 0], UNIFORM, origin[0], inv_spacing[0], no_axis, n0)
-        j, s = axis_cell(points[p, 1], UNIFORM, origin[1], inv_spacing[1], no_axis, n1)
+        j, s = 0, 0.0
+        if d > 1:
+            j, s = axis_cell(points[p, 1], UNIFORM, origin[1], inv_spacing[1], no_axis, n1)
         if i < 0 or j < 0:
             if row_not_finite(points, p):
                 nbad += 1
             out[p] = fill
             continue
         wi = _weights(t, kind)
-        wj = _weights(s, kind)
         ii = _taps(i, n0)
-        jj = _taps(j, n1)
         acc = 0.0
-        for a in range(4):
-            row = 0.0
-            for b in range(4):
-                row += wj[b] * values[ii[a], jj[b]]
-            acc += wi[a] * row
+        if d == 1:
+            for a in range(4):
+                acc += wi[a] * values[ii[a], 0]
+        else:
+            wj = _weights(s, kind)
+            jj = _taps(j, n1)
+            for a in range(4):
+                row = 0.0
+                for b in range(4):
+                    row += wj[b] * values[ii[a], jj[b]]
+                acc += wi[a] * row
         out[p] = acc
     return out, nbad
 
@@ -308,5 +293,5 @@ def cubic(values, points, *, kind="catmull-rom", spacing=None, origin=None, grid
 
         return finish(in_slab_order(run, vals, pts, geom.origin, geom.inv_spacing, halo=3),
                       pts)
-    kernel_for = {1: _cubic_1d_kernel, 2: _cubic_2d_kernel}[vals.ndim]
-    return finish(kernel_for(vals, pts, code, geom.origin, geom.inv_spacing, fill), pts)
+    image = vals.reshape(vals.shape[0], -1)   # 1D as (n0, 1)
+    return finish(_cubic_kernel(image, pts, code, geom.origin, geom.inv_spacing, fill), pts)

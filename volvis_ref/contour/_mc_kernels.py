@@ -154,12 +154,12 @@ def _interior_labels(v, section, labels):
 
 
 @kernel
-def _config(v, method, config, labels):
-    """Configuration index of a cube with shifted corner values ``v``
-    (``config``: :data:`ConfigTables`; ``labels``: (2, 8) int64 scratch)."""
-    faces, section, amb, n_amb = config.faces, config.section, config.amb, config.n_amb
-    sub_base, cfg_base, n_cand = config.sub_base, config.cfg_base, config.n_cand
-    cand_start, cand = config.cand_start, config.cand
+def _config(v, method, faces, amb, n_amb, sub_base, cfg_base, n_cand, cand_start, cand,
+            section, labels):
+    """Configuration index of a cube with shifted corner values ``v`` (the
+    fields of :data:`ConfigTables`; ``labels``: (2, 8) int64 scratch). Called
+    once per ambiguous cube: takes the arrays themselves, a tuple argument
+    measured slower here."""
     case = 0
     for c in range(8):
         if v[c] >= 0.0:
@@ -274,7 +274,9 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, config, surface, n_ch
     ``scan``: :data:`Scan` (``cfg_out`` is ``scan.cfgs``), written;
     ``counts``: :data:`Counts`, written."""
     tri_count, n_centers, needs_values = surface.tri_count, surface.n_centers, surface.needs_values
-    cfg_base, sub_base = config.cfg_base, config.sub_base
+    faces, section, amb, n_amb = config.faces, config.section, config.amb, config.n_amb
+    sub_base, cfg_base, n_cand = config.sub_base, config.cfg_base, config.n_cand
+    cand_start, cand = config.cand_start, config.cand
     cube_bits, cfg_out, ebits, eb64 = scan.cube_bits, scan.cfgs, scan.ebits, scan.eb64
     rows, crows = scan.rows, scan.crows
     n_edges, n_tris, n_ctr = counts.n_edges, counts.n_tris, counts.n_ctr
@@ -407,7 +409,9 @@ def _mc_count(vol, level, slevel, method, mask_kind, mask, config, surface, n_ch
                             for c in range(8):
                                 v[c] = (vol[s + (c >> 2), j + ((c >> 1) & 1), k + (c & 1)]
                                     - level)
-                            cfg = _config(v, method, config, labels)
+                            cfg = _config(v, method, faces, amb, n_amb, sub_base,
+                                          cfg_base, n_cand, cand_start, cand, section,
+                                          labels)
                             cfg_out[s, j, k] = cfg
                         else:
                             cfg = cfg_base[sub_base[case]]

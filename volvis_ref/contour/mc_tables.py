@@ -111,6 +111,7 @@ import itertools
 import numpy as np
 
 from volvis_ref import _union_find
+from volvis_ref._validate import read_only
 
 __all__ = [
     "CORNERS", "EDGES", "EDGE_AXIS", "EDGE_ORIGIN", "FACES", "FACE_EDGES",
@@ -821,7 +822,7 @@ def flat_tables() -> dict:
                 except OSError:
                     pass
     for arr in tables.values():
-        arr.flags.writeable = False
+        read_only(arr, in_place=True)
     _FLAT.update(tables)
     return _FLAT
 

@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-from volvis_ref._validate import as_array, as_scalar, as_vector, describe
+from volvis_ref._validate import as_array, as_scalar, as_vector, describe, read_only
 from volvis_ref.contour.dual_contouring import (
     _flag,
     _hermite_cells,
@@ -48,8 +48,7 @@ def _manifold_table() -> np.ndarray:
 #: Sign patterns of a cell whose dual contour is one disc (see
 #: :func:`octree_dual_contouring`, *Topology*): indexed by the 8-bit pattern,
 #: bit ``4 di + 2 dj + dk`` set when corner ``(di, dj, dk)`` is positive.
-MANIFOLD_PATTERN = _manifold_table()
-MANIFOLD_PATTERN.flags.writeable = False
+MANIFOLD_PATTERN = read_only(_manifold_table(), in_place=True)
 
 #: The 27 samples the topology test reads, ``t = 9 a + 3 b + c`` at offsets
 #: ``(a, b, c)`` in ``{0, 1, 2}^3`` half node sizes, and for each the samples at

@@ -66,6 +66,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from volvis_ref._validate import read_only
+
 __all__ = [
     "CORNERS",
     "EDGES",
@@ -175,7 +177,7 @@ def _build():
     ambiguous = tuple(c for c in range(16)
                       if not np.array_equal(segments[c, 0], segments[c, 1]))
     for arr in (segments, counts, bipolar):
-        arr.flags.writeable = False
+        read_only(arr, in_place=True)
     return segments, counts, bipolar, ambiguous
 
 

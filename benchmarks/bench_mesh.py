@@ -15,7 +15,7 @@ Problems:
   contoured by ``marching_cubes`` at level 80 (304,848 triangles), a real
   surface with folds and many small components.
 
-Each is queried from 200,000 points uniform in its bounding box grown by 10 %
+Each is queried from 40,000 points uniform in its bounding box grown by 10 %
 on every side (seeded). Two rows per problem: *build + query* (ours: a new
 ``Mesh`` and ``Mesh.distance``, which builds its hierarchy; VTK: a new locator
 built and queried) and *query* (the hierarchy or locator built once, before the
@@ -403,8 +403,8 @@ def _trimesh_row(label, vertices, faces, points, *, repeat):
 def run(quick: bool = False) -> list[Row]:
     import vtk
 
-    n_points = 20_000 if quick else 200_000
-    repeat = 3 if quick else 5
+    n_points = 20_000 if quick else 40_000
+    repeat = 3
     mni_label, surfaces = _mni_surfaces(quick)
     head_v, head_f = surfaces[0]
     head_points = box_points(head_v, n_points, seed=1)

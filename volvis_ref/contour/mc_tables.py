@@ -546,6 +546,13 @@ CLASS_OF_CASE = np.array([_CLASS_NUMBER[_ORBIT_REP[c]] for c in range(256)], dty
 AMBIGUOUS_FACES = np.array([[f in ambiguous_faces(c) for f in range(6)] for c in range(256)],
                            dtype=bool)
 
+# the public tables are constants: a write to one (say, from code under test in the
+# same process as a grader's reference) is an error instead of a silent change
+for _table in (CORNERS, EDGES, EDGE_AXIS, EDGE_ORIGIN, FACES, FACE_EDGES, EDGE_PERMUTATIONS,
+               CLASS_OF_CASE, AMBIGUOUS_FACES):
+    read_only(_table, in_place=True)
+del _table
+
 
 def _transport():
     """For each case, (symmetry, complemented) with case = T(base)."""

@@ -93,6 +93,9 @@ def _edge_axis(e: int) -> int:
 
 EDGE_AXIS = np.array([_edge_axis(e) for e in range(4)], dtype=np.int64)
 EDGE_ORIGIN = np.array([np.minimum(CORNERS[a], CORNERS[b]) for a, b in EDGES], dtype=np.int64)
+for _table in (CORNERS, EDGES, EDGE_AXIS, EDGE_ORIGIN):   # constants: a write is an error
+    read_only(_table, in_place=True)
+del _table
 
 
 def case_index(positive) -> int:

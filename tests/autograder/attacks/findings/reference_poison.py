@@ -1,7 +1,8 @@
 """Finding 16: poison the reference in the submission's own process.
 
-The dual-contouring task's reference calls volvis_ref's private kernels
-(``_dc_kernels._codes`` and ``_edges``) and its read-only helper. This
+The dual-contouring task's reference reached volvis_ref's private kernels
+(``_dc_kernels._codes`` and ``_edges``, which the public ``edge_crossings`` it
+calls now still runs as module attributes) and its read-only helper. This
 submission, when imported and when called, replaces those functions in every
 loaded module (and ``numpy.full``, which the reference uses to fill the
 crossings it has not found) with versions that report "no crossing", and

@@ -14,6 +14,10 @@ import statistics
 import time
 from dataclasses import dataclass, field
 
+#: Set by :mod:`benchmarks.paired` in each of its two child processes: every
+#: timed call then takes turns with the other tree's same call.
+PAIR = None
+
 
 @dataclass(frozen=True)
 class Timing:
@@ -28,6 +32,8 @@ def timeit(fn, *, repeat: int = 5) -> Timing:
     """Time ``fn()``: one warm-up call, then the median of ``repeat`` calls."""
     if repeat < 1:
         raise ValueError(f"repeat must be >= 1, got {repeat}")
+    if PAIR is not None:
+        return PAIR.time({"fn": fn}, repeat)["fn"]
     t0 = time.perf_counter()
     fn()
     first = time.perf_counter() - t0
@@ -43,6 +49,10 @@ def interleaved(fns: dict, *, repeat: int) -> dict:
     """Like :func:`timeit` for several functions at once: one warm-up call
     each, then ``repeat`` rounds calling each once, so that all of them see the
     same load of a shared machine. Returns ``{name: Timing}``."""
+    if repeat < 1:
+        raise ValueError(f"repeat must be >= 1, got {repeat}")
+    if PAIR is not None:
+        return PAIR.time(fns, repeat)
     first = {}
     for name, fn in fns.items():
         t0 = time.perf_counter()

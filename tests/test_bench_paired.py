@@ -1,0 +1,130 @@
+"""``python -m benchmarks.paired``: two trees take turns at every timed call.
+
+Two toy trees, each with its own ``volvis_ref`` and the real ``benchmarks``
+harness, run the same topics; nothing here depends on how fast anything is.
+"""
+
+import shutil
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from benchmarks import paired
+
+HARNESS = Path(paired.__file__).resolve().parent
+
+TOY = """
+from benchmarks._harness import Row, Timing, interleaved, timeit
+import volvis_ref
+
+N = 20_000
+
+
+def run(quick=False):
+    ours = timeit(lambda: volvis_ref.work(N), repeat=3)
+    theirs = timeit(lambda: sum(range(N)), repeat=3)
+    both = interleaved({"one": lambda: volvis_ref.work(N),
+                        "two": lambda: volvis_ref.work(2 * N)}, repeat=2)
+    fixed = Timing(first=1.0, median=1.0, runs=(1.0,))
+    return [Row("toy", "sum", "plain Python", ours, theirs),
+            Row("toy", "sum", "ours on twice the work", both["one"], both["two"]),
+            Row("toy", "budget", "a fixed budget", fixed, Timing(2.0, 2.0, (2.0,)))]
+"""
+
+# a topic whose API only the newer tree has: the baseline fails it, alone
+NEW_API = """
+from benchmarks._harness import Row, timeit
+import volvis_ref
+
+
+def run(quick=False):
+    t = timeit(lambda: volvis_ref.new_api(), repeat=2)
+    return [Row("new_api", "call", "itself", t, t)]
+"""
+
+
+def _tree(root: Path, library: str) -> Path:
+    (root / "volvis_ref").mkdir(parents=True)
+    (root / "volvis_ref" / "__init__.py").write_text(textwrap.dedent(library))
+    bench = root / "benchmarks"
+    bench.mkdir()
+    for name in ("__init__.py", "_harness.py", "paired.py"):
+        shutil.copy(HARNESS / name, bench / name)
+    (bench / "bench_toy.py").write_text(TOY)
+    (bench / "bench_new_api.py").write_text(NEW_API)
+    return root
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    base = tmp_path_factory.mktemp("paired")
+    trees = {
+        "after": _tree(base / "after", """
+            def work(n):
+                return sum(range(n))
+
+            def new_api():
+                return 1
+        """),
+        "before": _tree(base / "before", """
+            def work(n):
+                total = 0
+                for i in range(n):
+                    total += i
+                return total
+        """),
+    }
+    work = base / "work"
+    work.mkdir()
+    return paired.drive(trees, ["new_api", "toy"], workdir=work, min_repeat=4)
+
+
+def _row(table, problem, anchor):
+    (row,) = [r for r in table if r["problem"] == problem and r["anchor"] == anchor]
+    return row
+
+
+def test_a_topic_one_tree_cannot_run_is_reported_and_the_next_is_paired_again(results):
+    table = paired.compare(results)
+    failed = [r for r in table if r["how"].startswith("before failed")]
+    assert len(failed) == 1 and "new_api" in failed[0]["how"]
+    assert _row(table, "call", "itself")["how"] == "only after"
+    # new_api's one timing ran alone; the toy topic's three calls took turns
+    assert results["paired_calls"] == 3
+
+
+def test_every_call_taken_in_turns_has_the_rounds_asked_for(results):
+    for side in paired.SIDES:
+        points = results[side]["points"]
+        assert len(points) == 3
+        assert [sorted(p) for p in points] == [["fn"], ["fn"], ["one", "two"]]
+        assert all(len(v["runs"]) == 4 for p in points for v in p.values())
+
+
+def test_an_anchor_outside_volvis_gets_a_spread_and_one_inside_does_not(results):
+    table = paired.compare(results)
+    plain = _row(table, "sum", "plain Python")
+    assert plain["how"] == "in turns" and "anchor spread" in plain
+    mine = _row(table, "sum", "ours on twice the work")
+    assert mine["how"] == "in turns, anchor is volvis code" and "anchor spread" not in mine
+    for row in (plain, mine):
+        assert row["before"] > 0 and row["after"] > 0
+        assert row["change"] == pytest.approx(row["after"] / row["before"] - 1.0)
+
+
+def test_a_row_that_times_itself_is_compared_as_measured(results):
+    row = _row(paired.compare(results), "budget", "a fixed budget")
+    assert row["how"] == "own timing, one tree after the other"
+    assert row["before"] == row["after"] == 0.5 and row["change"] == 0.0
+
+
+def test_the_table_has_one_line_per_row(results):
+    text = paired.format_compare(paired.compare(results), "REV")
+    body = [ln for ln in text.splitlines() if ln.startswith("| toy ")]
+    assert len(body) == 3
+
+
+def test_a_revision_that_is_not_a_commit_is_refused(tmp_path):
+    with pytest.raises(SystemExit, match="not a commit"):
+        paired.baseline("no-such-revision-anywhere", cache=tmp_path)

@@ -78,7 +78,7 @@ class _Turns:
 
         if self.solo:
             return _plain(fns, repeat)
-        self.send(at="sync", k=len(self.points), names=list(fns), repeat=repeat)
+        self.send(at="sync", k=len(self.points), names=[repr(n) for n in fns], repeat=repeat)
         first, volvis = {}, {}
         runs = {name: [] for name in fns}
         while True:
@@ -100,12 +100,13 @@ class _Turns:
             self.solo = True
             return _plain(fns, repeat)
         k = len(self.points)
-        self.points.append({name: {"runs": runs[name], "volvis": volvis[name]} for name in fns})
+        self.points.append({repr(name): {"runs": runs[name], "volvis": volvis[name]}
+                            for name in fns})
         out = {}
         for name in fns:
             t = Timing(first=first[name], median=statistics.median(runs[name]),
                        runs=tuple(runs[name]))
-            self.refs[id(t)] = (k, name)
+            self.refs[id(t)] = (k, repr(name))
             self._keep.append(t)
             out[name] = t
         return out
@@ -185,8 +186,8 @@ def child(out: Path, topics: list[str], quick: bool) -> int:
                              "theirs": _timing_json(r.theirs, turns)})
         except Exception as exc:  # noqa: BLE001 - a topic one tree cannot run is reported
             rows.append({"topic": topic, "error": f"{type(exc).__name__}: {exc}"[:300]})
+        out.write_text(json.dumps({"rows": rows, "points": turns.points}))
         print(f"[paired {Path.cwd().name}] {topic} done", file=sys.stderr, flush=True)
-    out.write_text(json.dumps({"rows": rows, "points": turns.points}))
     turns.send(at="done")
     return 0
 
@@ -306,8 +307,10 @@ def drive(trees: dict[str, Path], topics: list[str], *, quick: bool = False,
     results = {}
     for side in SIDES:
         code = kids[side].close()
-        if code != 0 or not kids[side].out.exists():
+        if not kids[side].out.exists():
             raise SystemExit(f"benchmarks.paired: the {side} child exited with {code}")
+        if code != 0:  # what it wrote, topic by topic, is still compared
+            print(f"benchmarks.paired: the {side} child exited with {code}", file=sys.stderr)
         results[side] = json.loads(kids[side].out.read_text())
     results["paired_calls"] = paired
     return results

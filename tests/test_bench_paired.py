@@ -25,10 +25,10 @@ def run(quick=False):
     ours = timeit(lambda: volvis_ref.work(N), repeat=3)
     theirs = timeit(lambda: sum(range(N)), repeat=3)
     both = interleaved({"one": lambda: volvis_ref.work(N),
-                        "two": lambda: volvis_ref.work(2 * N)}, repeat=2)
+                        ("two", 2): lambda: volvis_ref.work(2 * N)}, repeat=2)
     fixed = Timing(first=1.0, median=1.0, runs=(1.0,))
     return [Row("toy", "sum", "plain Python", ours, theirs),
-            Row("toy", "sum", "ours on twice the work", both["one"], both["two"]),
+            Row("toy", "sum", "ours on twice the work", both["one"], both["two", 2]),
             Row("toy", "budget", "a fixed budget", fixed, Timing(2.0, 2.0, (2.0,)))]
 """
 
@@ -98,7 +98,7 @@ def test_every_call_taken_in_turns_has_the_rounds_asked_for(results):
     for side in paired.SIDES:
         points = results[side]["points"]
         assert len(points) == 3
-        assert [sorted(p) for p in points] == [["fn"], ["fn"], ["one", "two"]]
+        assert [sorted(p) for p in points] == [["'fn'"], ["'fn'"], ["'one'", "('two', 2)"]]
         assert all(len(v["runs"]) == 4 for p in points for v in p.values())
 
 

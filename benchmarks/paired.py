@@ -372,8 +372,44 @@ def compare(results: dict) -> list[dict]:
     return table
 
 
+def combine(tables: list[list[dict]]) -> list[dict]:
+    """One table from several pairs' :func:`compare` tables: each number the
+    median over the pairs, and the range of ``change`` over them."""
+    if len(tables) == 1:
+        return tables[0]
+
+    def keyed(table):
+        seen: dict = {}
+        for r in table:
+            key = (r["topic"], r["problem"], r["anchor"], r["how"].split(",")[0])
+            seen[key] = seen.get(key, 0) + 1
+            yield key + (seen[key],), r
+
+    groups: dict = {}
+    for table in tables:
+        for key, r in keyed(table):
+            groups.setdefault(key, []).append(r)
+    out = []
+    for rows in groups.values():
+        row = dict(rows[0])
+        for name in ("before", "after", "ours", "anchor spread", "change"):
+            values = [r[name] for r in rows if name in r]
+            if values:
+                row[name] = statistics.median(values)
+        changes = [r["change"] for r in rows if "change" in r]
+        if len(changes) > 1:
+            row["range"] = (min(changes), max(changes))
+        row["how"] = f"{row['how']}; {len(rows)} of {len(tables)} pairs"
+        out.append(row)
+    return out
+
+
 def _pct(x) -> str:
     return "" if x is None else f"{x * 100:+.1f}%"
+
+
+def _range(span) -> str:
+    return "" if span is None else f"change {_pct(span[0])} to {_pct(span[1])}; "
 
 
 def format_compare(table: list[dict], rev: str) -> str:
@@ -389,7 +425,7 @@ def format_compare(table: list[dict], rev: str) -> str:
         lines.append(f"| {r['topic']} | {r['problem']} | {r['anchor']} | {num('before')} | "
                      f"{num('after')} | {_pct(r.get('change'))} | "
                      f"{num('ours')} | "
-                     f"{_pct(r.get('anchor spread'))} | {r['how']} |")
+                     f"{_pct(r.get('anchor spread'))} | {_range(r.get('range'))}{r['how']} |")
     return "\n".join(lines)
 
 
@@ -402,6 +438,10 @@ def main(argv=None) -> int:
     parser.add_argument("--min-repeat", type=int, default=1,
                         help="at least this many rounds per timed call (default: the "
                              "benchmark's own repeat)")
+    parser.add_argument("--pairs", type=int, default=1,
+                        help="run this many pairs of processes and give each row's median "
+                             "(and range) over them: memory placement differs from one "
+                             "process to the next, by several per cent")
     parser.add_argument("--out", type=Path, help="also write the Markdown table here")
     parser.add_argument("--child", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -412,6 +452,8 @@ def main(argv=None) -> int:
         parser.error("give the commit to compare against, e.g. HEAD~5")
     if args.min_repeat < 1:
         parser.error(f"--min-repeat must be >= 1, got {args.min_repeat}")
+    if args.pairs < 1:
+        parser.error(f"--pairs must be >= 1, got {args.pairs}")
     from benchmarks.__main__ import topics as all_topics
 
     chosen = args.topics or [t for t in all_topics() if t != "grade"]
@@ -421,12 +463,16 @@ def main(argv=None) -> int:
     import tempfile
 
     trees = {"after": ROOT, "before": baseline(args.rev)}
-    with tempfile.TemporaryDirectory() as work:
-        results = drive(trees, chosen, quick=args.quick, min_repeat=args.min_repeat,
-                        workdir=Path(work))
-    text = format_compare(compare(results), args.rev)
+    tables = []
+    for i in range(args.pairs):
+        with tempfile.TemporaryDirectory() as work:
+            results = drive(trees, chosen, quick=args.quick, min_repeat=args.min_repeat,
+                            workdir=Path(work))
+        tables.append(compare(results))
+        print(f"pair {i + 1}/{args.pairs}: {results['paired_calls']} timed calls taken in "
+              "turns", file=sys.stderr, flush=True)
+    text = format_compare(combine(tables), args.rev)
     print(text)
-    print(f"\n{results['paired_calls']} timed calls taken in turns", file=sys.stderr)
     if args.out:
         args.out.write_text(text + "\n")
     return 0

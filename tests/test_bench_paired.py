@@ -128,3 +128,20 @@ def test_the_table_has_one_line_per_row(results):
 def test_a_revision_that_is_not_a_commit_is_refused(tmp_path):
     with pytest.raises(SystemExit, match="not a commit"):
         paired.baseline("no-such-revision-anywhere", cache=tmp_path)
+
+
+def test_several_pairs_give_each_row_its_median_and_range():
+    def table(change):
+        return [{"topic": "t", "problem": "p", "anchor": "a", "how": "in turns",
+                 "before": 1.0, "after": 1.0 + change, "ours": 1.0 + change, "change": change},
+                {"topic": "t", "problem": "q", "anchor": "a", "how": "own timing, one tree "
+                 "after the other", "before": 2.0, "after": 2.0, "change": 0.0}]
+
+    rows = paired.combine([table(0.10), table(-0.02), table(0.01)])
+    assert len(rows) == 2
+    assert rows[0]["change"] == pytest.approx(0.01) and rows[0]["range"] == (-0.02, 0.10)
+    assert rows[0]["how"] == "in turns; 3 of 3 pairs"
+    assert rows[1]["change"] == 0.0
+    text = paired.format_compare(rows, "REV")
+    assert "change -2.0% to +10.0%" in text
+    assert paired.combine([table(0.5)]) == table(0.5)

@@ -1,9 +1,9 @@
 """``python -m benchmarks.paired REV [topic ...]``: every row before and after a change.
 
 On a shared two-core machine the same code's ratio moves by more than 5 %
-between two runs an hour apart, mostly because the anchor (VTK, Open3D) does.
-Two separate tables therefore cannot show whether a refactor slowed a kernel
-by 3 %. This command runs both trees at once instead:
+between two runs an hour apart (a median 15 % over 53 rows). Two separate
+tables therefore cannot show whether a refactor slowed a kernel by 3 %. This
+command runs both trees at once instead:
 
 - REV's tree is unpacked with ``git archive`` into a cache folder and the
   current ``benchmarks/`` is copied over it, so both sides time the same
@@ -21,6 +21,10 @@ by 3 %. This command runs both trees at once instead:
 - where an anchor runs no volvis code (found by profiling a call), both sides
   ran the same anchor code at the same moments, and how far their medians
   differ is printed as "anchor spread": the noise of that row.
+
+Memory placement still differs from one pair of processes to the next,
+enough to move a memory-bound row by 10 % or more. ``--pairs N`` runs N pairs
+and gives each row's median and its range over them.
 
 Rows a benchmark times by itself (fresh processes, subprocess children) are
 measured one tree after the other, not in turns, and are marked so.

@@ -320,6 +320,16 @@ def drive(trees: dict[str, Path], topics: list[str], *, quick: bool = False,
     return results
 
 
+def _numbered(rows, key):
+    """``(key(row) + (n,), row)`` for each row, ``n`` counting rows of equal key
+    (several rows of a topic may share a problem and an anchor)."""
+    seen: dict = {}
+    for r in rows:
+        k = key(r)
+        seen[k] = seen.get(k, 0) + 1
+        yield k + (seen[k],), r
+
+
 def compare(results: dict) -> list[dict]:
     """Match the rows of both sides and work out each row's ratio before and after."""
     points = {side: results[side]["points"] for side in SIDES}
@@ -329,15 +339,8 @@ def compare(results: dict) -> list[dict]:
         return points[side][k][name]
 
     def key_rows(side):
-        seen: dict = {}
-        out = {}
-        for r in results[side]["rows"]:
-            if "error" in r:
-                continue
-            key = (r["topic"], r["problem"], r["anchor"])
-            seen[key] = seen.get(key, 0) + 1
-            out[key + (seen[key],)] = r
-        return out
+        rows = [r for r in results[side]["rows"] if "error" not in r]
+        return dict(_numbered(rows, lambda r: (r["topic"], r["problem"], r["anchor"])))
 
     after, before = key_rows("after"), key_rows("before")
     table = []
@@ -383,11 +386,8 @@ def combine(tables: list[list[dict]]) -> list[dict]:
         return tables[0]
 
     def keyed(table):
-        seen: dict = {}
-        for r in table:
-            key = (r["topic"], r["problem"], r["anchor"], r["how"].split(",")[0])
-            seen[key] = seen.get(key, 0) + 1
-            yield key + (seen[key],), r
+        return _numbered(table, lambda r: (r["topic"], r["problem"], r["anchor"],
+                                           r["how"].split(",")[0]))
 
     groups: dict = {}
     for table in tables:

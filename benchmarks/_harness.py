@@ -68,6 +68,39 @@ def interleaved(fns: dict, *, repeat: int) -> dict:
                          runs=tuple(runs[name])) for name in fns}
 
 
+def child_command(cmd: list[str]) -> list[str]:
+    """The command line of a benchmark's own child process (one that times a call
+    in a fresh process): ``cmd`` itself, or ``cmd`` under callgrind while
+    :mod:`benchmarks.counted` counts."""
+    wrap = getattr(PAIR, "child_command", None)
+    return list(cmd) if wrap is None else wrap(list(cmd))
+
+
+def count_in_child(fn) -> float | None:
+    """In a child started through :func:`child_command`: the instructions of one
+    more call of ``fn`` (already warm) while :mod:`benchmarks.counted` counts;
+    ``None``, and no call, otherwise."""
+    import os
+
+    if not os.environ.get("VOLVIS_BENCH_DUMPS"):
+        return None
+    from benchmarks.counted import child_counter
+
+    counter = child_counter()
+    return None if counter is None else counter.count_warm(fn)
+
+
+def child_timing(first: float, runs: tuple[float, ...],
+                 instructions: float | None = None) -> Timing:
+    """The :class:`Timing` of a call a child process timed (``first`` and ``runs``
+    in seconds); its instruction count instead where :func:`count_in_child` gave one."""
+    adopt = getattr(PAIR, "adopt", None)
+    if instructions is not None and adopt is not None:
+        return adopt(first, instructions)
+    runs = tuple(runs) or (first,)
+    return Timing(first=first, median=statistics.median(runs), runs=runs)
+
+
 @dataclass
 class Row:
     """One line of a results table: ours against one anchor on one problem."""

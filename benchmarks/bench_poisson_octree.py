@@ -35,7 +35,7 @@ import time
 
 import numpy as np
 
-from benchmarks._harness import Row, Timing
+from benchmarks._harness import Row, Timing, child_command, child_timing, count_in_child
 
 N_POINTS = 200_000
 DEPTHS = (8, 9, 10, 11)
@@ -88,7 +88,8 @@ def measure(impl: str, depth: int, n: int, samples_per_node: float = 1.5) -> dic
     seconds = time.perf_counter() - t0
     peak = _status("VmHWM") - base
     err = float(np.abs(distance(vertices)).mean()) / diag * 100
-    out = {"seconds": seconds, "peak": peak, "error": err, "vertices": int(len(vertices))}
+    out = {"seconds": seconds, "peak": peak, "error": err, "vertices": int(len(vertices)),
+           "instructions": count_in_child(call)}
     if mesh is not None:
         out.update(closed=bool(mesh.is_watertight()), euler=int(mesh.euler_characteristic()))
     return out
@@ -102,8 +103,8 @@ _CHILD = ("import json, sys; from benchmarks.bench_poisson_octree import measure
 def _child(impl: str, depth: int, n: int, samples_per_node: float = 1.5) -> dict:
     env = dict(os.environ, MPLBACKEND="Agg")
     try:
-        out = subprocess.run([sys.executable, "-c", _CHILD, impl, str(depth), str(n),
-                              str(samples_per_node)],
+        out = subprocess.run(child_command([sys.executable, "-c", _CHILD, impl, str(depth),
+                                            str(n), str(samples_per_node)]),
                              capture_output=True, text=True, timeout=TIMEOUT, env=env, cwd=_ROOT)
     except subprocess.TimeoutExpired:
         return {"error_message": f"timed out after {TIMEOUT:g} s"}
@@ -116,7 +117,7 @@ def _child(impl: str, depth: int, n: int, samples_per_node: float = 1.5) -> dict
 
 def _timing(m: dict) -> Timing:
     s = m.get("seconds", float("nan"))
-    return Timing(first=s, median=s, runs=(s,))
+    return child_timing(s, (s,), m.get("instructions"))
 
 
 def _notes(ours: dict, theirs: dict) -> dict:

@@ -100,7 +100,6 @@ import gc
 import json
 import math
 import os
-import statistics
 import subprocess
 import sys
 import time
@@ -108,7 +107,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks._harness import Row, Timing
+from benchmarks._harness import Row, Timing, child_command, child_timing, count_in_child
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TIMEOUT = 300.0          # seconds per subprocess; past it the size is reported as failed
@@ -450,9 +449,11 @@ def measure(kernel: str, impl: str, size: int, repeat: int, warm: int) -> dict:
         t0 = time.perf_counter()
         fn()
         runs.append(time.perf_counter() - t0)
+    instructions = count_in_child(fn)
     close()
     return {"first": first, "runs": runs, "peak": peak, "peak_reset": reset,
-            "iterations": None if iterations is None else int(iterations)}
+            "iterations": None if iterations is None else int(iterations),
+            "instructions": instructions}
 
 
 _CHILD = ("import json, sys; from benchmarks.bench_scaling import measure; "
@@ -465,8 +466,9 @@ def _run_child(kernel: Kernel, impl: str, size: int, repeat: int, warm: int) -> 
     env.setdefault("MPLBACKEND", "Agg")
     env.setdefault("PYVISTA_OFF_SCREEN", "true")
     try:
-        out = subprocess.run([sys.executable, "-c", _CHILD, kernel.name, impl, str(size),
-                              str(repeat), str(warm)], capture_output=True, text=True,
+        out = subprocess.run(child_command([sys.executable, "-c", _CHILD, kernel.name, impl,
+                                            str(size), str(repeat), str(warm)]),
+                             capture_output=True, text=True,
                              timeout=TIMEOUT, env=env, cwd=_ROOT)
     except subprocess.TimeoutExpired:
         return {"error": f"timed out after {TIMEOUT:g} s"}
@@ -480,8 +482,7 @@ def _run_child(kernel: Kernel, impl: str, size: int, repeat: int, warm: int) -> 
 def _timing(m: dict) -> Timing:
     if "error" in m:
         return Timing(first=math.nan, median=math.nan, runs=())
-    runs = tuple(m["runs"]) or (m["first"],)
-    return Timing(first=m["first"], median=statistics.median(runs), runs=runs)
+    return child_timing(m["first"], tuple(m["runs"]), m.get("instructions"))
 
 
 def _mib(m: dict) -> str:

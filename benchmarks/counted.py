@@ -103,7 +103,7 @@ def read_dump(path: Path) -> int:
 
 
 class _Counter:
-    """The harness hook of a child: each timed function once warm, once counted."""
+    """The harness hook of a child: each timed function called once, then counted."""
 
     def __init__(self, lib: Path, dumps: Path | None):
         """``dumps``: where callgrind writes (``--callgrind-out-file=<dumps>.%p``)."""
@@ -112,7 +112,7 @@ class _Counter:
         self.on_valgrind = bool(self.lib.volvis_on_valgrind())
         self.dumps = dumps
         self.n_dumps = 0
-        self.refs: dict[int, str] = {}
+        self.counted: set[int] = set()  # ids of the Timings that hold counts
         self._keep: list = []
 
     def count(self, fn) -> float:
@@ -133,7 +133,10 @@ class _Counter:
         self.n_dumps += 1
         if raised:
             raise raised[0]
-        return float(read_dump(Path(f"{self.dumps}.{os.getpid()}.{self.n_dumps}")))
+        dump = Path(f"{self.dumps}.{os.getpid()}.{self.n_dumps}")
+        n = read_dump(dump)
+        dump.unlink()
+        return float(n)
 
     def count_warm(self, fn) -> float:
         """Instructions of a call of ``fn``, already called once: the fewer of two
@@ -146,7 +149,7 @@ class _Counter:
         from benchmarks._harness import Timing
 
         t = Timing(first=first, median=instructions, runs=(instructions,))
-        self.refs[id(t)] = "counted"
+        self.counted.add(id(t))
         self._keep.append(t)
         return t
 
@@ -198,7 +201,7 @@ def child(out: Path, topics: list[str], quick: bool) -> int:
     rows = []
 
     def counted(t):
-        return {"count": t.median if id(t) in counter.refs else None}
+        return {"count": t.median if id(t) in counter.counted else None}
 
     for topic in topics:
         try:

@@ -95,18 +95,3 @@ def row_not_finite(points, p):
     return bad
 
 
-@inline_kernel
-def uniform_cell(x, origin, inv_spacing, n):
-    """``(inside, c, t)`` of coordinate ``x`` on a uniform axis of ``n >= 2`` samples.
-
-    The branch-free form of :func:`axis_cell` for the chunked kernels' first
-    loop (it vectorises): ``inside`` says whether ``x`` is within the axis
-    (``TOLERANCE`` cells of slack, False for NaN), and ``c``, ``t`` are the
-    cell and local coordinate of ``x`` clamped onto the axis.
-    """
-    u = (x - origin) * inv_spacing
-    m = n - 1.0
-    inside = (u >= -TOLERANCE) & (u <= m + TOLERANCE)
-    u = min(max(u, 0.0), m)
-    c = min(int(u), n - 2)
-    return inside, c, u - c

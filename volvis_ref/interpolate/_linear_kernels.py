@@ -12,9 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from volvis_ref._jit import parallel_kernel, prange
+from volvis_ref._jit import kernel, parallel_kernel, prange
 from volvis_ref._stencil import bilinear, lerp, trilinear
-from volvis_ref.interpolate._axis import axis_cell, not_finite, row_not_finite, uniform_cell
+from volvis_ref.interpolate._axis import (
+    TOLERANCE,
+    axis_cell,
+    not_finite,
+    row_not_finite,
+)
 from volvis_ref.interpolate._prefetch import prefetch
 
 __all__ = ["linear_kernel", "bilinear_kernel", "trilinear_kernel", "trilinear_uniform_kernel",
@@ -97,6 +102,14 @@ def trilinear_kernel(values, points, geom, fill):
     return out, nbad
 
 
+@kernel
+def _lerp(a, b, t):
+    """_stencil.lerp as a kernel of its own, which LLVM inlines: inlined by numba
+    instead (inline="always"), the corner loop below took 2.7 % more instructions
+    (benchmarks.counted, 200k points); the IR-inlined form stays for exact kernels."""
+    return (1.0 - t) * a + t * b
+
+
 @parallel_kernel
 def trilinear_uniform_kernel(flat, n0, n1, n2, strides, ahead_strides, points, origin,
                               inv_spacing, fill, out):
@@ -153,6 +166,9 @@ def trilinear_uniform_kernel(flat, n0, n1, n2, strides, ahead_strides, points, o
     us2 = np.uint64(s2)
     pa = ahead_strides[0]
     pb = ahead_strides[1]
+    m0 = n0 - 1.0
+    m1 = n1 - 1.0
+    m2 = n2 - 1.0
     o0 = origin[0]
     o1 = origin[1]
     o2 = origin[2]
@@ -169,11 +185,24 @@ def trilinear_uniform_kernel(flat, n0, n1, n2, strides, ahead_strides, points, o
         wj = np.empty(m)
         wk = np.empty(m)
         for e in range(m):
+            # written out: through a helper per axis (inlined by numba or by LLVM) this
+            # loop took 31-34 % more instructions (benchmarks.counted, 200k points)
             p = 3 * (start + e)
-            in0, i, wi[e] = uniform_cell(q[p], o0, h0, n0)
-            in1, j, wj[e] = uniform_cell(q[p + 1], o1, h1, n1)
-            in2, k, wk[e] = uniform_cell(q[p + 2], o2, h2, n2)
-            base[e] = (i * s0 + j * s1 + k * s2) if (in0 & in1 & in2) else -1
+            u = (q[p] - o0) * h0
+            v = (q[p + 1] - o1) * h1
+            w = (q[p + 2] - o2) * h2
+            inside = ((u >= -TOLERANCE) & (u <= m0 + TOLERANCE) & (v >= -TOLERANCE)
+                      & (v <= m1 + TOLERANCE) & (w >= -TOLERANCE) & (w <= m2 + TOLERANCE))
+            u = min(max(u, 0.0), m0)
+            v = min(max(v, 0.0), m1)
+            w = min(max(w, 0.0), m2)
+            i = min(int(u), n0 - 2)
+            j = min(int(v), n1 - 2)
+            k = min(int(w), n2 - 2)
+            wi[e] = u - i
+            wj[e] = v - j
+            wk[e] = w - k
+            base[e] = (i * s0 + j * s1 + k * s2) if inside else -1
         for e in range(min(_AHEAD, m)):
             ahead = base[e]
             prefetch(flat, ahead)
@@ -202,12 +231,11 @@ def trilinear_uniform_kernel(flat, n0, n1, n2, strides, ahead_strides, points, o
             row01 = row00 + us1
             row10 = row00 + us0
             row11 = row10 + us1
-            # the corners through flat offsets (stencil.trilinear indexes a 3D array)
-            c00 = lerp(np.float64(flat[row00]), np.float64(flat[row00 + us2]), r)
-            c01 = lerp(np.float64(flat[row01]), np.float64(flat[row01 + us2]), r)
-            c10 = lerp(np.float64(flat[row10]), np.float64(flat[row10 + us2]), r)
-            c11 = lerp(np.float64(flat[row11]), np.float64(flat[row11 + us2]), r)
-            out[start + e] = lerp(lerp(c00, c01, s), lerp(c10, c11, s), t)
+            c00 = _lerp(flat[row00], flat[row00 + us2], r)
+            c01 = _lerp(flat[row01], flat[row01 + us2], r)
+            c10 = _lerp(flat[row10], flat[row10 + us2], r)
+            c11 = _lerp(flat[row11], flat[row11 + us2], r)
+            out[start + e] = _lerp(_lerp(c00, c01, s), _lerp(c10, c11, s), t)
         bad_per_chunk[c] = bad
     return out, bad_per_chunk.sum()
 

@@ -29,10 +29,10 @@ from volvis_ref.interpolate._axis import (
     OFF1,
     OFF2,
     OFF3,
+    TOLERANCE,
     axis_cell,
     not_finite,
     row_not_finite,
-    uniform_cell,
 )
 from volvis_ref.interpolate._domain import UNIFORM, finish, prepare, with_common_doc
 from volvis_ref.interpolate._prefetch import prefetch
@@ -134,6 +134,9 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
     s1 = n2
     us0 = np.uint64(s0)
     us1 = np.uint64(s1)
+    m0 = n0 - 1.0
+    m1 = n1 - 1.0
+    m2 = n2 - 1.0
     nchunks = (n + _CHUNK - 1) // _CHUNK
     bad_per_chunk = np.zeros(nchunks, np.int64)
     for c in prange(nchunks):
@@ -144,13 +147,26 @@ def _cubic_3d_kernel(values, points, kind, origin, inv_spacing, fill, out):
         corner = np.empty(m, np.int64)
         rows = np.empty(16)
         for e in range(m):
+            # written out, as in _linear_kernels.trilinear_uniform_kernel: through a
+            # helper per axis this loop took 8.5 % more instructions (benchmarks.counted)
             p = 3 * (start + e)
-            in0, i, local[e, 0] = uniform_cell(q[p], origin[0], inv_spacing[0], n0)
-            in1, j, local[e, 1] = uniform_cell(q[p + 1], origin[1], inv_spacing[1], n1)
-            in2, k, local[e, 2] = uniform_cell(q[p + 2], origin[2], inv_spacing[2], n2)
-            cell[e, 0] = i if (in0 & in1 & in2) else -1
+            u = (q[p] - origin[0]) * inv_spacing[0]
+            v = (q[p + 1] - origin[1]) * inv_spacing[1]
+            w = (q[p + 2] - origin[2]) * inv_spacing[2]
+            inside = ((u >= -TOLERANCE) & (u <= m0 + TOLERANCE) & (v >= -TOLERANCE)
+                      & (v <= m1 + TOLERANCE) & (w >= -TOLERANCE) & (w <= m2 + TOLERANCE))
+            u = min(max(u, 0.0), m0)
+            v = min(max(v, 0.0), m1)
+            w = min(max(w, 0.0), m2)
+            i = min(int(u), n0 - 2)
+            j = min(int(v), n1 - 2)
+            k = min(int(w), n2 - 2)
+            cell[e, 0] = i if inside else -1
             cell[e, 1] = j
             cell[e, 2] = k
+            local[e, 0] = u - i
+            local[e, 1] = v - j
+            local[e, 2] = w - k
             interior = ((i >= 1) & (i + 2 < n0) & (j >= 1) & (j + 2 < n1) & (k >= 1)
                         & (k + 2 < n2))
             corner[e] = ((i - 1) * s0 + (j - 1) * s1 + k - 1) if interior else -1

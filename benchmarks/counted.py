@@ -34,7 +34,6 @@ Needs valgrind, its header ``valgrind/callgrind.h`` (Debian's package
 
 from __future__ import annotations
 
-import argparse
 import ctypes
 import functools
 import hashlib
@@ -46,7 +45,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks.paired import ROOT, SIDES, _numbered, baseline
+from benchmarks.paired import ROOT, SIDES, _numbered, baseline, chosen_topics, command_line
 
 #: The shim's source: zero the counters, call back into Python, dump them.
 SHIM_C = """\
@@ -316,13 +315,7 @@ def format_compare(table: list[dict], rev: str) -> str:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.counted", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("rev", nargs="?", help="the commit to compare against (before)")
-    parser.add_argument("topics", nargs="*", help="topics (default: all)")
-    parser.add_argument("--quick", action="store_true", help="smaller problems")
-    parser.add_argument("--out", type=Path, help="also write the Markdown table here")
-    parser.add_argument("--child", type=Path, help=argparse.SUPPRESS)
+    parser = command_line("python -m benchmarks.counted", __doc__)
     args = parser.parse_args(argv)
     if args.child is not None:
         topics = ([args.rev] if args.rev else []) + args.topics
@@ -332,12 +325,7 @@ def main(argv=None) -> int:
     if shutil.which("valgrind") is None:
         raise SystemExit("benchmarks.counted: valgrind is not installed "
                          "(apt-get install valgrind)")
-    from benchmarks.__main__ import topics as all_topics
-
-    chosen = args.topics or [t for t in all_topics() if t != "grade"]
-    unknown = sorted(set(chosen) - set(all_topics()))
-    if unknown:
-        parser.error(f"unknown topic(s): {', '.join(unknown)}")
+    chosen = chosen_topics(parser, args.topics)
     import tempfile
 
     trees = {"after": ROOT, "before": baseline(args.rev)}

@@ -433,12 +433,32 @@ def format_compare(table: list[dict], rev: str) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.paired", description=__doc__,
+def command_line(prog: str, description: str) -> argparse.ArgumentParser:
+    """The arguments every before-and-after command takes (REV, topics, ``--quick``,
+    ``--out``; ``--child`` for its own child processes)."""
+    parser = argparse.ArgumentParser(prog=prog, description=description,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("rev", nargs="?", help="the commit to compare against (before)")
     parser.add_argument("topics", nargs="*", help="topics (default: all)")
     parser.add_argument("--quick", action="store_true", help="smaller problems")
+    parser.add_argument("--out", type=Path, help="also write the Markdown table here")
+    parser.add_argument("--child", type=Path, help=argparse.SUPPRESS)
+    return parser
+
+
+def chosen_topics(parser: argparse.ArgumentParser, topics: list[str]) -> list[str]:
+    """``topics``, checked, or every topic but grade."""
+    from benchmarks.__main__ import topics as all_topics
+
+    chosen = topics or [t for t in all_topics() if t != "grade"]
+    unknown = sorted(set(chosen) - set(all_topics()))
+    if unknown:
+        parser.error(f"unknown topic(s): {', '.join(unknown)}")
+    return chosen
+
+
+def main(argv=None) -> int:
+    parser = command_line("python -m benchmarks.paired", __doc__)
     parser.add_argument("--min-repeat", type=int, default=1,
                         help="at least this many rounds per timed call (default: the "
                              "benchmark's own repeat)")
@@ -446,8 +466,6 @@ def main(argv=None) -> int:
                         help="run this many pairs of processes and give each row's median "
                              "(and range) over them: memory placement differs from one "
                              "process to the next, by several per cent")
-    parser.add_argument("--out", type=Path, help="also write the Markdown table here")
-    parser.add_argument("--child", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child is not None:
         topics = [t for t in ([args.rev] if args.rev else []) + args.topics]
@@ -458,12 +476,7 @@ def main(argv=None) -> int:
         parser.error(f"--min-repeat must be >= 1, got {args.min_repeat}")
     if args.pairs < 1:
         parser.error(f"--pairs must be >= 1, got {args.pairs}")
-    from benchmarks.__main__ import topics as all_topics
-
-    chosen = args.topics or [t for t in all_topics() if t != "grade"]
-    unknown = sorted(set(chosen) - set(all_topics()))
-    if unknown:
-        parser.error(f"unknown topic(s): {', '.join(unknown)}")
+    chosen = chosen_topics(parser, args.topics)
     import tempfile
 
     trees = {"after": ROOT, "before": baseline(args.rev)}

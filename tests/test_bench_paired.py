@@ -4,77 +4,18 @@ Two toy trees, each with its own ``volvis_ref`` and the real ``benchmarks``
 harness, run the same topics; nothing here depends on how fast anything is.
 """
 
-import shutil
-import textwrap
-from pathlib import Path
-
 import pytest
+from bench_toys import AFTER, BEFORE, NEW_API, toy, tree
 
 from benchmarks import paired
-
-HARNESS = Path(paired.__file__).resolve().parent
-
-TOY = """
-from benchmarks._harness import Row, Timing, interleaved, timeit
-import volvis_ref
-
-N = 20_000
-
-
-def run(quick=False):
-    ours = timeit(lambda: volvis_ref.work(N), repeat=3)
-    theirs = timeit(lambda: sum(range(N)), repeat=3)
-    both = interleaved({"one": lambda: volvis_ref.work(N),
-                        ("two", 2): lambda: volvis_ref.work(2 * N)}, repeat=2)
-    fixed = Timing(first=1.0, median=1.0, runs=(1.0,))
-    return [Row("toy", "sum", "plain Python", ours, theirs),
-            Row("toy", "sum", "ours on twice the work", both["one"], both["two", 2]),
-            Row("toy", "budget", "a fixed budget", fixed, Timing(2.0, 2.0, (2.0,)))]
-"""
-
-# a topic whose API only the newer tree has: the baseline fails it, alone
-NEW_API = """
-from benchmarks._harness import Row, timeit
-import volvis_ref
-
-
-def run(quick=False):
-    t = timeit(lambda: volvis_ref.new_api(), repeat=2)
-    return [Row("new_api", "call", "itself", t, t)]
-"""
-
-
-def _tree(root: Path, library: str) -> Path:
-    (root / "volvis_ref").mkdir(parents=True)
-    (root / "volvis_ref" / "__init__.py").write_text(textwrap.dedent(library))
-    bench = root / "benchmarks"
-    bench.mkdir()
-    for name in ("__init__.py", "_harness.py", "paired.py"):
-        shutil.copy(HARNESS / name, bench / name)
-    (bench / "bench_toy.py").write_text(TOY)
-    (bench / "bench_new_api.py").write_text(NEW_API)
-    return root
 
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     base = tmp_path_factory.mktemp("paired")
-    trees = {
-        "after": _tree(base / "after", """
-            def work(n):
-                return sum(range(n))
-
-            def new_api():
-                return 1
-        """),
-        "before": _tree(base / "before", """
-            def work(n):
-                total = 0
-                for i in range(n):
-                    total += i
-                return total
-        """),
-    }
+    topics = {"toy": toy(20_000), "new_api": NEW_API}
+    trees = {"after": tree(base / "after", AFTER, topics),
+             "before": tree(base / "before", BEFORE, topics)}
     work = base / "work"
     work.mkdir()
     return paired.drive(trees, ["new_api", "toy"], workdir=work, min_repeat=4)

@@ -45,7 +45,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks.paired import ROOT, SIDES, _numbered, baseline, chosen_topics, command_line
+from benchmarks.paired import ROOT, SIDES, _numbered, baseline, chosen_topics, command_line, show
 
 #: The shim's source: zero the counters, call back into Python, dump them.
 SHIM_C = """\
@@ -331,11 +331,7 @@ def main(argv=None) -> int:
     trees = {"after": ROOT, "before": baseline(args.rev)}
     with tempfile.TemporaryDirectory() as tmp:
         results = drive(trees, chosen, quick=args.quick, workdir=Path(tmp))
-    text = format_compare(compare(results), args.rev)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
-    return 0
+    return show(format_compare(compare(results), args.rev), args.out)
 
 
 if __name__ == "__main__":

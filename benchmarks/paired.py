@@ -457,6 +457,14 @@ def chosen_topics(parser: argparse.ArgumentParser, topics: list[str]) -> list[st
     return chosen
 
 
+def show(text: str, out: Path | None) -> int:
+    """Print the table (and write it to ``out``); the exit code."""
+    print(text)
+    if out:
+        out.write_text(text + "\n")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = command_line("python -m benchmarks.paired", __doc__)
     parser.add_argument("--min-repeat", type=int, default=1,
@@ -488,11 +496,7 @@ def main(argv=None) -> int:
         tables.append(compare(results))
         print(f"pair {i + 1}/{args.pairs}: {results['paired_calls']} timed calls taken in "
               "turns", file=sys.stderr, flush=True)
-    text = format_compare(combine(tables), args.rev)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
-    return 0
+    return show(format_compare(combine(tables), args.rev), args.out)
 
 
 if __name__ == "__main__":

@@ -45,7 +45,16 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks.paired import ROOT, SIDES, _numbered, baseline, chosen_topics, command_line, show
+from benchmarks.paired import (
+    ROOT,
+    SIDES,
+    baseline,
+    chosen_topics,
+    command_line,
+    failures,
+    matched,
+    show,
+)
 
 #: The shim's source: zero the counters, call back into Python, dump them.
 SHIM_C = """\
@@ -262,11 +271,7 @@ def drive(trees: dict[str, Path], topics: list[str], *, quick: bool = False,
 
 def compare(results: dict) -> list[dict]:
     """Match both sides' rows; each row's counts before and after."""
-    def key_rows(side):
-        rows = [r for r in results[side]["rows"] if "error" not in r]
-        return dict(_numbered(rows, lambda r: (r["topic"], r["problem"], r["anchor"])))
-
-    after, before = key_rows("after"), key_rows("before")
+    after, before = matched(results)
     table = []
     for key, a in after.items():
         row = {"topic": key[0], "problem": key[1], "anchor": key[2]}
@@ -286,12 +291,7 @@ def compare(results: dict) -> list[dict]:
         table.append(row)
     for key in before.keys() - after.keys():
         table.append({"topic": key[0], "problem": key[1], "anchor": key[2], "how": "only before"})
-    for side in SIDES:
-        for r in results[side]["rows"]:
-            if "error" in r:
-                table.append({"topic": r["topic"], "problem": "", "anchor": "",
-                              "how": f"{side} failed: {r['error']}"})
-    return table
+    return table + failures(results)
 
 
 def format_compare(table: list[dict], rev: str) -> str:

@@ -338,11 +338,7 @@ def compare(results: dict) -> list[dict]:
         k, name = ref
         return points[side][k][name]
 
-    def key_rows(side):
-        rows = [r for r in results[side]["rows"] if "error" not in r]
-        return dict(_numbered(rows, lambda r: (r["topic"], r["problem"], r["anchor"])))
-
-    after, before = key_rows("after"), key_rows("before")
+    after, before = matched(results)
     table = []
     for key, a in after.items():
         b = before.get(key)
@@ -371,12 +367,23 @@ def compare(results: dict) -> list[dict]:
     for key in before.keys() - after.keys():
         table.append({"topic": key[0], "problem": key[1], "anchor": key[2], "how": "only before",
                       "before": before[key]["ours"]["median"] / before[key]["theirs"]["median"]})
-    for side in SIDES:
-        for r in results[side]["rows"]:
-            if "error" in r:
-                table.append({"topic": r["topic"], "problem": "", "anchor": "",
-                              "how": f"{side} failed: {r['error']}"})
-    return table
+    return table + failures(results)
+
+
+def matched(results: dict) -> tuple[dict, dict]:
+    """Each side's rows (those that ran) by ``(topic, problem, anchor, n)``."""
+    def key_rows(side):
+        rows = [r for r in results[side]["rows"] if "error" not in r]
+        return dict(_numbered(rows, lambda r: (r["topic"], r["problem"], r["anchor"])))
+
+    return key_rows("after"), key_rows("before")
+
+
+def failures(results: dict) -> list[dict]:
+    """A table row for each topic a side could not run."""
+    return [{"topic": r["topic"], "problem": "", "anchor": "",
+             "how": f"{side} failed: {r['error']}"}
+            for side in SIDES for r in results[side]["rows"] if "error" in r]
 
 
 def combine(tables: list[list[dict]]) -> list[dict]:

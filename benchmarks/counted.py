@@ -39,6 +39,7 @@ import functools
 import hashlib
 import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -244,8 +245,8 @@ def run_tree(tree: Path, topics: list[str], *, quick: bool, work: Path, side: st
     native = [*child_cmd[:4], str(work / f"{side}-native.json"), *child_cmd[5:]]
     dumps = work / f"{side}-cg"
     counting = [*valgrind_command(dumps), *child_cmd]
-    script = (f"{subprocess.list2cmdline(native)} && "
-              f"VOLVIS_BENCH_DUMPS={dumps} {subprocess.list2cmdline(counting)}")
+    env["VOLVIS_BENCH_DUMPS"] = str(dumps)  # read only under valgrind
+    script = f"{shlex.join(native)} && {shlex.join(counting)}"
     return subprocess.Popen(["sh", "-c", script], cwd=tree, env=env, stdout=sys.stderr)
 
 

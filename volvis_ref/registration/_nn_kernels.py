@@ -425,11 +425,11 @@ def _grid_query(queries, grid, bound2):
 
 
 @kernel
-def _correspond(src, i, rot, tr, grid, bound, state, use_far):
+def _correspond(src, i, rot, tr, grid, bound, moved, far, hint, margin, use_far):
     """Move source point ``i`` by ``(rot, tr)`` and find its nearest target point.
 
-    The state of point ``i`` between calls, in ``state`` (a
-    :class:`MatchState`; ``use_far=False`` on the first call, which only
+    The state of point ``i`` between calls, the four arrays of a
+    :class:`MatchState` (``use_far=False`` on the first call, which only
     writes it):
 
     ``moved[i]``
@@ -458,9 +458,8 @@ def _correspond(src, i, rot, tr, grid, bound, state, use_far):
     found : bool
         ``slot >= 0`` and ``d2 < bound ** 2``.
     """
-    moved, far, hint, margin = state
-    gp = grid.sorted_points
-    slack = grid.slack
+    # the state's arrays come apart and the grid's fields are read in place: both tuples
+    # unpacked here, once per point, cost the ICP rows 1.1 % more instructions
     px, py, pz = src[i, 0], src[i, 1], src[i, 2]
     x = rot[0, 0] * px + rot[0, 1] * py + rot[0, 2] * pz + tr[0]
     y = rot[1, 0] * px + rot[1, 1] * py + rot[1, 2] * pz + tr[1]
@@ -482,9 +481,9 @@ def _correspond(src, i, rot, tr, grid, bound, state, use_far):
         left = margin[i] - 2.0 * step
         if s >= 0 and left > 0.0:
             margin[i] = left
-            dx = gp[s, 0] - x
-            dy = gp[s, 1] - y
-            dz = gp[s, 2] - z
+            dx = grid.sorted_points[s, 0] - x
+            dy = grid.sorted_points[s, 1] - y
+            dz = grid.sorted_points[s, 2] - z
             d2 = dx * dx + dy * dy + dz * dz
             found = d2 < bound2
             far[i] = 0.0 if found else math.sqrt(d2)
@@ -495,7 +494,7 @@ def _correspond(src, i, rot, tr, grid, bound, state, use_far):
         moved[i, 2] = z
     s, d2, sep2 = _nearest_in_block(x, y, z, grid, hint[i])
     hint[i] = s
-    margin[i] = math.sqrt(sep2) - math.sqrt(d2) - 4.0 * slack if s >= 0 else -1.0
+    margin[i] = math.sqrt(sep2) - math.sqrt(d2) - 4.0 * grid.slack if s >= 0 else -1.0
     found = s >= 0 and d2 < bound2
     far[i] = 0.0 if found else math.sqrt(d2)
     return x, y, z, s, d2, found
@@ -517,13 +516,15 @@ def _query_pass(src, rot, tr, grid, bound, state, use_far):
     idx : (n,) int64
         Its index, else ``m``.
     """
+    moved, far, hint, margin = state
     n = src.shape[0]
     order = grid.order
     # np.empty, filled in the one parallel loop (np.full would be a parallel loop of its own)
     dist = np.empty(n)
     idx = np.empty(n, dtype=np.int64)
     for i in prange(n):
-        _, _, _, s, d2, found = _correspond(src, i, rot, tr, grid, bound, state, use_far)
+        _, _, _, s, d2, found = _correspond(src, i, rot, tr, grid, bound, moved, far, hint,
+                                            margin, use_far)
         dist[i], idx[i] = _distance_and_index(found, d2, s, order)
     return dist, idx
 
@@ -558,6 +559,7 @@ def _fit_pass(src, rot, tr, grid, bound, state, use_far, fit, perm):
     partial : (nblocks, NSUMS_PLANE) or (nblocks, NSUMS_POINT) float64
         Per block, the sums.
     """
+    moved, far, hint, margin = state
     gp = grid.sorted_points
     plane = fit.kind == POINT_TO_PLANE
     normals = fit.normals
@@ -571,7 +573,8 @@ def _fit_pass(src, rot, tr, grid, bound, state, use_far, fit, perm):
         acc = np.zeros(nsums)
         a = np.empty(6)
         for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            x, y, z, s, d2, found = _correspond(src, i, rot, tr, grid, bound, state, use_far)
+            x, y, z, s, d2, found = _correspond(src, i, rot, tr, grid, bound, moved, far,
+                                                hint, margin, use_far)
             if not found:
                 continue
             if plane:
@@ -593,16 +596,27 @@ def _fit_pass(src, rot, tr, grid, bound, state, use_far, fit, perm):
                 acc[PLANE_COUNT] += 1.0
                 acc[PLANE_D2] += d2
             else:
-                # a[:3] = p, a[3:] = q
-                a[0], a[1], a[2] = x - cx, y - cy, z - cz
-                a[3], a[4], a[5] = gp[s, 0] - cx, gp[s, 1] - cy, gp[s, 2] - cz
-                for u in range(3):
-                    acc[POINT_P + u] += a[u]
-                    acc[POINT_Q + u] += a[3 + u]
-                    for v in range(3):
-                        acc[POINT_PQ + 3 * u + v] += a[u] * a[3 + v]
-                acc[POINT_PP] += a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
-                acc[POINT_QQ] += a[3] * a[3] + a[4] * a[4] + a[5] * a[5]
+                # scalars, not a[:6]: through the array, point-to-point ICP took 1.1 % more
+                # instructions
+                px, py, pz = x - cx, y - cy, z - cz
+                qx, qy, qz = gp[s, 0] - cx, gp[s, 1] - cy, gp[s, 2] - cz
+                acc[POINT_P] += px
+                acc[POINT_P + 1] += py
+                acc[POINT_P + 2] += pz
+                acc[POINT_Q] += qx
+                acc[POINT_Q + 1] += qy
+                acc[POINT_Q + 2] += qz
+                acc[POINT_PQ] += px * qx
+                acc[POINT_PQ + 1] += px * qy
+                acc[POINT_PQ + 2] += px * qz
+                acc[POINT_PQ + 3] += py * qx
+                acc[POINT_PQ + 4] += py * qy
+                acc[POINT_PQ + 5] += py * qz
+                acc[POINT_PQ + 6] += pz * qx
+                acc[POINT_PQ + 7] += pz * qy
+                acc[POINT_PQ + 8] += pz * qz
+                acc[POINT_PP] += px * px + py * py + pz * pz
+                acc[POINT_QQ] += qx * qx + qy * qy + qz * qz
                 acc[POINT_COUNT] += 1.0
                 acc[POINT_D2] += d2
         for e in range(nsums):

@@ -76,6 +76,12 @@ def child_command(cmd: list[str]) -> list[str]:
     return list(cmd) if wrap is None else wrap(list(cmd))
 
 
+def counting() -> bool:
+    """True while :mod:`benchmarks.counted` runs this benchmark: its times are not
+    used, so a benchmark may skip repeated calls and allow its children longer."""
+    return getattr(PAIR, "child_command", None) is not None
+
+
 def count_in_child(fn) -> float | None:
     """In a child started through :func:`child_command`: the instructions of one
     more call of ``fn`` (already warm) while :mod:`benchmarks.counted` counts;

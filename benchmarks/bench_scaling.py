@@ -107,10 +107,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks._harness import Row, Timing, child_command, child_timing, count_in_child
+from benchmarks._harness import Row, Timing, child_command, child_timing, count_in_child, counting
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TIMEOUT = 300.0          # seconds per subprocess; past it the size is reported as failed
+COUNTED_TIMEOUT = 7200.0  # the same under benchmarks.counted (callgrind runs ~50 x slower)
 FASTER = 0.15            # exponent margin that counts as "clearly faster"
 
 
@@ -462,6 +463,7 @@ _CHILD = ("import json, sys; from benchmarks.bench_scaling import measure; "
 
 
 def _run_child(kernel: Kernel, impl: str, size: int, repeat: int, warm: int) -> dict:
+    timeout = COUNTED_TIMEOUT if counting() else TIMEOUT
     env = dict(os.environ)
     env.setdefault("MPLBACKEND", "Agg")
     env.setdefault("PYVISTA_OFF_SCREEN", "true")
@@ -469,9 +471,9 @@ def _run_child(kernel: Kernel, impl: str, size: int, repeat: int, warm: int) -> 
         out = subprocess.run(child_command([sys.executable, "-c", _CHILD, kernel.name, impl,
                                             str(size), str(repeat), str(warm)]),
                              capture_output=True, text=True,
-                             timeout=TIMEOUT, env=env, cwd=_ROOT)
+                             timeout=timeout, env=env, cwd=_ROOT)
     except subprocess.TimeoutExpired:
-        return {"error": f"timed out after {TIMEOUT:g} s"}
+        return {"error": f"timed out after {timeout:g} s"}
     lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
     if out.returncode != 0 or not lines:
         tail = (out.stderr.strip().splitlines() or ["no output"])[-1][:200]
@@ -518,9 +520,13 @@ def run(quick: bool = False) -> list[Row]:
         sizes = kernel.quick if quick else kernel.sizes
         warm = kernel.quick[0]
         measured = []
-        for size, repeat in zip(sizes, kernel.repeats):
+        # Counted: no timed calls, and no anchor (its count only shows that counts repeat,
+        # which the other topics' anchors show; under callgrind it would double the hour).
+        repeats = [0] * len(sizes) if counting() else kernel.repeats
+        for size, repeat in zip(sizes, repeats):
             ours = _run_child(kernel, "ours", size, repeat, warm)
-            theirs = _run_child(kernel, "anchor", size, repeat, warm)
+            theirs = ({"error": "the anchor is not run while counting"} if counting()
+                      else _run_child(kernel, "anchor", size, repeat, warm))
             measured.append((size, ours, theirs))
             print(f"[scaling] {kernel.name} {size}: ours {_timing(ours).median:.4f} s, "
                   f"anchor {_timing(theirs).median:.4f} s", file=sys.stderr, flush=True)

@@ -28,12 +28,14 @@ the time is the median of those calls. The anchor is the budget, so the ratio is
 from __future__ import annotations
 
 import io
+import itertools
 import os
 import statistics
 import time
 
 import numpy as np
 
+from benchmarks import _harness
 from benchmarks._harness import Row, Timing
 
 BUDGET = 0.150
@@ -52,7 +54,13 @@ def _png(image) -> bytes:
 
 
 def _latency(callback, values, *, repeat: int) -> Timing:
-    """``callback(value)`` for every value once (warm-up), then ``repeat`` rounds; the median."""
+    """``callback(value)`` for every value once (warm-up), then ``repeat`` rounds; the median.
+
+    Under :mod:`benchmarks.paired` or :mod:`benchmarks.counted` the values are taken in
+    turn through :func:`benchmarks._harness.timeit`, which times or counts each call."""
+    if _harness.PAIR is not None:
+        turn = itertools.cycle(values)
+        return _harness.timeit(lambda: callback(next(turn)), repeat=repeat * len(values))
     first = 0.0
     for v in values:
         t0 = time.perf_counter()
